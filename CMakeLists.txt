@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(grasplmi VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Grasp analysis as linear matrix inequality problems")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRASPLMI_BUILD_TESTS "Build the tests" ON)
+option(GRASPLMI_BUILD_BENCH "Build the benchmarks" ON)
+option(GRASPLMI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(GRASPLMI_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+include(GNUInstallDirs)
+
+add_library(grasplmi
+  src/contact.cpp
+  src/friction_cone.cpp
+  src/grasp.cpp
+  src/problem_io.cpp
+  src/report.cpp
+)
+add_library(grasplmi::grasplmi ALIAS grasplmi)
+target_include_directories(grasplmi PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(grasplmi
+  PUBLIC Eigen3::Eigen
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_compile_features(grasplmi PUBLIC cxx_std_20)
+target_compile_options(grasplmi PRIVATE -Wall -Wextra -Wpedantic)
+
+add_executable(grasplmi_cli apps/grasplmi.cpp)
+set_target_properties(grasplmi_cli PROPERTIES OUTPUT_NAME grasplmi)
+target_link_libraries(grasplmi_cli PRIVATE grasplmi CLI11::CLI11)
+target_compile_options(grasplmi_cli PRIVATE -Wall -Wextra)
+
+# --- installation and the exported CMake package grasplmi::grasplmi --------
+include(CMakePackageConfigHelpers)
+install(TARGETS grasplmi grasplmi_cli EXPORT grasplmiTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/grasplmi DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT grasplmiTargets NAMESPACE grasplmi::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplmi)
+configure_package_config_file(cmake/grasplmiConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/grasplmiConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplmi)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/grasplmiConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/grasplmiConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/grasplmiConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplmi)
+
+if(GRASPLMI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

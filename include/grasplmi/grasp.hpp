@@ -1,0 +1,98 @@
+#pragma once
+/// \file grasp.hpp
+/// The grasp model of sections II and III: the grasp map (eq. 1), the hand
+/// with its effort limits and external joint load (eqs. 9, 11, 12), the
+/// admissible subspace (eq. 10), the internal-force parametrization
+/// (eqs. 28, 32) and the LMIs `P(x)`, `T(x)`, `D(x)` (eqs. 13, 26, 27).
+/// Plain data and free functions; nothing here knows of any solver.
+
+#include <optional>
+#include <vector>
+
+#include "grasplmi/contact.hpp"
+#include "grasplmi/friction_cone.hpp"
+
+namespace grasplmi {
+
+/// Offsets of each contact's `x_i` within the stacked `x`; the last entry is `m`.
+std::vector<int> wrench_offsets(const std::vector<Contact>& contacts);
+/// `m = sum m_i`.
+int total_wrench_size(const std::vector<Contact>& contacts);
+
+/// The grasp map `G` (6 x m), eq. (1).
+MatX grasp_map(const std::vector<Contact>& contacts);
+
+/// Relative threshold on singular values used for `rank G` (spec).
+inline constexpr double kRankTolerance = 1e-9;
+
+/// What the singular values and the null space say about `G`.
+struct GraspMapAnalysis {
+  int rank = 0;
+  VecX singular_values;  ///< descending, length min(6, m)
+  /// Orthonormal basis of Null(G), m x (m - rank): the trailing columns of the
+  /// complete Householder QR factor of G' (as LAPACK's geqrf gives it, which
+  /// is the form the paper printed).
+  MatX null_space;
+  /// Orthonormal basis of the orthogonal complement of Range(G), 6 x (6 - rank).
+  MatX range_complement;
+};
+GraspMapAnalysis analyze_grasp_map(const MatX& G);
+
+/// The hand: `tau_h = J_h' x + tau_ext` must lie in `[tau_min, tau_max]`.
+/// Unlimited sides are +-infinity.
+struct Hand {
+  MatX jacobian;  ///< J_h, m x n
+  VecX tau_min;   ///< n
+  VecX tau_max;   ///< n
+  VecX tau_ext;   ///< n
+  int joints() const { return static_cast<int>(jacobian.cols()); }
+  /// `J_h' x + tau_ext`.
+  VecX joint_efforts(const Eigen::Ref<const VecX>& x) const { return jacobian.transpose() * x + tau_ext; }
+};
+
+/// Per-component bounds on `x` (the paper's stand-in for effort limits);
+/// infinite entries are absent bounds.
+struct ForceBounds {
+  VecX lower;
+  VecX upper;
+};
+
+/// The diagonal of `T(x)` (eq. 26) as `slack(x) = A x + b`, one row per
+/// finite limit: effort lower limits, effort upper limits, then force lower
+/// bounds, then force upper bounds.
+struct LinearSlacks {
+  MatX A;
+  VecX b;
+  int size() const { return static_cast<int>(b.size()); }
+  VecX evaluate(const Eigen::Ref<const VecX>& x) const { return A * x + b; }
+};
+LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds);
+
+/// `P(x) = blockdiag(P_1, ..., P_k)` (eq. 13), dense.
+MatX cone_lmi(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x);
+/// `T(x) = diag(slacks)` (eq. 26).
+MatX effort_lmi(const LinearSlacks& slacks, const Eigen::Ref<const VecX>& x);
+/// `D(x) = blockdiag(P(x), T(x))` (eq. 27).
+MatX grasp_lmi(const std::vector<Contact>& contacts, const LinearSlacks& slacks, const Eigen::Ref<const VecX>& x);
+
+/// Every force satisfying `G x = F` within the admissible subspace, as
+/// `x = x0 + V z` (eqs. 28, 32).
+struct ForceParametrization {
+  VecX x0;  ///< a particular solution (G# F when everything is admissible)
+  MatX V;   ///< m x r basis of the admissible internal forces (or the given basis)
+  /// `||G x0 - F||_inf`: nonzero when F is outside the admissible range.
+  double residual = 0.0;
+  VecX force(const Eigen::Ref<const VecX>& z) const { return x0 + V * z; }
+};
+
+/// The parametrization from an admissible basis `J` (eq. 10; empty optional
+/// for all of R^m): `x0 = J (G J)# F`, `V = J N(G J)` orthonormalized.
+ForceParametrization admissible_parametrization(const MatX& G, const Vec6& F, const std::optional<MatX>& admissible);
+/// The paper's example form: `x0 = G# F`, `V` exactly as given (eq. 32 with
+/// the correction term zero).
+ForceParametrization internal_basis_parametrization(const MatX& G, const Vec6& F, const MatX& internal_basis);
+
+/// Moore-Penrose pseudo-inverse with the spec's rank threshold.
+MatX pseudo_inverse(const MatX& A);
+
+}  // namespace grasplmi

@@ -1,0 +1,87 @@
+#pragma once
+/// \file problem.hpp
+/// A grasp problem as the spec (`grasp-problem.md`) defines it, and reading
+/// and writing it as JSON. Every bad input the spec lists is refused here,
+/// before anything is computed, with a `ProblemError` naming the field.
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "grasplmi/grasp.hpp"
+
+namespace grasplmi {
+
+/// The objectives of section IV (spec, `objective.type`).
+enum class ObjectiveType {
+  min_normal,     ///< Opt. Problems 1, 2: sum d_i n_i
+  maxdet_cones,   ///< Opt. Problem 3 (maxdet1): sum d_i n_i + log det P^-1
+  maxdet_all,     ///< Opt. Problem 4 (maxdet2): sum d_i n_i + log det D^-1
+  min_max_force,  ///< Remark 2, eq. (44): max_i ||x_i||
+  max_margin,     ///< Opt. Problem 5, eq. (47): -lambda_min(D)
+};
+std::string_view to_string(ObjectiveType type);
+std::optional<ObjectiveType> objective_type_from_string(std::string_view name);
+
+/// Objective and its per-contact weights `d_i` on the normal components.
+struct Objective {
+  ObjectiveType type = ObjectiveType::maxdet_all;
+  std::vector<double> weights;  ///< one per contact
+};
+
+/// Solver tolerances of the problem file (`solver`).
+struct SolverOptions {
+  double abstol = 1e-9;
+  double reltol = 1e-9;
+  int max_iterations = 100;
+};
+
+/// One grasp problem: everything a problem file says.
+struct GraspProblem {
+  std::string name;
+  std::vector<Contact> contacts;
+  Vec6 wrench = Vec6::Zero();
+  std::optional<ForceBounds> force_bounds;
+  std::optional<Hand> hand;
+  std::optional<MatX> admissible_basis;  ///< m x r
+  std::optional<MatX> internal_basis;    ///< m x r; replaces admissible_basis
+  std::optional<Objective> objective;    ///< as given in the file
+  SolverOptions solver;
+
+  int wrench_size() const { return total_wrench_size(contacts); }
+  /// The objective to optimize when none is named elsewhere: the file's, else
+  /// `maxdet_all` with unit weights.
+  Objective objective_or_default() const;
+  /// The force parametrization the file asks for: the internal basis if
+  /// given, else the admissible subspace.
+  ForceParametrization parametrization() const;
+  /// The rows of `T(x)`: effort limits of the hand and force bounds.
+  LinearSlacks slacks() const;
+};
+
+/// A bad problem: `field()` is the spec's path to it (`contacts[2].mu`).
+class ProblemError : public std::invalid_argument {
+ public:
+  ProblemError(std::string field, const std::string& what)
+      : std::invalid_argument(field.empty() ? what : field + ": " + what), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// Reads a problem from JSON text. Throws ProblemError on any bad input;
+/// fields the spec does not know are appended to `warnings` (if given).
+GraspProblem parse_problem(std::string_view json_text, std::vector<std::string>* warnings = nullptr);
+
+/// Writes a problem as JSON in the spec's format (contacts as position,
+/// normal and tangent, so that the frame is kept exactly).
+std::string problem_to_json(const GraspProblem& problem, int indent = 2);
+
+/// Parses per-contact weights from a command-line value: one number, or a
+/// comma-separated list of one number per contact.
+std::vector<double> parse_weights(std::string_view text, size_t contacts);
+
+}  // namespace grasplmi

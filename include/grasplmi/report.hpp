@@ -1,0 +1,17 @@
+#pragma once
+/// \file report.hpp
+/// The JSON every front end prints. The command line and the Python module
+/// both call these, so their outputs are the same by construction.
+
+#include <string>
+
+#include "grasplmi/problem.hpp"
+
+namespace grasplmi {
+
+/// `grasplmi inspect`: the grasp model of a problem (m, rank, singular
+/// values, grasp map, null space, contact frames and LMI block sizes).
+/// `indent < 0` prints one line.
+std::string inspect_json(const GraspProblem& problem, int indent = 2);
+
+}  // namespace grasplmi

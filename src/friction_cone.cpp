@@ -1,0 +1,127 @@
+#include "grasplmi/friction_cone.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace grasplmi {
+
+double arrow_margin(const Eigen::Ref<const VecX>& w) {
+  if (w.size() == 1) return w[0];
+  return w[0] - w.tail(w.size() - 1).norm();
+}
+
+double arrow_log_det(const Eigen::Ref<const VecX>& w) {
+  const double a = w[0];
+  if (!(a > 0)) return -std::numeric_limits<double>::infinity();
+  if (w.size() == 1) return std::log(a);
+  const double u2 = w.tail(w.size() - 1).squaredNorm();
+  const double q = static_cast<double>(w.size());
+  if (!(a * a > u2)) return -std::numeric_limits<double>::infinity();
+  return (q - 2) * std::log(a) + std::log(a * a - u2);
+}
+
+MatX arrow_matrix(const Eigen::Ref<const VecX>& w) {
+  const int q = static_cast<int>(w.size());
+  MatX a = w[0] * MatX::Identity(q, q);
+  if (q > 1) {
+    a.block(0, q - 1, q - 1, 1) = w.tail(q - 1);
+    a.block(q - 1, 0, 1, q - 1) = w.tail(q - 1).transpose();
+  }
+  return a;
+}
+
+std::vector<ConePiece> FrictionCone::pieces() const {
+  using K = ConePiece::Kind;
+  std::vector<ConePiece> out;
+  switch (model) {
+    case ContactModel::frictionless: {
+      MatX m(1, 1);
+      m << 1;
+      out.push_back({K::scalar, m});
+      break;
+    }
+    case ContactModel::point_friction: {
+      MatX m = MatX::Zero(3, 3);
+      m(0, 2) = mu;  // a = mu n
+      m(1, 0) = 1;   // u = (t1, t2)
+      m(2, 1) = 1;
+      out.push_back({K::arrow, m});
+      break;
+    }
+    case ContactModel::soft_elliptic: {
+      MatX m = MatX::Zero(4, 4);
+      m(0, 2) = 1;               // a = n
+      m(1, 0) = 1.0 / mu;        // u = (t1/mu, t2/mu, tau/mu_t)
+      m(2, 1) = 1.0 / mu;
+      m(3, 3) = 1.0 / mu_torsion;
+      out.push_back({K::arrow, m});
+      break;
+    }
+    case ContactModel::soft_linear: {
+      MatX n = MatX::Zero(1, 4);
+      n(0, 2) = 1;
+      out.push_back({K::scalar, n});
+      for (double sign : {1.0, -1.0}) {  // d = mu (n + tau/mu_t), then s = mu (n - tau/mu_t)
+        MatX m = MatX::Zero(3, 4);
+        m(0, 2) = mu;
+        m(0, 3) = sign * mu / mu_torsion;
+        m(1, 0) = 1;
+        m(2, 1) = 1;
+        out.push_back({K::arrow, m});
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+bool FrictionCone::contains(const Eigen::Ref<const VecX>& x, double tol) const {
+  switch (model) {
+    case ContactModel::frictionless: return x[0] >= -tol;
+    case ContactModel::point_friction: return std::hypot(x[0], x[1]) <= mu * x[2] + tol;
+    case ContactModel::soft_elliptic: {
+      const double w = std::sqrt((x[0] * x[0] + x[1] * x[1]) / (mu * mu) +
+                                 x[3] * x[3] / (mu_torsion * mu_torsion));
+      return w <= x[2] + tol;
+    }
+    case ContactModel::soft_linear:
+      return std::hypot(x[0], x[1]) / mu + std::abs(x[3]) / mu_torsion <= x[2] + tol;
+  }
+  return false;
+}
+
+double FrictionCone::weighted_tangential(const Eigen::Ref<const VecX>& x) const {
+  switch (model) {
+    case ContactModel::frictionless: return 0.0;
+    case ContactModel::point_friction: return std::hypot(x[0], x[1]) / mu;
+    case ContactModel::soft_elliptic:
+      return std::sqrt((x[0] * x[0] + x[1] * x[1]) / (mu * mu) + x[3] * x[3] / (mu_torsion * mu_torsion));
+    case ContactModel::soft_linear: return std::hypot(x[0], x[1]) / mu + std::abs(x[3]) / mu_torsion;
+  }
+  return 0.0;
+}
+
+double FrictionCone::margin(const Eigen::Ref<const VecX>& x) const {
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& p : pieces()) m = std::min(m, arrow_margin(p.map * x));
+  return m;
+}
+
+double FrictionCone::log_det(const Eigen::Ref<const VecX>& x) const {
+  double s = 0.0;
+  for (const auto& p : pieces()) s += arrow_log_det(p.map * x);
+  return s;
+}
+
+MatX FrictionCone::lmi_block(const Eigen::Ref<const VecX>& x) const {
+  const int q = block_size();
+  MatX out = MatX::Zero(q, q);
+  int at = 0;
+  for (const auto& p : pieces()) {
+    out.block(at, at, p.size(), p.size()) = arrow_matrix(p.map * x);
+    at += p.size();
+  }
+  return out;
+}
+
+}  // namespace grasplmi

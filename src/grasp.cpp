@@ -1,0 +1,156 @@
+#include "grasplmi/grasp.hpp"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <cmath>
+
+namespace grasplmi {
+
+std::vector<int> wrench_offsets(const std::vector<Contact>& contacts) {
+  std::vector<int> off(contacts.size() + 1, 0);
+  for (size_t i = 0; i < contacts.size(); ++i) off[i + 1] = off[i] + contacts[i].size();
+  return off;
+}
+
+int total_wrench_size(const std::vector<Contact>& contacts) { return wrench_offsets(contacts).back(); }
+
+MatX grasp_map(const std::vector<Contact>& contacts) {
+  const auto off = wrench_offsets(contacts);
+  MatX G(6, off.back());
+  for (size_t i = 0; i < contacts.size(); ++i) G.middleCols(off[i], contacts[i].size()) = contact_grasp_map(contacts[i]);
+  return G;
+}
+
+namespace {
+int numerical_rank(const VecX& sv) {
+  if (sv.size() == 0 || !(sv[0] > 0)) return 0;
+  int r = 0;
+  for (Eigen::Index i = 0; i < sv.size(); ++i)
+    if (sv[i] > kRankTolerance * sv[0]) ++r;
+  return r;
+}
+
+/// Trailing columns of a complete orthogonal factor of A' (rows x k): an
+/// orthonormal basis of Null(A). Full row rank takes plain Householder QR,
+/// which matches LAPACK's geqrf; otherwise column pivoting keeps the leading
+/// columns on Range(A').
+MatX null_space_of(const MatX& A, int rank) {
+  const Eigen::Index n = A.cols();
+  if (rank == A.rows()) {
+    Eigen::HouseholderQR<MatX> qr(A.transpose());
+    MatX Q = qr.householderQ() * MatX::Identity(n, n);
+    return Q.rightCols(n - rank);
+  }
+  Eigen::ColPivHouseholderQR<MatX> qr(A.transpose());
+  MatX Q = qr.householderQ() * MatX::Identity(n, n);
+  return Q.rightCols(n - rank);
+}
+}  // namespace
+
+GraspMapAnalysis analyze_grasp_map(const MatX& G) {
+  GraspMapAnalysis a;
+  Eigen::JacobiSVD<MatX> svd(G, Eigen::ComputeFullU);
+  a.singular_values = svd.singularValues();
+  a.rank = numerical_rank(a.singular_values);
+  a.null_space = null_space_of(G, a.rank);
+  a.range_complement = svd.matrixU().rightCols(G.rows() - a.rank);
+  return a;
+}
+
+MatX pseudo_inverse(const MatX& A) {
+  if (A.size() == 0) return MatX::Zero(A.cols(), A.rows());
+  Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const VecX& s = svd.singularValues();
+  const int r = numerical_rank(s);
+  return svd.matrixV().leftCols(r) * s.head(r).cwiseInverse().asDiagonal() * svd.matrixU().leftCols(r).transpose();
+}
+
+LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds) {
+  std::vector<std::pair<VecX, double>> rows;  // slack = a' x + b
+  if (hand) {
+    const MatX& J = hand->jacobian;
+    for (int j = 0; j < hand->joints(); ++j)
+      if (std::isfinite(hand->tau_min[j])) rows.emplace_back(J.col(j), hand->tau_ext[j] - hand->tau_min[j]);
+    for (int j = 0; j < hand->joints(); ++j)
+      if (std::isfinite(hand->tau_max[j])) rows.emplace_back(-J.col(j), hand->tau_max[j] - hand->tau_ext[j]);
+  }
+  if (bounds) {
+    for (int l = 0; l < m; ++l)
+      if (std::isfinite(bounds->lower[l])) rows.emplace_back(VecX::Unit(m, l), -bounds->lower[l]);
+    for (int l = 0; l < m; ++l)
+      if (std::isfinite(bounds->upper[l])) rows.emplace_back(-VecX::Unit(m, l), bounds->upper[l]);
+  }
+  LinearSlacks s;
+  s.A.resize(static_cast<Eigen::Index>(rows.size()), m);
+  s.b.resize(static_cast<Eigen::Index>(rows.size()));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    s.A.row(r) = rows[r].first.transpose();
+    s.b[r] = rows[r].second;
+  }
+  return s;
+}
+
+MatX cone_lmi(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x) {
+  const auto off = wrench_offsets(contacts);
+  int size = 0;
+  for (const auto& c : contacts) size += lmi_block_size(c.model);
+  MatX P = MatX::Zero(size, size);
+  int at = 0;
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    const FrictionCone cone(contacts[i]);
+    const int q = cone.block_size();
+    P.block(at, at, q, q) = cone.lmi_block(x.segment(off[i], contacts[i].size()));
+    at += q;
+  }
+  return P;
+}
+
+MatX effort_lmi(const LinearSlacks& slacks, const Eigen::Ref<const VecX>& x) {
+  return slacks.evaluate(x).asDiagonal();
+}
+
+MatX grasp_lmi(const std::vector<Contact>& contacts, const LinearSlacks& slacks, const Eigen::Ref<const VecX>& x) {
+  const MatX P = cone_lmi(contacts, x);
+  const int np = static_cast<int>(P.rows()), nt = slacks.size();
+  MatX D = MatX::Zero(np + nt, np + nt);
+  D.topLeftCorner(np, np) = P;
+  D.bottomRightCorner(nt, nt) = effort_lmi(slacks, x);
+  return D;
+}
+
+ForceParametrization admissible_parametrization(const MatX& G, const Vec6& F, const std::optional<MatX>& admissible) {
+  const Eigen::Index m = G.cols();
+  const MatX J = admissible ? *admissible : MatX::Identity(m, m);
+  const MatX GJ = G * J;
+  ForceParametrization p;
+  p.x0 = J * (pseudo_inverse(GJ) * F);
+  // An orthonormal basis of the admissible internal forces J N(GJ): J's
+  // columns need not be orthonormal, so orthonormalize the image.
+  MatX K;
+  if (J.cols() == 0) {
+    K = MatX::Zero(m, 0);
+  } else {
+    Eigen::JacobiSVD<MatX> svd(GJ, Eigen::ComputeFullV);
+    const int r = numerical_rank(svd.singularValues());
+    K = J * svd.matrixV().rightCols(J.cols() - r);
+  }
+  if (K.cols() > 0) {
+    Eigen::JacobiSVD<MatX> s2(K, Eigen::ComputeThinU);
+    const int r = numerical_rank(s2.singularValues());
+    p.V = s2.matrixU().leftCols(r);
+  } else {
+    p.V = MatX::Zero(m, 0);
+  }
+  p.residual = (G * p.x0 - F).cwiseAbs().maxCoeff();
+  return p;
+}
+
+ForceParametrization internal_basis_parametrization(const MatX& G, const Vec6& F, const MatX& internal_basis) {
+  ForceParametrization p;
+  p.x0 = pseudo_inverse(G) * F;
+  p.V = internal_basis;
+  p.residual = (G * p.x0 - F).cwiseAbs().maxCoeff();
+  return p;
+}
+
+}  // namespace grasplmi

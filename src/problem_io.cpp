@@ -1,0 +1,392 @@
+// Reading and writing the spec's problem JSON. Validation happens here, in
+// one pass, so that a bad file is refused before anything is computed.
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "grasplmi/problem.hpp"
+
+namespace grasplmi {
+
+using json = nlohmann::json;
+
+std::string_view to_string(ObjectiveType type) {
+  switch (type) {
+    case ObjectiveType::min_normal: return "min_normal";
+    case ObjectiveType::maxdet_cones: return "maxdet_cones";
+    case ObjectiveType::maxdet_all: return "maxdet_all";
+    case ObjectiveType::min_max_force: return "min_max_force";
+    case ObjectiveType::max_margin: return "max_margin";
+  }
+  return "unknown";
+}
+
+std::optional<ObjectiveType> objective_type_from_string(std::string_view name) {
+  for (auto t : {ObjectiveType::min_normal, ObjectiveType::maxdet_cones, ObjectiveType::maxdet_all,
+                 ObjectiveType::min_max_force, ObjectiveType::max_margin})
+    if (to_string(t) == name) return t;
+  return std::nullopt;
+}
+
+Objective GraspProblem::objective_or_default() const {
+  if (objective) return *objective;
+  return Objective{ObjectiveType::maxdet_all, std::vector<double>(contacts.size(), 1.0)};
+}
+
+ForceParametrization GraspProblem::parametrization() const {
+  const MatX G = grasp_map(contacts);
+  if (internal_basis) return internal_basis_parametrization(G, wrench, *internal_basis);
+  return admissible_parametrization(G, wrench, admissible_basis);
+}
+
+LinearSlacks GraspProblem::slacks() const {
+  return effort_slacks(wrench_size(), hand ? &*hand : nullptr, force_bounds ? &*force_bounds : nullptr);
+}
+
+namespace {
+
+const double kInf = std::numeric_limits<double>::infinity();
+
+std::string describe(const json& j) {
+  if (j.is_null()) return "null";
+  if (j.is_boolean()) return "a boolean";
+  if (j.is_number()) return "a number";
+  if (j.is_string()) return "a string";
+  if (j.is_array()) return "an array of " + std::to_string(j.size());
+  return "an object";
+}
+
+std::string number_text(double v) {
+  std::ostringstream s;
+  s.precision(15);
+  s << v;
+  return s.str();
+}
+
+/// Walks the document keeping the path of each value for error messages.
+class Reader {
+ public:
+  explicit Reader(std::vector<std::string>* warnings) : warnings_(warnings) {}
+
+  void known_fields(const json& obj, const std::string& path, std::initializer_list<const char*> known) {
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      bool ok = false;
+      for (const char* k : known) ok = ok || it.key() == k;
+      if (!ok && warnings_) warnings_->push_back((path.empty() ? "" : path + ".") + it.key() + ": unknown field, ignored");
+    }
+  }
+
+  void warn(const std::string& text) {
+    if (warnings_) warnings_->push_back(text);
+  }
+
+  const json& object(const json& j, const std::string& path) {
+    if (!j.is_object()) throw ProblemError(path, "must be an object, got " + describe(j));
+    return j;
+  }
+
+  double number(const json& j, const std::string& path) {
+    if (!j.is_number()) throw ProblemError(path, "must be a number, got " + describe(j));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) throw ProblemError(path, "must be a finite number, got " + number_text(v));
+    return v;
+  }
+
+  /// A number, or null for "no limit" (returned as `null_value`).
+  double number_or_null(const json& j, const std::string& path, double null_value) {
+    if (j.is_null()) return null_value;
+    return number(j, path);
+  }
+
+  double positive(const json& j, const std::string& path, const std::string& why = "") {
+    const double v = number(j, path);
+    if (!(v > 0)) throw ProblemError(path, "must be > 0" + why + ", got " + number_text(v));
+    return v;
+  }
+
+  VecX vector(const json& j, const std::string& path, Eigen::Index expected = -1) {
+    if (!j.is_array()) throw ProblemError(path, "must be an array of numbers, got " + describe(j));
+    if (expected >= 0 && static_cast<Eigen::Index>(j.size()) != expected)
+      throw ProblemError(path, "must have " + std::to_string(expected) + " entries, got " + std::to_string(j.size()));
+    VecX v(static_cast<Eigen::Index>(j.size()));
+    for (size_t i = 0; i < j.size(); ++i) v[i] = number(j[i], path + "[" + std::to_string(i) + "]");
+    return v;
+  }
+
+  Vec3 vec3(const json& j, const std::string& path) { return vector(j, path, 3); }
+
+  /// A scalar broadcast to `n`, or an array of `n` with null entries meaning
+  /// `null_value`.
+  VecX scalar_or_vector(const json& j, const std::string& path, Eigen::Index n, double null_value) {
+    if (j.is_null()) return VecX::Constant(n, null_value);
+    if (j.is_number()) return VecX::Constant(n, number(j, path));
+    if (!j.is_array()) throw ProblemError(path, "must be a number or an array of " + std::to_string(n) + " numbers, got " + describe(j));
+    if (static_cast<Eigen::Index>(j.size()) != n)
+      throw ProblemError(path, "must have " + std::to_string(n) + " entries, got " + std::to_string(j.size()));
+    VecX v(n);
+    for (Eigen::Index i = 0; i < n; ++i) v[i] = number_or_null(j[i], path + "[" + std::to_string(i) + "]", null_value);
+    return v;
+  }
+
+  /// A matrix given as a list of `rows` rows of equal length.
+  MatX matrix(const json& j, const std::string& path, Eigen::Index rows, const std::string& rows_name) {
+    if (!j.is_array()) throw ProblemError(path, "must be an array of " + rows_name + " rows, got " + describe(j));
+    if (static_cast<Eigen::Index>(j.size()) != rows)
+      throw ProblemError(path, "must have " + std::to_string(rows) + " rows (" + rows_name + "), got " + std::to_string(j.size()));
+    Eigen::Index cols = -1;
+    MatX out;
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      const std::string rp = path + "[" + std::to_string(r) + "]";
+      const json& row = j[r];
+      if (!row.is_array()) throw ProblemError(rp, "must be an array of numbers, got " + describe(row));
+      if (cols < 0) {
+        cols = static_cast<Eigen::Index>(row.size());
+        out.resize(rows, cols);
+      }
+      out.row(r) = vector(row, rp, cols).transpose();
+    }
+    if (cols < 0) out.resize(0, 0);
+    return out;
+  }
+
+ private:
+  std::vector<std::string>* warnings_;
+};
+
+Contact read_contact(Reader& rd, const json& j, const std::string& path) {
+  rd.object(j, path);
+  rd.known_fields(j, path, {"model", "position", "normal", "tangent", "sphere", "mu", "mu_torsion"});
+  Contact c;
+  if (!j.contains("model")) throw ProblemError(path + ".model", "is required");
+  const json& jm = j["model"];
+  if (!jm.is_string()) throw ProblemError(path + ".model", "must be a string, got " + describe(jm));
+  const auto model = contact_model_from_string(jm.get<std::string>());
+  if (!model)
+    throw ProblemError(path + ".model", "unknown model \"" + jm.get<std::string>() +
+                                            "\"; expected frictionless, point_friction, soft_elliptic or soft_linear");
+  c.model = *model;
+  const std::string name(to_string(c.model));
+
+  if (c.model != ContactModel::frictionless) {
+    if (!j.contains("mu")) throw ProblemError(path + ".mu", "is required for " + name);
+    c.mu = rd.positive(j["mu"], path + ".mu", " for " + name);
+  } else if (j.contains("mu")) {
+    rd.number(j["mu"], path + ".mu");
+    rd.warn(path + ".mu: ignored for frictionless");
+  }
+  if (has_torsion(c.model)) {
+    if (!j.contains("mu_torsion")) throw ProblemError(path + ".mu_torsion", "is required for " + name);
+    c.mu_torsion = rd.positive(j["mu_torsion"], path + ".mu_torsion", " for " + name);
+  } else if (j.contains("mu_torsion")) {
+    rd.number(j["mu_torsion"], path + ".mu_torsion");
+    rd.warn(path + ".mu_torsion: ignored for " + name);
+  }
+
+  const bool has_sphere = j.contains("sphere");
+  const bool has_pn = j.contains("position") || j.contains("normal");
+  if (has_sphere && has_pn) throw ProblemError(path, "give either position + normal or sphere, not both");
+  if (has_sphere) {
+    const std::string sp = path + ".sphere";
+    const json& s = rd.object(j["sphere"], sp);
+    rd.known_fields(s, sp, {"radius", "u", "v"});
+    for (const char* k : {"radius", "u", "v"})
+      if (!s.contains(k)) throw ProblemError(sp + "." + k, "is required");
+    const double r = rd.positive(s["radius"], sp + ".radius");
+    const double u = rd.number(s["u"], sp + ".u"), v = rd.number(s["v"], sp + ".v");
+    if (j.contains("tangent")) throw ProblemError(path + ".tangent", "cannot be combined with sphere");
+    const SpherePoint p = sphere_contact(r, u, v);
+    c.position = p.position;
+    c.frame = p.frame;
+  } else {
+    if (!j.contains("position")) throw ProblemError(path + ".position", "is required (or give sphere)");
+    if (!j.contains("normal")) throw ProblemError(path + ".normal", "is required (or give sphere)");
+    c.position = rd.vec3(j["position"], path + ".position");
+    const Vec3 n = rd.vec3(j["normal"], path + ".normal");
+    if (!(n.norm() > 1e-12)) throw ProblemError(path + ".normal", "must be a nonzero vector");
+    std::optional<Vec3> t;
+    if (j.contains("tangent")) t = rd.vec3(j["tangent"], path + ".tangent");
+    try {
+      c.frame = frame_from_normal(n, t);
+    } catch (const std::invalid_argument& e) {
+      throw ProblemError(path + ".tangent", "must not be parallel to the normal");
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warnings) {
+  json doc;
+  try {
+    doc = json::parse(text.begin(), text.end());
+  } catch (const json::exception& e) {
+    throw ProblemError("", std::string("malformed JSON: ") + e.what());
+  }
+  Reader rd(warnings);
+  rd.object(doc, "problem");
+  rd.known_fields(doc, "", {"name", "contacts", "wrench", "force_bounds", "hand", "admissible_basis", "internal_basis",
+                            "objective", "solver"});
+  GraspProblem p;
+  if (doc.contains("name")) {
+    if (!doc["name"].is_string()) throw ProblemError("name", "must be a string, got " + describe(doc["name"]));
+    p.name = doc["name"].get<std::string>();
+  }
+
+  if (!doc.contains("contacts")) throw ProblemError("contacts", "is required");
+  const json& jc = doc["contacts"];
+  if (!jc.is_array() || jc.empty()) throw ProblemError("contacts", "must be a non-empty array, got " + describe(jc));
+  for (size_t i = 0; i < jc.size(); ++i) p.contacts.push_back(read_contact(rd, jc[i], "contacts[" + std::to_string(i) + "]"));
+  const Eigen::Index m = p.wrench_size();
+  const Eigen::Index k = static_cast<Eigen::Index>(p.contacts.size());
+
+  if (doc.contains("wrench")) p.wrench = rd.vector(doc["wrench"], "wrench", 6);
+
+  if (doc.contains("force_bounds")) {
+    const json& fb = rd.object(doc["force_bounds"], "force_bounds");
+    rd.known_fields(fb, "force_bounds", {"lower", "upper"});
+    ForceBounds b;
+    b.lower = rd.scalar_or_vector(fb.contains("lower") ? fb["lower"] : json(), "force_bounds.lower", m, -kInf);
+    b.upper = rd.scalar_or_vector(fb.contains("upper") ? fb["upper"] : json(), "force_bounds.upper", m, kInf);
+    for (Eigen::Index l = 0; l < m; ++l)
+      if (b.lower[l] > b.upper[l])
+        rd.warn("force_bounds: lower " + number_text(b.lower[l]) + " > upper " + number_text(b.upper[l]) +
+                " for component " + std::to_string(l) + "; no force satisfies them");
+    p.force_bounds = b;
+  }
+
+  if (doc.contains("hand")) {
+    const json& jh = rd.object(doc["hand"], "hand");
+    rd.known_fields(jh, "hand", {"jacobian", "tau_min", "tau_max", "tau_ext"});
+    if (!jh.contains("jacobian")) throw ProblemError("hand.jacobian", "is required");
+    Hand h;
+    h.jacobian = rd.matrix(jh["jacobian"], "hand.jacobian", m, "m = " + std::to_string(m));
+    const Eigen::Index n = h.jacobian.cols();
+    h.tau_min = rd.scalar_or_vector(jh.contains("tau_min") ? jh["tau_min"] : json(), "hand.tau_min", n, -kInf);
+    h.tau_max = rd.scalar_or_vector(jh.contains("tau_max") ? jh["tau_max"] : json(), "hand.tau_max", n, kInf);
+    h.tau_ext = rd.scalar_or_vector(jh.contains("tau_ext") ? jh["tau_ext"] : json(), "hand.tau_ext", n, 0.0);
+    if (jh.contains("tau_ext") && jh["tau_ext"].is_array())
+      for (size_t j = 0; j < jh["tau_ext"].size(); ++j)
+        if (jh["tau_ext"][j].is_null()) throw ProblemError("hand.tau_ext[" + std::to_string(j) + "]", "must be a finite number, got null");
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (h.tau_min[j] > h.tau_max[j])
+        rd.warn("hand: tau_min " + number_text(h.tau_min[j]) + " > tau_max " + number_text(h.tau_max[j]) + " for joint " +
+                std::to_string(j) + "; no force satisfies them");
+    p.hand = h;
+  }
+
+  const std::string m_rows = "m = " + std::to_string(m);
+  if (doc.contains("admissible_basis")) p.admissible_basis = rd.matrix(doc["admissible_basis"], "admissible_basis", m, m_rows);
+  if (doc.contains("internal_basis")) {
+    p.internal_basis = rd.matrix(doc["internal_basis"], "internal_basis", m, m_rows);
+    if (p.admissible_basis) rd.warn("admissible_basis: ignored, internal_basis replaces it");
+  }
+
+  if (doc.contains("objective")) {
+    const json& jo = rd.object(doc["objective"], "objective");
+    rd.known_fields(jo, "objective", {"type", "weights"});
+    Objective o;
+    if (!jo.contains("type")) throw ProblemError("objective.type", "is required");
+    if (!jo["type"].is_string()) throw ProblemError("objective.type", "must be a string, got " + describe(jo["type"]));
+    const auto t = objective_type_from_string(jo["type"].get<std::string>());
+    if (!t)
+      throw ProblemError("objective.type", "unknown objective \"" + jo["type"].get<std::string>() +
+                                               "\"; expected min_normal, maxdet_cones, maxdet_all, min_max_force or max_margin");
+    o.type = *t;
+    const VecX w = jo.contains("weights") ? rd.scalar_or_vector(jo["weights"], "objective.weights", k, 1.0) : VecX::Ones(k);
+    if (jo.contains("weights") && jo["weights"].is_array())
+      for (size_t i = 0; i < jo["weights"].size(); ++i)
+        if (jo["weights"][i].is_null()) throw ProblemError("objective.weights[" + std::to_string(i) + "]", "must be a finite number, got null");
+    for (Eigen::Index i = 0; i < k; ++i)
+      if (w[i] < 0)
+        throw ProblemError(jo["weights"].is_array() ? "objective.weights[" + std::to_string(i) + "]" : "objective.weights",
+                           "must be >= 0, got " + number_text(w[i]));
+    o.weights.assign(w.data(), w.data() + k);
+    p.objective = o;
+  }
+
+  if (doc.contains("solver")) {
+    const json& js = rd.object(doc["solver"], "solver");
+    rd.known_fields(js, "solver", {"abstol", "reltol", "max_iterations"});
+    if (js.contains("abstol")) p.solver.abstol = rd.positive(js["abstol"], "solver.abstol");
+    if (js.contains("reltol")) p.solver.reltol = rd.positive(js["reltol"], "solver.reltol");
+    if (js.contains("max_iterations")) {
+      const json& it = js["max_iterations"];
+      if (!it.is_number_integer() || it.get<long long>() < 1)
+        throw ProblemError("solver.max_iterations", "must be a positive integer, got " + it.dump());
+      p.solver.max_iterations = static_cast<int>(std::min<long long>(it.get<long long>(), 1000000));
+    }
+  }
+  return p;
+}
+
+namespace {
+json to_json(const Eigen::Ref<const VecX>& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(std::isfinite(v[i]) ? json(v[i]) : json());
+  return a;
+}
+json rows_to_json(const MatX& M) {
+  json a = json::array();
+  for (Eigen::Index r = 0; r < M.rows(); ++r) a.push_back(to_json(M.row(r).transpose()));
+  return a;
+}
+}  // namespace
+
+std::string problem_to_json(const GraspProblem& p, int indent) {
+  json doc;
+  if (!p.name.empty()) doc["name"] = p.name;
+  json contacts = json::array();
+  for (const auto& c : p.contacts) {
+    json jc;
+    jc["model"] = std::string(to_string(c.model));
+    jc["position"] = to_json(c.position);
+    jc["normal"] = to_json(c.frame.n);
+    jc["tangent"] = to_json(c.frame.t1);
+    if (c.model != ContactModel::frictionless) jc["mu"] = c.mu;
+    if (has_torsion(c.model)) jc["mu_torsion"] = c.mu_torsion;
+    contacts.push_back(jc);
+  }
+  doc["contacts"] = contacts;
+  doc["wrench"] = to_json(p.wrench);
+  if (p.force_bounds) doc["force_bounds"] = {{"lower", to_json(p.force_bounds->lower)}, {"upper", to_json(p.force_bounds->upper)}};
+  if (p.hand)
+    doc["hand"] = {{"jacobian", rows_to_json(p.hand->jacobian)},
+                   {"tau_min", to_json(p.hand->tau_min)},
+                   {"tau_max", to_json(p.hand->tau_max)},
+                   {"tau_ext", to_json(p.hand->tau_ext)}};
+  if (p.admissible_basis) doc["admissible_basis"] = rows_to_json(*p.admissible_basis);
+  if (p.internal_basis) doc["internal_basis"] = rows_to_json(*p.internal_basis);
+  if (p.objective) doc["objective"] = {{"type", std::string(to_string(p.objective->type))}, {"weights", p.objective->weights}};
+  doc["solver"] = {{"abstol", p.solver.abstol}, {"reltol", p.solver.reltol}, {"max_iterations", p.solver.max_iterations}};
+  return doc.dump(indent);
+}
+
+std::vector<double> parse_weights(std::string_view text, size_t contacts) {
+  std::vector<double> out;
+  std::string s(text);
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    if (used == 0 || used != item.size() || !std::isfinite(v))
+      throw ProblemError("--weights", "expected a number or a comma-separated list of numbers, got \"" + s + "\"");
+    if (v < 0) throw ProblemError("--weights", "must be >= 0, got " + number_text(v));
+    out.push_back(v);
+  }
+  if (out.size() == 1) return std::vector<double>(contacts, out[0]);
+  if (out.size() != contacts)
+    throw ProblemError("--weights", "expected 1 or " + std::to_string(contacts) + " numbers, got " + std::to_string(out.size()));
+  return out;
+}
+
+}  // namespace grasplmi

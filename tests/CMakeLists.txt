@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(model_tests
+  test_contact.cpp
+  test_friction_cone.cpp
+  test_grasp_map.cpp
+  test_problem_io.cpp
+)
+target_link_libraries(model_tests PRIVATE grasplmi GTest::gtest_main)
+target_compile_definitions(model_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(model_tests DISCOVERY_TIMEOUT 60)
+
+set(GRASPLMI_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python with NumPy, for the command-line tests")
+add_test(NAME cli COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:grasplmi_cli>)
+set_tests_properties(cli PROPERTIES ENVIRONMENT "GRASPLMI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# Install into a scratch prefix and build a tiny consumer with find_package.
+if(NOT GRASPLMI_SANITIZE)
+  add_test(NAME package_consumer COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+endif()

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(grasplmi_consumer LANGUAGES CXX)
+find_package(grasplmi 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE grasplmi::grasplmi)

@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""Command-line tests: every class of bad input the spec lists is refused with
+exit status 2, one message naming the field on stderr and nothing on stdout;
+`inspect` prints the grasp model with the documented keys and shapes."""
+import json
+import math
+import os
+import subprocess
+import sys
+import unittest
+
+EXE = None
+SRC = os.environ.get("GRASPLMI_SOURCE_DIR", os.path.join(os.path.dirname(__file__), ".."))
+
+
+def run(args, stdin=None):
+    p = subprocess.run([EXE] + args, input=stdin, capture_output=True, text=True, timeout=60)
+    return p.returncode, p.stdout, p.stderr
+
+
+def contact(**kw):
+    c = {"model": "point_friction", "position": [1, 0, 0], "normal": [-1, 0, 0], "mu": 0.5}
+    c.update(kw)
+    return c
+
+
+def problem(**kw):
+    p = {"contacts": [contact(), contact(position=[-1, 0, 0], normal=[1, 0, 0])]}
+    p.update(kw)
+    return p
+
+
+class BadInput(unittest.TestCase):
+    def refused(self, text, field, command="inspect"):
+        rc, out, err = run([command, "-"], stdin=text)
+        self.assertEqual(rc, 2, err)
+        self.assertEqual(out, "")
+        lines = [l for l in err.splitlines() if l.startswith("error:")]
+        self.assertEqual(len(lines), 1, err)
+        self.assertIn(field, lines[0])
+        return lines[0]
+
+    def test_malformed_json(self):
+        self.refused('{"contacts": [', "malformed JSON")
+        self.refused("", "malformed JSON")
+
+    def test_unknown_model(self):
+        msg = self.refused(json.dumps(problem(contacts=[contact(model="sticky")])), "contacts[0].model")
+        self.assertIn("sticky", msg)
+
+    def test_unknown_objective(self):
+        self.refused(json.dumps(problem(objective={"type": "max_grip"})), "objective.type")
+
+    def test_wrong_lengths(self):
+        self.refused(json.dumps(problem(wrench=[1, 2, 3])), "wrench")
+        self.refused(json.dumps(problem(contacts=[contact(position=[1, 0])])), "contacts[0].position")
+        self.refused(json.dumps(problem(force_bounds={"lower": [0] * 5})), "force_bounds.lower")
+        self.refused(json.dumps(problem(hand={"jacobian": [[1]] * 5})), "hand.jacobian")
+        self.refused(json.dumps(problem(hand={"jacobian": [[1, 0]] * 6, "tau_ext": [0]})), "hand.tau_ext")
+        self.refused(json.dumps(problem(admissible_basis=[[1]] * 4)), "admissible_basis")
+        self.refused(json.dumps(problem(internal_basis=[[1]] * 7)), "internal_basis")
+        self.refused(json.dumps(problem(objective={"type": "min_normal", "weights": [1, 2, 3]})), "objective.weights")
+
+    def test_non_finite_numbers(self):
+        # Python writes NaN and Infinity literals, which are not JSON.
+        self.refused(json.dumps(problem(wrench=[math.nan, 0, 0, 0, 0, 0])), "malformed JSON")
+        self.refused(json.dumps(problem(contacts=[contact(mu=math.inf)])), "malformed JSON")
+        self.refused(json.dumps(problem(wrench=[1e999, 0, 0, 0, 0, 0])), "malformed JSON")
+
+    def test_wrong_types(self):
+        self.refused(json.dumps(problem(wrench=[1, 2, 3, 4, 5, "6"])), "wrench[5]")
+        self.refused(json.dumps(problem(contacts=[contact(mu=None)])), "contacts[0].mu")
+        self.refused(json.dumps([1, 2]), "problem")
+
+    def test_zero_normal(self):
+        self.refused(json.dumps(problem(contacts=[contact(normal=[0, 0, 0])])), "contacts[0].normal")
+
+    def test_tangent_parallel_to_normal(self):
+        self.refused(json.dumps(problem(contacts=[contact(tangent=[2, 0, 0])])), "contacts[0].tangent")
+
+    def test_mu_not_positive(self):
+        msg = self.refused(json.dumps(problem(contacts=[contact(), contact(), contact(mu=-0.1)])), "contacts[2].mu")
+        self.assertIn("must be > 0 for point_friction, got -0.1", msg)
+        self.refused(json.dumps(problem(contacts=[contact(mu=0)])), "contacts[0].mu")
+        self.refused(json.dumps(problem(contacts=[contact(model="soft_elliptic", mu_torsion=-1)])), "contacts[0].mu_torsion")
+        self.refused(json.dumps(problem(contacts=[contact(model="soft_linear")])), "contacts[0].mu_torsion")
+
+    def test_missing_file_and_usage(self):
+        rc, out, err = run(["inspect", "/nonexistent/problem.json"])
+        self.assertEqual((rc, out), (2, ""))
+        self.assertIn("/nonexistent/problem.json", err)
+        rc, out, err = run(["inspect"])
+        self.assertEqual((rc, out), (2, ""))
+        rc, out, err = run([])
+        self.assertEqual((rc, out), (2, ""))
+
+    def test_unknown_fields_warn_but_work(self):
+        rc, out, err = run(["inspect", "-"], stdin=json.dumps(problem(colour="red")))
+        self.assertEqual(rc, 0, err)
+        self.assertIn("warning: colour: unknown field", err)
+        json.loads(out)
+
+
+class Inspect(unittest.TestCase):
+    def test_paper_example(self):
+        rc, out, err = run(["inspect", os.path.join(SRC, "examples", "paper_ball.json")])
+        self.assertEqual(rc, 0, err)
+        r = json.loads(out)
+        self.assertEqual(r["m"], 9)
+        self.assertEqual(r["rank"], 6)
+        self.assertEqual(len(r["singular_values"]), 6)
+        self.assertEqual([len(row) for row in r["grasp_map"]], [9] * 6)
+        self.assertEqual([len(row) for row in r["null_space"]], [3] * 9)
+        self.assertEqual([c["size"] for c in r["contacts"]], [1, 1, 4, 3])
+        self.assertEqual([c["model"] for c in r["contacts"]],
+                         ["frictionless", "frictionless", "soft_elliptic", "point_friction"])
+        # G times the null space is zero, and frames are right-handed.
+        G, N = r["grasp_map"], r["null_space"]
+        for i in range(6):
+            for j in range(3):
+                self.assertLess(abs(sum(G[i][l] * N[l][j] for l in range(9))), 1e-12)
+        for c in r["contacts"]:
+            t1, t2, n = c["t1"], c["t2"], c["n"]
+            cross = [t1[1] * t2[2] - t1[2] * t2[1], t1[2] * t2[0] - t1[0] * t2[2], t1[0] * t2[1] - t1[1] * t2[0]]
+            self.assertLess(max(abs(a - b) for a, b in zip(cross, n)), 1e-12)
+
+    def test_antipodal_rank(self):
+        rc, out, err = run(["inspect", "-"], stdin=json.dumps(problem()))
+        self.assertEqual(rc, 0, err)
+        r = json.loads(out)
+        self.assertEqual(r["rank"], 5)
+        self.assertEqual([len(row) for row in r["null_space"]], [1] * 6)
+
+    def test_help(self):
+        for args in (["--help"], ["inspect", "--help"]):
+            rc, out, err = run(args)
+            self.assertEqual(rc, 0)
+            self.assertIn("inspect", out)
+
+
+if __name__ == "__main__":
+    EXE = os.path.abspath(sys.argv.pop(1))
+    unittest.main(verbosity=2)

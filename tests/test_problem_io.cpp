@@ -1,0 +1,119 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "grasplmi/problem.hpp"
+
+using namespace grasplmi;
+
+namespace {
+std::string read(const std::string& rel) {
+  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/" + rel);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::string field_of(const std::string& text) {
+  try {
+    parse_problem(text);
+  } catch (const ProblemError& e) {
+    return e.field();
+  }
+  return "<accepted>";
+}
+}  // namespace
+
+TEST(ProblemIo, ReadsThePaperExample) {
+  std::vector<std::string> warnings;
+  const GraspProblem p = parse_problem(read("examples/paper_ball.json"), &warnings);
+  EXPECT_TRUE(warnings.empty());
+  ASSERT_EQ(p.contacts.size(), 4u);
+  EXPECT_EQ(p.wrench_size(), 9);
+  EXPECT_EQ(p.contacts[2].model, ContactModel::soft_elliptic);
+  EXPECT_DOUBLE_EQ(p.contacts[2].mu_torsion, 0.669);
+  ASSERT_TRUE(p.internal_basis.has_value());
+  EXPECT_EQ(p.internal_basis->rows(), 9);
+  EXPECT_EQ(p.internal_basis->cols(), 2);
+  ASSERT_TRUE(p.force_bounds.has_value());
+  EXPECT_EQ(p.force_bounds->upper, VecX::Constant(9, 10));
+  ASSERT_TRUE(p.objective.has_value());
+  EXPECT_EQ(p.objective->type, ObjectiveType::maxdet_all);
+  EXPECT_EQ(p.objective->weights, std::vector<double>(4, 0.01));
+  EXPECT_EQ(p.slacks().size(), 18);
+}
+
+TEST(ProblemIo, WriteThenReadGivesTheSameProblem) {
+  std::string text = read("examples/paper_ball.json");
+  // Add a hand with an unlimited side, so that nulls round-trip too.
+  text.insert(text.rfind('}'),
+              ", \"hand\": {\"jacobian\": [[1],[0],[0],[0],[0],[0],[0],[0],[2]], \"tau_min\": [null], \"tau_max\": [3]}");
+  const GraspProblem a = parse_problem(text);
+  const GraspProblem b = parse_problem(problem_to_json(a));
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (size_t i = 0; i < a.contacts.size(); ++i) {
+    EXPECT_EQ(a.contacts[i].model, b.contacts[i].model);
+    EXPECT_LT((a.contacts[i].position - b.contacts[i].position).norm(), 1e-15);
+    EXPECT_LT((a.contacts[i].frame.rotation() - b.contacts[i].frame.rotation()).norm(), 1e-14);
+    EXPECT_EQ(a.contacts[i].mu, b.contacts[i].mu);
+  }
+  EXPECT_EQ(a.wrench, b.wrench);
+  EXPECT_EQ(*a.internal_basis, *b.internal_basis);
+  EXPECT_EQ(a.hand->jacobian, b.hand->jacobian);
+  EXPECT_TRUE(std::isinf(b.hand->tau_min[0]));
+  EXPECT_EQ(b.hand->tau_max[0], 3);
+  EXPECT_EQ(a.objective->weights, b.objective->weights);
+}
+
+TEST(ProblemIo, BadInputNamesTheField) {
+  const std::string c = R"({"model": "point_friction", "position": [1,0,0], "normal": [-1,0,0], "mu": 0.5})";
+  auto with = [&](const std::string& extra) { return "{\"contacts\": [" + c + "]" + extra + "}"; };
+  EXPECT_EQ(field_of("{\"contacts\": [1,2"), "");
+  EXPECT_EQ(field_of("{}"), "contacts");
+  EXPECT_EQ(field_of(R"({"contacts": []})"), "contacts");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "glue", "position": [0,0,0], "normal": [1,0,0]}]})"), "contacts[0].model");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "point_friction", "position": [0,0,0], "normal": [1,0,0], "mu": -0.1}]})"),
+            "contacts[0].mu");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "point_friction", "position": [0,0,0], "normal": [1,0,0]}]})"),
+            "contacts[0].mu");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "soft_linear", "position": [0,0,0], "normal": [1,0,0], "mu": 1}]})"),
+            "contacts[0].mu_torsion");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "frictionless", "position": [0,0,0], "normal": [0,0,0]}]})"),
+            "contacts[0].normal");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "frictionless", "position": [0,0], "normal": [1,0,0]}]})"),
+            "contacts[0].position");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "frictionless", "position": [0,0,"a"], "normal": [1,0,0]}]})"),
+            "contacts[0].position[2]");
+  EXPECT_EQ(field_of(R"({"contacts": [{"model": "frictionless", "sphere": {"radius": 0, "u": 0, "v": 0}}]})"),
+            "contacts[0].sphere.radius");
+  EXPECT_EQ(field_of(with(R"(, "wrench": [1,2,3])")), "wrench");
+  EXPECT_EQ(field_of(with(R"(, "wrench": [1,2,3,4,5,1e999])")), "");  // number overflow: malformed
+  EXPECT_EQ(field_of(with(R"(, "force_bounds": {"lower": [1, 2]})")), "force_bounds.lower");
+  EXPECT_EQ(field_of(with(R"(, "hand": {"jacobian": [[1],[2]]})")), "hand.jacobian");
+  EXPECT_EQ(field_of(with(R"(, "hand": {"jacobian": [[1],[2],[3]], "tau_max": [1, 2]})")), "hand.tau_max");
+  EXPECT_EQ(field_of(with(R"(, "admissible_basis": [[1],[2]])")), "admissible_basis");
+  EXPECT_EQ(field_of(with(R"(, "internal_basis": [[1,0],[2],[0,1]])")), "internal_basis[1]");
+  EXPECT_EQ(field_of(with(R"(, "objective": {"type": "max_joy"})")), "objective.type");
+  EXPECT_EQ(field_of(with(R"(, "objective": {"type": "min_normal", "weights": -1})")), "objective.weights");
+  EXPECT_EQ(field_of(with(R"(, "solver": {"max_iterations": 0})")), "solver.max_iterations");
+  EXPECT_EQ(field_of(with("")), "<accepted>");
+}
+
+TEST(ProblemIo, UnknownFieldsAreWarnings) {
+  std::vector<std::string> warnings;
+  parse_problem(R"({"contacts": [{"model": "frictionless", "position": [1,0,0], "normal": [-1,0,0], "colour": 3}],
+                  "speed": 1})",
+                &warnings);
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_NE(warnings[0].find("speed"), std::string::npos);
+  EXPECT_NE(warnings[1].find("contacts[0].colour"), std::string::npos);
+}
+
+TEST(ProblemIo, Weights) {
+  EXPECT_EQ(parse_weights("0.5", 3), std::vector<double>(3, 0.5));
+  EXPECT_EQ(parse_weights("1,2,3", 3), (std::vector<double>{1, 2, 3}));
+  EXPECT_THROW(parse_weights("1,2", 3), ProblemError);
+  EXPECT_THROW(parse_weights("x", 3), ProblemError);
+  EXPECT_THROW(parse_weights("-1", 3), ProblemError);
+}
