@@ -31,6 +31,10 @@ add_library(grasplmi
   src/grasp.cpp
   src/problem_io.cpp
   src/report.cpp
+  src/analysis.cpp
+  src/solver/cones.cpp
+  src/solver/engine.cpp
+  src/solver/solver.cpp
 )
 add_library(grasplmi::grasplmi ALIAS grasplmi)
 target_include_directories(grasplmi PUBLIC

@@ -5,8 +5,10 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <memory>
 #include <sstream>
 
+#include "grasplmi/analysis.hpp"
 #include "grasplmi/problem.hpp"
 #include "grasplmi/report.hpp"
 
@@ -32,6 +34,32 @@ grasplmi::GraspProblem load(const std::string& path) {
   return p;
 }
 
+/// `--trace FILE.csv`: one row per interior-point iterate with, per contact,
+/// the normal force, the weighted tangential norm and the torsion.
+class TraceWriter {
+ public:
+  TraceWriter(const std::string& path, const grasplmi::GraspProblem& p) : out_(path), contacts_(p.contacts) {
+    if (!out_) throw grasplmi::ProblemError("--trace", "cannot write '" + path + "'");
+    out_ << "iteration,phase";
+    for (size_t i = 0; i < contacts_.size(); ++i)
+      out_ << ",normal_" << i + 1 << ",weighted_tangential_" << i + 1 << ",torsion_" << i + 1;
+    out_ << ",objective,gap\n";
+    out_.precision(12);
+  }
+  void operator()(const grasplmi::TraceRow& row) {
+    out_ << row.iteration << "," << (row.phase1 ? "feasibility" : "optimization");
+    for (const auto& c : grasplmi::contact_forces(contacts_, row.x))
+      out_ << "," << c.normal << "," << c.weighted_tangential << "," << c.torsion;
+    out_ << "," << row.objective << ",";
+    if (std::isfinite(row.gap)) out_ << row.gap;
+    out_ << "\n";
+  }
+
+ private:
+  std::ofstream out_;
+  std::vector<grasplmi::Contact> contacts_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -42,12 +70,44 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "grasplmi 0.1.0");
 
-  std::string file;
+  std::string file, trace, objective, weights;
+  const std::string file_help = "problem file (JSON), or - for standard input";
+  const std::string trace_help =
+      "write every interior-point iterate as CSV: per contact the normal force, the weighted tangential\n"
+      "norm and the torsion, then the objective and the certified gap (the data of the paper's Figs. 1-5)";
+
   auto* inspect = app.add_subcommand(
       "inspect",
       "Print the grasp model: m, rank and singular values of the grasp map G, G itself, an orthonormal\n"
       "null-space basis (m rows), each contact's frame (t1, t2, n), position, model and LMI block size.");
-  inspect->add_option("FILE", file, "problem file (JSON), or - for standard input")->required();
+  inspect->add_option("FILE", file, file_help)->required();
+
+  auto* closure = app.add_subcommand(
+      "closure",
+      "Problem 1, force closure: true iff rank G = 6 and an admissible strictly internal force exists.\n"
+      "margin = max lambda_min(P(x)) over admissible internal forces with sum of normal forces 1;\n"
+      "a 'no' carries a unit wrench that no admissible cone force can produce.");
+  closure->add_option("FILE", file, file_help)->required();
+  closure->add_option("--trace", trace, trace_help);
+
+  auto* feasibility = app.add_subcommand(
+      "feasibility",
+      "Problem 2, force feasibility: is there an admissible x with G x = F, in the friction cones and\n"
+      "within the effort limits and force bounds (D(x) >= 0)? margin = max lambda_min(D(x)) (null when\n"
+      "unbounded); a 'no' carries the Farkas multipliers that prove it.");
+  feasibility->add_option("FILE", file, file_help)->required();
+  feasibility->add_option("--trace", trace, trace_help);
+
+  auto* optimize = app.add_subcommand(
+      "optimize",
+      "Problem 3, force optimization with an objective of section IV; the interior-point method starts\n"
+      "from the point its feasibility phase found (Remark 4). Default objective: the file's, else maxdet_all.");
+  optimize->add_option("FILE", file, file_help)->required();
+  optimize->add_option("--objective", objective,
+                       "min_normal | maxdet_cones | maxdet_all | min_max_force | max_margin (overrides the file)");
+  optimize->add_option("--weights", weights,
+                       "weights d_i on the normal forces: one number, or one per contact separated by commas");
+  optimize->add_option("--trace", trace, trace_help);
 
   try {
     app.parse(argc, argv);
@@ -63,9 +123,36 @@ int main(int argc, char** argv) {
   }
 
   try {
+    const grasplmi::GraspProblem problem = load(file);
     if (inspect->parsed()) {
-      std::cout << grasplmi::inspect_json(load(file)) << "\n";
+      std::cout << grasplmi::inspect_json(problem) << "\n";
+      return 0;
     }
+    grasplmi::AnalysisOptions options;
+    std::unique_ptr<TraceWriter> writer;
+    if (!trace.empty()) {
+      writer = std::make_unique<TraceWriter>(trace, problem);
+      options.trace = [&writer](const grasplmi::TraceRow& row) { (*writer)(row); };
+    }
+    grasplmi::GraspResult result;
+    if (closure->parsed()) {
+      result = grasplmi::force_closure(problem, options);
+    } else if (feasibility->parsed()) {
+      result = grasplmi::force_feasibility(problem, options);
+    } else {
+      grasplmi::Objective obj = problem.objective_or_default();
+      if (!objective.empty()) {
+        const auto t = grasplmi::objective_type_from_string(objective);
+        if (!t)
+          throw grasplmi::ProblemError("--objective", "unknown objective \"" + objective +
+                                                          "\"; expected min_normal, maxdet_cones, maxdet_all, "
+                                                          "min_max_force or max_margin");
+        obj.type = *t;
+      }
+      if (!weights.empty()) obj.weights = grasplmi::parse_weights(weights, problem.contacts.size());
+      result = grasplmi::force_optimization(problem, obj, options);
+    }
+    std::cout << grasplmi::result_json(result) << "\n";
   } catch (const grasplmi::ProblemError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kBadInput;

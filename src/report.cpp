@@ -1,5 +1,9 @@
 #include "grasplmi/report.hpp"
 
+#include <cmath>
+
+#include "grasplmi/analysis.hpp"
+
 #include <nlohmann/json.hpp>
 
 namespace grasplmi {
@@ -9,7 +13,8 @@ using json = nlohmann::json;
 namespace {
 json vec_json(const Eigen::Ref<const VecX>& v) {
   json a = json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i] == 0.0 ? 0.0 : v[i]);  // no -0 in output
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    a.push_back(std::isfinite(v[i]) ? json(v[i] == 0.0 ? 0.0 : v[i]) : json());  // no -0, no NaN
   return a;
 }
 json rows_json(const MatX& M) {
@@ -17,7 +22,54 @@ json rows_json(const MatX& M) {
   for (Eigen::Index r = 0; r < M.rows(); ++r) a.push_back(vec_json(M.row(r).transpose()));
   return a;
 }
+json number(double v) { return std::isfinite(v) ? json(v == 0.0 ? 0.0 : v) : json(); }
+json optional_number(const std::optional<double>& v) { return v ? number(*v) : json(); }
 }  // namespace
+
+std::string result_json(const GraspResult& r, int indent) {
+  json out;
+  out["status"] = std::string(solver::to_string(r.status));
+  if (r.analysis == Analysis::closure) {
+    out["force_closure"] = r.force_closure;
+    out["rank"] = r.rank;
+  }
+  if (r.analysis != Analysis::optimize) out["margin"] = optional_number(r.margin);
+  if (r.analysis != Analysis::closure) out["feasible"] = r.feasible;
+  out["x"] = vec_json(r.x);
+  if (r.analysis == Analysis::optimize) {
+    out["objective"] = number(r.objective);
+    if (r.objective_type) out["objective_type"] = std::string(to_string(*r.objective_type));
+    if (r.margin) out["margin"] = optional_number(r.margin);
+  }
+  if (r.analysis != Analysis::closure) out["duality_gap"] = number(r.duality_gap);
+  out["equilibrium_residual"] = number(r.equilibrium_residual);
+  if (r.tau) out["tau"] = vec_json(*r.tau);
+  json contacts = json::array();
+  for (const auto& c : r.contacts)
+    contacts.push_back({{"normal", number(c.normal)},
+                        {"tangential", number(c.tangential)},
+                        {"torsion", number(c.torsion)},
+                        {"weighted_tangential", number(c.weighted_tangential)},
+                        {"cone_margin", number(c.cone_margin)}});
+  out["contacts"] = contacts;
+  if (r.certificate) {
+    json cert;
+    if (r.certificate->wrench) {
+      cert["wrench"] = vec_json(*r.certificate->wrench);
+    } else {
+      cert["y"] = vec_json(r.certificate->y);
+      json cones = json::array();
+      for (const auto& v : r.certificate->cone_duals) cones.push_back(vec_json(v));
+      cert["cone_duals"] = cones;
+      cert["limit_duals"] = vec_json(r.certificate->limit_duals);
+      cert["value"] = number(r.certificate->value);
+    }
+    out["certificate"] = cert;
+  }
+  out["iterations"] = r.iterations;
+  out["solve_time_us"] = number(r.solve_time_us);
+  return out.dump(indent);
+}
 
 std::string inspect_json(const GraspProblem& p, int indent) {
   const MatX G = grasp_map(p.contacts);

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "grasplmi/analysis.hpp"
 #include "grasplmi/problem.hpp"
 
 namespace grasplmi {
@@ -13,5 +14,9 @@ namespace grasplmi {
 /// values, grasp map, null space, contact frames and LMI block sizes).
 /// `indent < 0` prints one line.
 std::string inspect_json(const GraspProblem& problem, int indent = 2);
+
+/// The spec's output JSON for a result of closure, feasibility or
+/// optimize. `indent < 0` prints one line.
+std::string result_json(const GraspResult& result, int indent = 2);
 
 }  // namespace grasplmi

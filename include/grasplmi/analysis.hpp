@@ -1,0 +1,111 @@
+#pragma once
+/// \file analysis.hpp
+/// The paper's three grasp problems (section IV), connecting the grasp model
+/// to the conic solver: force closure (Problem 1), force feasibility
+/// (Problem 2) and force optimization (Problem 3) with every objective of
+/// the spec. Results carry everything the spec's output table lists.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grasplmi/problem.hpp"
+#include "grasplmi/solver/solver.hpp"
+
+namespace grasplmi {
+
+/// Per-contact summary of a contact wrench `x_i`.
+struct ContactForce {
+  double normal = 0;       ///< n
+  double tangential = 0;   ///< ||(t1, t2)||
+  double torsion = 0;      ///< tau (0 for point contacts)
+  double weighted_tangential = 0;  ///< ||x_it||_w of eq. (4), in force units
+  double cone_margin = 0;  ///< lambda_min(P_i(x_i))
+};
+std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x);
+
+/// Why a verdict is "no" (spec: `certificate`).
+struct Certificate {
+  /// Closure: a unit wrench no admissible cone force can produce.
+  std::optional<Vec6> wrench;
+  /// Feasibility: Farkas multipliers. For every x with G x = F (in the
+  /// admissible subspace) the identity
+  ///   sum_j s_j' w_j(x) + lambda' slack(x) = value_at_F - y'(G x - F)... (see README)
+  /// holds, while every term on the left is >= 0 for a feasible x and the
+  /// right side is < 0: so no feasible x exists.
+  VecX y;                           ///< multipliers of the equality rows (G x = F)
+  std::vector<VecX> cone_duals;     ///< per contact: its pieces' duals, stacked
+  VecX limit_duals;                 ///< per row of T(x)
+  double value = 0;                 ///< y'F - sum_j s_j' g_j > 0
+};
+
+/// What was analysed.
+enum class Analysis { closure, feasibility, optimize };
+
+/// The result of any of the three problems (spec's output table).
+struct GraspResult {
+  Analysis analysis = Analysis::optimize;
+  solver::Status status = solver::Status::not_solved;
+  bool feasible = false;
+  bool force_closure = false;
+  int rank = 0;
+  std::optional<double> margin;    ///< null where unbounded
+  VecX x;
+  double objective = 0;
+  double duality_gap = 0;
+  double equilibrium_residual = 0;
+  std::optional<VecX> tau;         ///< joint efforts when a hand is given
+  std::vector<ContactForce> contacts;
+  std::optional<Certificate> certificate;
+  int iterations = 0;
+  double solve_time_us = 0;
+  std::optional<ObjectiveType> objective_type;
+};
+
+/// What a trace sees at every interior-point iterate.
+struct TraceRow {
+  int iteration;
+  bool phase1;
+  const VecX& x;
+  double objective;
+  double gap;
+};
+using TraceCallback = std::function<void(const TraceRow&)>;
+
+/// Options shared by the analyses.
+struct AnalysisOptions {
+  TraceCallback trace;                 ///< every iterate, Phase I included
+  std::optional<solver::Settings> settings;  ///< overrides the problem file's `solver`
+};
+
+/// Problem 1: force closure. `force_closure` iff rank G = 6 and an
+/// admissible strictly internal force exists; `margin` is
+/// max lambda_min(P(x)) over admissible internal x with sum n_i = 1.
+GraspResult force_closure(const GraspProblem& problem, const AnalysisOptions& options = {});
+/// Problem 2: force feasibility; `margin` is max lambda_min(D(x)) over
+/// admissible x with G x = F (null where unbounded).
+GraspResult force_feasibility(const GraspProblem& problem, const AnalysisOptions& options = {});
+/// Problem 3: force optimization with `objective` (default: the problem's).
+GraspResult force_optimization(const GraspProblem& problem, const std::optional<Objective>& objective = std::nullopt,
+                               const AnalysisOptions& options = {});
+
+/// A stateful optimizer for sequences of nearby problems (contacts or wrench
+/// change a little each step): the formulation is built once, then each step
+/// updates the data and warm-starts from the last solution.
+class GraspSequence {
+ public:
+  GraspSequence(const GraspProblem& first, const Objective& objective, const AnalysisOptions& options = {});
+  ~GraspSequence();
+  GraspSequence(GraspSequence&&) noexcept;
+  GraspSequence& operator=(GraspSequence&&) noexcept;
+  /// Solves the next problem: same contact models, bases shapes and limits
+  /// layout as the first; geometry, wrench and bounds may change.
+  const GraspResult& solve(const GraspProblem& problem);
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+}  // namespace grasplmi

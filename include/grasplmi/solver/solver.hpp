@@ -1,0 +1,155 @@
+#pragma once
+/// \file solver.hpp
+/// An interior-point solver for the class of section IV of the paper:
+///
+///     minimize    c'y + sum_{j in L} w_j log det B_j(y)^-1
+///     subject to  A y = b,  B_j(y) >= 0 for every block j,
+///
+/// each block affine in y and a scalar, an arrow (second-order cone) or a
+/// small dense LMI (see cones.hpp). Blocks in L must be strictly positive
+/// definite. It knows nothing of grasps.
+///
+/// Method: a primal barrier (path-following) method on
+/// `F_mu(y) = c'y + sum_L w_j phi_j + mu sum_{not L} phi_j` with Newton steps
+/// on `A y = b`, started by the paper's Phase I (Optimization Problem 5,
+/// minimize t with B(y) + t I >= 0) unless a strictly feasible warm start is
+/// given. Every Newton step also yields a dual point that satisfies the dual
+/// equality exactly; whenever it lies in the dual cones, it certifies a
+/// bound on `objective - optimum` (see README, "Certificates"). A Newton
+/// system is solved by block elimination: variables that only small blocks
+/// share form independent groups, eliminated one by one onto a small dense
+/// Schur complement of the equality rows, the widely shared variables and
+/// the wide blocks, so that one iteration is linear in the number of groups.
+
+#include <chrono>
+#include <functional>
+#include <string_view>
+#include <vector>
+
+#include "grasplmi/solver/cones.hpp"
+
+namespace grasplmi::solver {
+
+/// One constraint block `B_j(y) >= 0`, through `w = offset + coef * y[vars]`.
+struct Block {
+  ConeKind kind = ConeKind::nonnegative;
+  int size = 1;                 ///< matrix size q (nonnegative: 1)
+  std::vector<int> vars;        ///< the variables it depends on
+  MatX coef;                    ///< dim x vars.size()
+  VecX offset;                  ///< dim
+  bool in_log_det = false;      ///< whether `weight * log det B_j^-1` is in the objective
+  double weight = 1.0;          ///< w_j > 0 when in_log_det
+};
+
+/// The problem data.
+struct Problem {
+  int num_variables = 0;
+  VecX c;              ///< num_variables
+  MatX A;              ///< equality rows x num_variables (may have 0 rows)
+  VecX b;
+  std::vector<Block> blocks;
+};
+
+/// Solver settings, each with its default. `validate()` throws
+/// std::invalid_argument naming a bad field.
+struct Settings {
+  double abstol = 1e-9;        ///< stop when the certified gap <= abstol
+  double reltol = 1e-9;        ///< ... or gap <= reltol * |objective|
+  int max_iterations = 200;    ///< Newton steps, Phase I included
+  double mu_factor = 12.0;     ///< barrier reduction per centering
+  /// Phase I only looks for a strictly feasible point (stops at t < 0,
+  /// Remark 4); when false, Phase I's optimum t* (the margin) is computed.
+  bool phase1_stop_early = true;
+  /// Treat y as a Phase I problem only: report the margin -t* and stop.
+  bool margin_only = false;
+  void validate() const;
+};
+
+enum class Status {
+  optimal,          ///< certified gap within tolerance
+  infeasible,       ///< Farkas certificate in `Result::certificate`
+  unbounded,        ///< a primal ray in `Result::ray`
+  max_iterations,   ///< iteration limit reached; best point returned
+  numerical_error,  ///< the Newton system or line search broke down
+  not_solved,       ///< no solve yet
+};
+std::string_view to_string(Status status);
+
+/// Iteration data passed to the callback after every Newton step.
+struct Iterate {
+  int iteration;      ///< counting Phase I steps
+  bool phase1;        ///< in Phase I (objective is t)
+  const VecX& y;      ///< current point (Phase I: without t)
+  double t;           ///< Phase I shift (0 in Phase II)
+  double objective;   ///< c'y + log-det terms (Phase I: t)
+  double gap;         ///< certified gap at this point, or +inf if none yet
+  double mu;          ///< barrier weight
+};
+using Callback = std::function<void(const Iterate&)>;
+
+/// Solve statistics.
+struct Info {
+  Status status = Status::not_solved;
+  int iterations = 0;        ///< all Newton steps
+  int phase1_iterations = 0;
+  double primal_objective = 0;
+  double dual_objective = 0;
+  double gap = 0;            ///< certified: primal - dual >= primal - optimum
+  double margin = 0;         ///< Phase I: max over y of min_j lambda_min(B_j(y)), when computed
+  bool margin_unbounded = false;
+  double setup_time_us = 0;
+  double solve_time_us = 0;
+};
+
+/// A Farkas certificate of infeasibility: `s_j` in the dual cones,
+/// `sum_j coef_j' s_j (scattered) + A' y_eq = 0` and
+/// `b' y_eq - sum_j offset_j' s_j > 0`.
+struct Certificate {
+  std::vector<VecX> s;
+  VecX y_eq;
+};
+
+struct Result {
+  VecX y;                     ///< primal solution
+  std::vector<VecX> s;        ///< dual variable of every block (vector form of its matrix dual)
+  VecX y_eq;                  ///< equality multipliers: c = sum coef' s + A' y_eq
+  Certificate certificate;    ///< filled when infeasible
+  VecX ray;                   ///< filled when unbounded: A r = 0, B_j's linear part at r in K_j, c'r < 0
+  Info info;
+};
+
+/// A solver sized once from a problem; solves reuse its workspace.
+class Solver {
+ public:
+  Solver();
+  ~Solver();
+  Solver(Solver&&) noexcept;
+  Solver& operator=(Solver&&) noexcept;
+
+  /// Allocates everything. Throws std::invalid_argument on malformed data.
+  void setup(const Problem& problem, const Settings& settings = {});
+  /// Replaces `c`, `A`, `b` and block offsets/coefficients of the same shape
+  /// (sequences of nearby problems) without allocating.
+  void update_linear_cost(const Eigen::Ref<const VecX>& c);
+  void update_equality(const Eigen::Ref<const MatX>& A, const Eigen::Ref<const VecX>& b);
+  void update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset);
+  void update_settings(const Settings& settings);
+
+  /// Solves from scratch (Phase I from the least-norm solution of A y = b).
+  const Result& solve();
+  /// Solves from a warm start; Phase I runs only if it is not strictly feasible.
+  const Result& solve(const Eigen::Ref<const VecX>& y_start);
+
+  void set_callback(Callback cb);
+  const Result& result() const;
+  const Problem& problem() const;
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+/// One-shot convenience.
+Result solve(const Problem& problem, const Settings& settings = {});
+
+}  // namespace grasplmi::solver

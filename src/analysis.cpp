@@ -1,0 +1,497 @@
+// The grasp problems as conic problems for the solver. Contact forces are
+// parametrized as x = x0 + V y: in the plain case x itself (V = I) with
+// G x = F as equality rows, so that every cone block touches one contact and
+// the solver's elimination keeps a solve linear in the number of contacts;
+// with an admissible basis J, x = J y; with the paper's internal basis,
+// x = G# F + V z and no equality rows (eq. 32).
+#include "grasplmi/analysis.hpp"
+
+#include <Eigen/QR>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace grasplmi {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+enum class Mode { closure, constraints };
+
+/// What each solver block stands for.
+struct BlockTag {
+  enum Kind { cone_piece, limit_row, force_norm } kind;
+  int contact = -1;
+  int row = -1;
+};
+
+struct Formulation {
+  int m = 0, r = 0;
+  bool identity = true;
+  VecX x0;
+  MatX V;
+  MatX G;
+  int extra = -1;  // min_max_force bound variable
+  solver::Problem problem;
+  std::vector<BlockTag> tags;
+  std::vector<int> offsets;
+  LinearSlacks slacks;
+  std::vector<int> equality_rows_of_G;  // number of leading rows that are G (0 with an internal basis)
+
+  VecX force(const Eigen::Ref<const VecX>& y) const {
+    if (identity) return y.head(m);
+    return x0 + V * y.head(r);
+  }
+};
+
+/// Appends a block `w = map * (x0 + V y)_rows` for x rows [row0, row0 + map.cols()).
+void add_x_block(Formulation& f, solver::ConeKind kind, int size, const MatX& map, int row0, bool in_log_det,
+                 BlockTag tag) {
+  solver::Block b;
+  b.kind = kind;
+  b.size = size;
+  b.in_log_det = in_log_det;
+  const int cols = static_cast<int>(map.cols());
+  if (f.identity) {
+    for (int a = 0; a < cols; ++a) b.vars.push_back(row0 + a);
+    b.coef = map;
+    b.offset = VecX::Zero(map.rows());
+  } else {
+    for (int a = 0; a < f.r; ++a) b.vars.push_back(a);
+    b.coef = map * f.V.middleRows(row0, cols);
+    b.offset = map * f.x0.segment(row0, cols);
+  }
+  f.problem.blocks.push_back(std::move(b));
+  f.tags.push_back(tag);
+}
+
+Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>& objective) {
+  Formulation f;
+  f.m = p.wrench_size();
+  f.offsets = wrench_offsets(p.contacts);
+  f.G = grasp_map(p.contacts);
+  const int k = static_cast<int>(p.contacts.size());
+
+  VecX ones_n = VecX::Zero(f.m);  // picks the normal components
+  for (int i = 0; i < k; ++i) ones_n[f.offsets[i] + normal_index(p.contacts[i].model)] = 1;
+
+  MatX A;
+  VecX b;
+  if (p.internal_basis) {
+    f.identity = false;
+    f.V = *p.internal_basis;
+    f.x0 = mode == Mode::closure ? VecX::Zero(f.m) : VecX(pseudo_inverse(f.G) * p.wrench);
+    f.r = static_cast<int>(f.V.cols());
+    if (mode == Mode::closure) {
+      A = ones_n.transpose() * f.V;
+      b = VecX::Ones(1);
+    } else {
+      A = MatX::Zero(0, f.r);
+      b = VecX::Zero(0);
+    }
+  } else if (p.admissible_basis) {
+    f.identity = false;
+    f.V = *p.admissible_basis;
+    f.x0 = VecX::Zero(f.m);
+    f.r = static_cast<int>(f.V.cols());
+    A.resize(mode == Mode::closure ? 7 : 6, f.r);
+    A.topRows(6) = f.G * f.V;
+    b = VecX::Zero(A.rows());
+    if (mode == Mode::closure) {
+      A.row(6) = ones_n.transpose() * f.V;
+      b[6] = 1;
+    } else {
+      b = p.wrench;
+    }
+  } else {
+    f.identity = true;
+    f.r = f.m;
+    f.x0 = VecX::Zero(f.m);
+    A.resize(mode == Mode::closure ? 7 : 6, f.m);
+    A.topRows(6) = f.G;
+    b = VecX::Zero(A.rows());
+    if (mode == Mode::closure) {
+      A.row(6) = ones_n.transpose();
+      b[6] = 1;
+    } else {
+      b = p.wrench;
+    }
+  }
+
+  const bool min_max = objective && objective->type == ObjectiveType::min_max_force;
+  const int nvar = f.r + (min_max ? 1 : 0);
+  if (min_max) f.extra = f.r;
+  f.problem.num_variables = nvar;
+  f.problem.A = MatX::Zero(A.rows(), nvar);
+  f.problem.A.leftCols(f.r) = A;
+  f.problem.b = b;
+  f.problem.c = VecX::Zero(nvar);
+
+  const bool cones_in_L = objective && (objective->type == ObjectiveType::maxdet_cones ||
+                                        objective->type == ObjectiveType::maxdet_all);
+  const bool limits_in_L = objective && objective->type == ObjectiveType::maxdet_all;
+
+  for (int i = 0; i < k; ++i) {
+    const FrictionCone cone(p.contacts[i]);
+    for (const ConePiece& piece : cone.pieces()) {
+      const auto kind = piece.kind == ConePiece::Kind::scalar ? solver::ConeKind::nonnegative : solver::ConeKind::arrow;
+      add_x_block(f, kind, piece.size(), piece.map, f.offsets[i], cones_in_L, {BlockTag::cone_piece, i, -1});
+    }
+  }
+  if (mode == Mode::constraints) {
+    f.slacks = p.slacks();
+    for (int row = 0; row < f.slacks.size(); ++row) {
+      const VecX a = f.slacks.A.row(row).transpose();
+      solver::Block blk;
+      blk.kind = solver::ConeKind::nonnegative;
+      blk.size = 1;
+      blk.in_log_det = limits_in_L;
+      if (f.identity) {
+        for (int v = 0; v < f.m; ++v)
+          if (a[v] != 0) blk.vars.push_back(v);
+        blk.coef.resize(1, static_cast<Eigen::Index>(blk.vars.size()));
+        for (size_t q = 0; q < blk.vars.size(); ++q) blk.coef(0, q) = a[blk.vars[q]];
+        blk.offset = VecX::Constant(1, f.slacks.b[row]);
+      } else {
+        for (int v = 0; v < f.r; ++v) blk.vars.push_back(v);
+        blk.coef = a.transpose() * f.V;
+        blk.offset = VecX::Constant(1, a.dot(f.x0) + f.slacks.b[row]);
+      }
+      f.problem.blocks.push_back(std::move(blk));
+      f.tags.push_back({BlockTag::limit_row, -1, row});
+    }
+  }
+  if (objective) {
+    if (min_max) {
+      // ||x_i|| <= s as the arrow block (s, x_i).
+      f.problem.c[f.extra] = 1;
+      for (int i = 0; i < k; ++i) {
+        const int mi = p.contacts[i].size();
+        MatX map = MatX::Zero(mi + 1, mi);
+        map.bottomRows(mi).setIdentity();
+        add_x_block(f, solver::ConeKind::arrow, mi + 1, map, f.offsets[i], false, {BlockTag::force_norm, i, -1});
+        solver::Block& blk = f.problem.blocks.back();
+        blk.vars.push_back(f.extra);
+        blk.coef.conservativeResize(Eigen::NoChange, blk.coef.cols() + 1);
+        blk.coef.col(blk.coef.cols() - 1) = VecX::Unit(mi + 1, 0);
+      }
+    } else if (objective->type != ObjectiveType::max_margin) {
+      VecX wn = VecX::Zero(f.m);
+      for (int i = 0; i < k; ++i) wn[f.offsets[i] + normal_index(p.contacts[i].model)] = objective->weights[i];
+      f.problem.c.head(f.r) = f.identity ? wn : VecX(f.V.transpose() * wn);
+    }
+  }
+  return f;
+}
+
+solver::Settings settings_for(const GraspProblem& p, const AnalysisOptions& o) {
+  if (o.settings) return *o.settings;
+  solver::Settings s;
+  s.abstol = p.solver.abstol;
+  s.reltol = p.solver.reltol;
+  s.max_iterations = std::max(p.solver.max_iterations, 1);
+  return s;
+}
+
+void attach_trace(solver::Solver& s, const Formulation& f, const AnalysisOptions& o) {
+  if (!o.trace) return;
+  s.set_callback([&f, &o](const solver::Iterate& it) {
+    const VecX x = f.force(it.y);
+    o.trace(TraceRow{it.iteration, it.phase1, x, it.objective, it.gap});
+  });
+}
+
+double objective_value(const GraspProblem& p, const Objective& obj, const VecX& x, const LinearSlacks& slacks) {
+  const auto off = wrench_offsets(p.contacts);
+  const int k = static_cast<int>(p.contacts.size());
+  double lin = 0;
+  for (int i = 0; i < k; ++i) lin += obj.weights[i] * x[off[i] + normal_index(p.contacts[i].model)];
+  double logdet_p = 0, margin = kInf, max_norm = 0;
+  for (int i = 0; i < k; ++i) {
+    const FrictionCone c(p.contacts[i]);
+    const auto xi = x.segment(off[i], p.contacts[i].size());
+    logdet_p += c.log_det(xi);
+    margin = std::min(margin, c.margin(xi));
+    max_norm = std::max(max_norm, xi.norm());
+  }
+  const VecX sl = slacks.evaluate(x);
+  double logdet_t = 0;
+  for (Eigen::Index j = 0; j < sl.size(); ++j) {
+    logdet_t += sl[j] > 0 ? std::log(sl[j]) : -kInf;
+    margin = std::min(margin, sl[j]);
+  }
+  switch (obj.type) {
+    case ObjectiveType::min_normal: return lin;
+    case ObjectiveType::maxdet_cones: return lin - logdet_p;
+    case ObjectiveType::maxdet_all: return lin - logdet_p - logdet_t;
+    case ObjectiveType::min_max_force: return max_norm;
+    case ObjectiveType::max_margin: return -margin;
+  }
+  return 0;
+}
+
+void fill_common(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr) {
+  r.status = sr.info.status;
+  r.x = f.force(sr.y);
+  r.equilibrium_residual = (f.G * r.x - p.wrench).cwiseAbs().maxCoeff();
+  r.contacts = contact_forces(p.contacts, r.x);
+  r.iterations = sr.info.iterations;
+  r.solve_time_us = sr.info.solve_time_us;
+  if (p.hand) r.tau = p.hand->joint_efforts(r.x);
+}
+
+/// The Farkas multipliers of a Phase I dual, grouped as the spec reports them.
+Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts) {
+  Certificate c;
+  const solver::Certificate& d = sr.certificate;
+  c.y = d.y_eq;
+  c.cone_duals.assign(contacts, VecX());
+  c.limit_duals = VecX::Zero(f.slacks.size());
+  double value = f.problem.b.dot(d.y_eq);
+  for (size_t j = 0; j < f.tags.size(); ++j) {
+    const BlockTag& t = f.tags[j];
+    value -= f.problem.blocks[j].offset.dot(d.s[j]);
+    if (t.kind == BlockTag::cone_piece) {
+      VecX& v = c.cone_duals[t.contact];
+      const Eigen::Index n0 = v.size();
+      v.conservativeResize(n0 + d.s[j].size());
+      v.tail(d.s[j].size()) = d.s[j];
+    } else if (t.kind == BlockTag::limit_row) {
+      c.limit_duals[t.row] = d.s[j][0];
+    }
+  }
+  c.value = value;
+  return c;
+}
+
+/// Sums each block's dual through its map back to x-space: sum_j M_j' s_j.
+VecX dual_in_x(const Formulation& f, const std::vector<VecX>& s) {
+  VecX g = VecX::Zero(f.m);
+  for (size_t j = 0; j < f.tags.size(); ++j) {
+    const BlockTag& t = f.tags[j];
+    if (t.kind != BlockTag::cone_piece) continue;
+    const solver::Block& blk = f.problem.blocks[j];
+    if (f.identity) {
+      for (size_t a = 0; a < blk.vars.size(); ++a) g[blk.vars[a]] += blk.coef.col(a).dot(s[j]);
+    }
+  }
+  return g;
+}
+
+}  // namespace
+
+std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x) {
+  std::vector<ContactForce> out;
+  const auto off = wrench_offsets(contacts);
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    const FrictionCone cone(contacts[i]);
+    const auto xi = x.segment(off[i], contacts[i].size());
+    ContactForce c;
+    c.normal = xi[normal_index(contacts[i].model)];
+    if (contacts[i].model != ContactModel::frictionless) c.tangential = std::hypot(xi[0], xi[1]);
+    if (has_torsion(contacts[i].model)) c.torsion = xi[3];
+    c.weighted_tangential = cone.weighted_tangential(xi);
+    c.cone_margin = cone.margin(xi);
+    out.push_back(c);
+  }
+  return out;
+}
+
+GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
+  Formulation f = formulate(p, Mode::closure, std::nullopt);
+  GraspResult r;
+  r.analysis = Analysis::closure;
+  const GraspMapAnalysis ga = analyze_grasp_map(f.G);
+  r.rank = ga.rank;
+  solver::Settings s = settings_for(p, o);
+  s.margin_only = true;
+  solver::Solver sv;
+  sv.setup(f.problem, s);
+  attach_trace(sv, f, o);
+  const solver::Result& sr = sv.solve();
+  GraspResult& res = r;
+  fill_common(res, p, f, sr);
+  res.equilibrium_residual = (f.G * res.x).cwiseAbs().maxCoeff();  // internal: F = 0
+  res.duality_gap = sr.info.gap;
+  if (sr.info.status == solver::Status::optimal || sr.info.status == solver::Status::infeasible) {
+    res.margin = sr.info.margin;
+  } else if (sr.info.status == solver::Status::unbounded) {
+    res.margin = std::nullopt;
+  } else {
+    res.margin = sr.info.margin;
+  }
+  const bool internal_exists = sr.info.status == solver::Status::optimal && sr.info.margin > 1e-9;
+  res.force_closure = ga.rank == 6 && internal_exists;
+  res.feasible = internal_exists;
+  if (!res.force_closure) {
+    Certificate c;
+    if (ga.rank < 6) {
+      c.wrench = Vec6(ga.range_complement.col(0));
+    } else {
+      // From the dual: for every admissible cone force x, u' G x <= 0, so the
+      // wrench u is out of reach.
+      Vec6 u = Vec6::Zero();
+      if (f.identity || p.admissible_basis) {
+        u = sr.y_eq.head(6);
+      } else {
+        const VecX h = dual_in_x(f, sr.s);
+        u = -(f.G.transpose()).colPivHouseholderQr().solve(h);
+      }
+      if (u.norm() > 0) u.normalize();
+      c.wrench = u;
+    }
+    res.certificate = c;
+  }
+  return r;
+}
+
+GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
+  Formulation f = formulate(p, Mode::constraints, std::nullopt);
+  GraspResult r;
+  r.analysis = Analysis::feasibility;
+  r.rank = analyze_grasp_map(f.G).rank;
+  solver::Settings s = settings_for(p, o);
+  s.margin_only = true;
+  solver::Solver sv;
+  sv.setup(f.problem, s);
+  attach_trace(sv, f, o);
+  const solver::Result& sr = sv.solve();
+  fill_common(r, p, f, sr);
+  r.duality_gap = sr.info.gap;
+  const double tol = 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff());
+  switch (sr.info.status) {
+    case solver::Status::unbounded:
+      r.feasible = true;
+      r.margin = std::nullopt;
+      r.duality_gap = kInf;
+      break;
+    case solver::Status::optimal:
+      r.margin = sr.info.margin;
+      r.feasible = sr.info.margin >= -tol;
+      if (!r.feasible) r.status = solver::Status::infeasible;
+      break;
+    case solver::Status::infeasible:  // A y = b itself inconsistent
+      r.margin = std::nullopt;
+      r.feasible = false;
+      break;
+    default:
+      r.margin = sr.info.margin;
+      r.feasible = false;
+  }
+  if (!r.feasible) r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+  return r;
+}
+
+GraspResult force_optimization(const GraspProblem& p, const std::optional<Objective>& objective_in,
+                               const AnalysisOptions& o) {
+  const Objective obj = objective_in ? *objective_in : p.objective_or_default();
+  if (obj.weights.size() != p.contacts.size())
+    throw ProblemError("objective.weights", "expected " + std::to_string(p.contacts.size()) + " weights, got " +
+                                                std::to_string(obj.weights.size()));
+  Formulation f = formulate(p, Mode::constraints, obj);
+  GraspResult r;
+  r.analysis = Analysis::optimize;
+  r.objective_type = obj.type;
+  r.rank = analyze_grasp_map(f.G).rank;
+  solver::Settings s = settings_for(p, o);
+  s.margin_only = obj.type == ObjectiveType::max_margin;
+  solver::Solver sv;
+  sv.setup(f.problem, s);
+  attach_trace(sv, f, o);
+  const solver::Result& sr = sv.solve();
+  fill_common(r, p, f, sr);
+  r.duality_gap = sr.info.gap;
+  const double tol = 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff());
+  if (obj.type == ObjectiveType::max_margin) {
+    r.margin = sr.info.status == solver::Status::unbounded ? std::nullopt : std::optional<double>(sr.info.margin);
+    r.feasible = sr.info.status == solver::Status::unbounded ||
+                 (sr.info.status == solver::Status::optimal && sr.info.margin >= -tol);
+    if (sr.info.status == solver::Status::optimal && !r.feasible) r.status = solver::Status::infeasible;
+  } else {
+    r.feasible = sr.info.status != solver::Status::infeasible;
+    if (sr.info.status == solver::Status::infeasible) {
+      // Phase I ended without a strictly feasible point: a non-strict one may
+      // still exist (margin 0).
+      r.feasible = sr.info.margin >= -tol && sr.info.dual_objective <= 0;
+    }
+  }
+  r.objective = objective_value(p, obj, r.x, f.slacks);
+  if (sr.info.status == solver::Status::unbounded) r.objective = -kInf;
+  if (r.status == solver::Status::infeasible) r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+struct GraspSequence::Impl {
+  Objective objective;
+  AnalysisOptions options;
+  Formulation f;
+  solver::Solver solver;
+  GraspResult result;
+  VecX last_x;
+  bool have_last = false;
+};
+
+GraspSequence::GraspSequence(const GraspProblem& first, const Objective& objective, const AnalysisOptions& options)
+    : impl_(new Impl) {
+  impl_->objective = objective;
+  impl_->options = options;
+  impl_->f = formulate(first, Mode::constraints, objective);
+  solver::Settings s = settings_for(first, options);
+  s.margin_only = objective.type == ObjectiveType::max_margin;
+  impl_->solver.setup(impl_->f.problem, s);
+  attach_trace(impl_->solver, impl_->f, impl_->options);
+}
+GraspSequence::~GraspSequence() { delete impl_; }
+GraspSequence::GraspSequence(GraspSequence&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
+GraspSequence& GraspSequence::operator=(GraspSequence&& o) noexcept {
+  std::swap(impl_, o.impl_);
+  return *this;
+}
+
+const GraspResult& GraspSequence::solve(const GraspProblem& p) {
+  Impl& s = *impl_;
+  Formulation next = formulate(p, Mode::constraints, s.objective);
+  if (next.problem.num_variables != s.f.problem.num_variables || next.problem.A.rows() != s.f.problem.A.rows() ||
+      next.problem.blocks.size() != s.f.problem.blocks.size())
+    throw ProblemError("", "GraspSequence: the problem's shape changed; start a new sequence");
+  s.solver.update_linear_cost(next.problem.c);
+  s.solver.update_equality(next.problem.A, next.problem.b);
+  for (size_t j = 0; j < next.problem.blocks.size(); ++j)
+    s.solver.update_block(static_cast<int>(j), next.problem.blocks[j].coef, next.problem.blocks[j].offset);
+  s.f = std::move(next);
+  const solver::Result* sr;
+  if (s.have_last) {
+    VecX y0 = VecX::Zero(s.f.problem.num_variables);
+    if (s.f.identity) {
+      y0.head(s.f.m) = s.last_x;
+    } else {
+      y0.head(s.f.r) = s.f.V.colPivHouseholderQr().solve(s.last_x - s.f.x0);
+    }
+    if (s.f.extra >= 0) {
+      double mx = 0;
+      for (int i = 0; i + 1 < static_cast<int>(s.f.offsets.size()); ++i)
+        mx = std::max(mx, s.last_x.segment(s.f.offsets[i], s.f.offsets[i + 1] - s.f.offsets[i]).norm());
+      y0[s.f.extra] = 1.01 * mx + 1e-9;
+    }
+    sr = &s.solver.solve(y0);
+  } else {
+    sr = &s.solver.solve();
+  }
+  GraspResult& r = s.result;
+  r = GraspResult{};
+  r.analysis = Analysis::optimize;
+  r.objective_type = s.objective.type;
+  r.rank = analyze_grasp_map(s.f.G).rank;
+  fill_common(r, p, s.f, *sr);
+  r.duality_gap = sr->info.gap;
+  r.feasible = sr->info.status == solver::Status::optimal;
+  r.objective = objective_value(p, s.objective, r.x, s.f.slacks);
+  if (r.feasible) {
+    s.last_x = r.x;
+    s.have_last = true;
+  }
+  return r;
+}
+
+}  // namespace grasplmi

@@ -1,0 +1,161 @@
+#include "grasplmi/solver/cones.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace grasplmi::solver {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Smallest positive root of `g a^2 + 2 b a + s` (s > 0), or +inf.
+double first_positive_root(double s, double b, double g) {
+  if (g == 0.0) return b < 0 ? -s / (2 * b) : kInf;
+  const double disc = b * b - g * s;
+  if (disc < 0) return kInf;  // only when g > 0: the quadratic stays positive
+  const double sq = std::sqrt(disc);
+  // Stable roots: r1 = (-b - sign(b) sq) / g, r2 = s / (g r1).
+  const double qq = -(b + std::copysign(sq, b));
+  double r1 = qq / g, r2 = qq != 0.0 ? s / qq : kInf;
+  double best = kInf;
+  if (r1 > 0) best = std::min(best, r1);
+  if (r2 > 0) best = std::min(best, r2);
+  return best;
+}
+}  // namespace
+
+Cone::Cone(ConeKind kind, int q) : kind_(kind), q_(q), dim_(cone_dim(kind, q)) {
+  if (kind_ == ConeKind::semidefinite) {
+    W_.resize(q, q);
+    Winv_.resize(q, q);
+    D_.resize(q, q);
+    llt_ = Eigen::LLT<MatX>(q);
+    eig_ = Eigen::SelfAdjointEigenSolver<MatX>(q);
+  }
+}
+
+void Cone::identity(Eigen::Ref<VecX> e) const {
+  e.setZero();
+  if (kind_ == ConeKind::semidefinite) {
+    for (int i = 0; i < q_; ++i) e[i * q_ + i] = 1.0;
+  } else {
+    e[0] = 1.0;
+  }
+}
+
+double Cone::margin(const Eigen::Ref<const VecX>& w) {
+  switch (kind_) {
+    case ConeKind::nonnegative: return w[0];
+    case ConeKind::arrow: return q_ == 1 ? w[0] : w[0] - w.tail(q_ - 1).norm();
+    case ConeKind::semidefinite:
+      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
+      eig_.compute(W_, Eigen::EigenvaluesOnly);
+      return eig_.eigenvalues()[0];
+  }
+  return -kInf;
+}
+
+double Cone::log_det(const Eigen::Ref<const VecX>& w) {
+  switch (kind_) {
+    case ConeKind::nonnegative: return w[0] > 0 ? std::log(w[0]) : -kInf;
+    case ConeKind::arrow: {
+      const double a = w[0];
+      if (!(a > 0)) return -kInf;
+      if (q_ == 1) return std::log(a);
+      const double s = a * a - w.tail(q_ - 1).squaredNorm();
+      if (!(s > 0)) return -kInf;
+      return (q_ - 2) * std::log(a) + std::log(s);
+    }
+    case ConeKind::semidefinite: {
+      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
+      llt_.compute(W_);
+      if (llt_.info() != Eigen::Success) return -kInf;
+      const auto& L = llt_.matrixLLT();
+      double s = 0;
+      for (int i = 0; i < q_; ++i) {
+        if (!(L(i, i) > 0)) return -kInf;
+        s += std::log(L(i, i));
+      }
+      return 2 * s;
+    }
+  }
+  return -kInf;
+}
+
+void Cone::derivatives(const Eigen::Ref<const VecX>& w, Eigen::Ref<VecX> grad, Eigen::Ref<MatX> hess) {
+  switch (kind_) {
+    case ConeKind::nonnegative:
+      grad[0] = -1.0 / w[0];
+      hess(0, 0) = 1.0 / (w[0] * w[0]);
+      return;
+    case ConeKind::arrow: {
+      const double a = w[0];
+      if (q_ == 1) {
+        grad[0] = -1.0 / a;
+        hess(0, 0) = 1.0 / (a * a);
+        return;
+      }
+      const int n = q_ - 1;
+      const auto u = w.tail(n);
+      const double s = a * a - u.squaredNorm();
+      const double k = q_ - 2.0;
+      // psi = k log a + log s; phi = -psi.
+      grad[0] = -(k / a + 2 * a / s);
+      grad.tail(n) = (2.0 / s) * u;
+      hess(0, 0) = k / (a * a) - 2.0 / s + 4 * a * a / (s * s);
+      hess.block(1, 0, n, 1) = (-4 * a / (s * s)) * u;
+      hess.block(0, 1, 1, n) = hess.block(1, 0, n, 1).transpose();
+      hess.bottomRightCorner(n, n).noalias() = (4.0 / (s * s)) * u * u.transpose();
+      hess.bottomRightCorner(n, n).diagonal().array() += 2.0 / s;
+      return;
+    }
+    case ConeKind::semidefinite: {
+      // grad_ij = -(W^-1)_ij, Hess[(ij),(kl)] = (W^-1)_ik (W^-1)_lj, acting on
+      // the full column-major vectorization (symmetric directions only).
+      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
+      llt_.compute(W_);
+      Winv_.setIdentity();
+      llt_.solveInPlace(Winv_);
+      for (int j = 0; j < q_; ++j)
+        for (int i = 0; i < q_; ++i) grad[j * q_ + i] = -Winv_(i, j);
+      for (int j = 0; j < q_; ++j)
+        for (int i = 0; i < q_; ++i)
+          for (int l = 0; l < q_; ++l)
+            for (int k = 0; k < q_; ++k) hess(j * q_ + i, l * q_ + k) = Winv_(i, k) * Winv_(l, j);
+      return;
+    }
+  }
+}
+
+double Cone::max_step(const Eigen::Ref<const VecX>& w, const Eigen::Ref<const VecX>& d) {
+  switch (kind_) {
+    case ConeKind::nonnegative: return d[0] < 0 ? -w[0] / d[0] : kInf;
+    case ConeKind::arrow: {
+      if (q_ == 1) return d[0] < 0 ? -w[0] / d[0] : kInf;
+      const int n = q_ - 1;
+      // (a + t da)^2 - ||u + t du||^2 stays positive up to its first positive
+      // root; the cone's a > 0 side cannot be left without crossing it.
+      const double s = w[0] * w[0] - w.tail(n).squaredNorm();
+      const double b = w[0] * d[0] - w.tail(n).dot(d.tail(n));
+      const double g = d[0] * d[0] - d.tail(n).squaredNorm();
+      double t = first_positive_root(std::max(s, 0.0), b, g);
+      if (d[0] < 0) t = std::min(t, -w[0] / d[0]);
+      return t;
+    }
+    case ConeKind::semidefinite: {
+      // Largest t with L^-1 (W + t D) L^-T >= 0, i.e. 1 / max(0, -lambda_min(L^-1 D L^-T)).
+      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
+      llt_.compute(W_);
+      D_ = Eigen::Map<const MatX>(d.data(), q_, q_);
+      llt_.matrixL().solveInPlace(D_);
+      Winv_ = D_.transpose();
+      llt_.matrixL().solveInPlace(Winv_);
+      eig_.compute(Winv_, Eigen::EigenvaluesOnly);
+      const double lmin = eig_.eigenvalues()[0];
+      return lmin < 0 ? -1.0 / lmin : kInf;
+    }
+  }
+  return kInf;
+}
+
+}  // namespace grasplmi::solver

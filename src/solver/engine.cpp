@@ -1,0 +1,361 @@
+#include "engine.hpp"
+
+#include <Eigen/QR>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace grasplmi::solver::detail {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A block touching more (non-global) variables than this is eliminated
+// through auxiliary rows instead of merging its variables into one group.
+constexpr int kWideVariables = 16;
+// A variable shared by more blocks than this joins the dense Schur part.
+constexpr int kGlobalBlocks = 32;
+constexpr double kProximal = 1e-13;
+
+int find(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+}  // namespace
+
+void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std::vector<Block>& blocks) {
+  p_ = p;
+  me_ = static_cast<int>(A.rows());
+  c_ = c;
+  A_ = A;
+  b_ = b;
+  blocks_.clear();
+  blocks_.resize(blocks.size());
+  nu_ = 0;
+  for (size_t j = 0; j < blocks.size(); ++j) {
+    const Block& in = blocks[j];
+    BlockWork& bw = blocks_[j];
+    bw.cone = Cone(in.kind, in.size);
+    bw.dim = bw.cone.dim();
+    bw.vars = in.vars;
+    bw.coef = in.coef;
+    bw.offset = in.offset;
+    bw.in_log_det = in.in_log_det;
+    bw.weight = in.weight;
+    const int nv = static_cast<int>(in.vars.size());
+    bw.w.resize(bw.dim);
+    bw.d.resize(bw.dim);
+    bw.g.resize(bw.dim);
+    bw.s.resize(bw.dim);
+    bw.wt.resize(bw.dim);
+    bw.H.resize(bw.dim, bw.dim);
+    bw.Hc.resize(bw.dim, nv);
+    bw.Hinv.resize(bw.dim, bw.dim);
+    bw.llt = Eigen::LLT<MatX>(bw.dim);
+    if (!in.in_log_det) nu_ += in.size;
+  }
+  classify();
+  grad_.resize(p_);
+  dy_.resize(p_);
+  y_eq_.resize(me_);
+  rc_.resize(nc_);
+  sol_.resize(nc_);
+  resid_.resize(me_);
+  C_.resize(nc_, nc_);
+  S_.resize(nc_, nc_);
+  lu_ = Eigen::PartialPivLU<MatX>(nc_);
+}
+
+void Engine::classify() {
+  std::vector<int> count(p_, 0);
+  for (const auto& bw : blocks_)
+    for (int v : bw.vars) ++count[v];
+  std::vector<char> global(p_, 0);
+  for (int v = 0; v < p_; ++v) global[v] = count[v] > kGlobalBlocks || count[v] == 0;
+
+  // Repeat until every group's Hessian is structurally nonsingular: a group
+  // whose blocks do not determine all its variables goes global.
+  for (;;) {
+    std::vector<int> parent(p_);
+    std::iota(parent.begin(), parent.end(), 0);
+    std::vector<char> covered(p_, 0);
+    for (auto& bw : blocks_) {
+      int nlocal = 0;
+      for (int v : bw.vars) nlocal += !global[v];
+      if (nlocal == 0) {
+        bw.cls = BlockWork::global_only;
+      } else if (nlocal > kWideVariables) {
+        bw.cls = BlockWork::wide;
+      } else {
+        bw.cls = BlockWork::local;
+        int first = -1;
+        for (int v : bw.vars) {
+          if (global[v]) continue;
+          covered[v] = 1;
+          if (first < 0) first = v;
+          else parent[find(parent, v)] = find(parent, first);
+        }
+      }
+    }
+    bool changed = false;
+    for (int v = 0; v < p_; ++v)
+      if (!global[v] && !covered[v]) global[v] = 1, changed = true;
+    if (changed) continue;
+
+    // Build groups.
+    groups_.clear();
+    var_group_.assign(p_, -1);
+    var_local_.assign(p_, -1);
+    var_global_.assign(p_, -1);
+    globals_.clear();
+    std::vector<int> root_group(p_, -1);
+    for (int v = 0; v < p_; ++v) {
+      if (global[v]) {
+        var_global_[v] = static_cast<int>(globals_.size());
+        globals_.push_back(v);
+        continue;
+      }
+      const int r = find(parent, v);
+      if (root_group[r] < 0) {
+        root_group[r] = static_cast<int>(groups_.size());
+        groups_.emplace_back();
+      }
+      Group& g = groups_[root_group[r]];
+      var_group_[v] = root_group[r];
+      var_local_[v] = static_cast<int>(g.vars.size());
+      g.vars.push_back(v);
+    }
+    // Rank check of each group's stacked block maps.
+    std::vector<MatX> stacked(groups_.size());
+    std::vector<int> rows(groups_.size(), 0);
+    for (auto& bw : blocks_)
+      if (bw.cls == BlockWork::local) {
+        for (int v : bw.vars)
+          if (!global[v]) {
+            bw.group = var_group_[v];
+            break;
+          }
+        rows[bw.group] += bw.dim;
+      }
+    for (size_t gi = 0; gi < groups_.size(); ++gi) stacked[gi] = MatX::Zero(rows[gi], groups_[gi].vars.size());
+    std::vector<int> at(groups_.size(), 0);
+    for (auto& bw : blocks_) {
+      if (bw.cls != BlockWork::local) continue;
+      for (size_t a = 0; a < bw.vars.size(); ++a) {
+        const int v = bw.vars[a];
+        if (global[v]) continue;
+        stacked[bw.group].block(at[bw.group], var_local_[v], bw.dim, 1) = bw.coef.col(a);
+      }
+      at[bw.group] += bw.dim;
+    }
+    for (size_t gi = 0; gi < groups_.size(); ++gi) {
+      Eigen::ColPivHouseholderQR<MatX> qr(stacked[gi]);
+      qr.setThreshold(1e-12);
+      if (qr.rank() < static_cast<int>(groups_[gi].vars.size())) {
+        for (int v : groups_[gi].vars) global[v] = 1;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+
+  nG_ = static_cast<int>(globals_.size());
+  int aux = nG_ + me_;
+  for (auto& bw : blocks_)
+    if (bw.cls == BlockWork::wide) {
+      bw.aux = aux;
+      aux += bw.dim;
+    }
+  nc_ = aux;
+  for (auto& g : groups_) {
+    const int pg = static_cast<int>(g.vars.size());
+    g.H.resize(pg, pg);
+    g.B.resize(pg, nc_);
+    g.X.resize(pg, nc_);
+    g.r.resize(pg);
+    g.u.resize(pg);
+    g.llt = Eigen::LLT<MatX>(pg);
+  }
+}
+
+double Engine::evaluate(const Eigen::Ref<const VecX>& y) {
+  double m = kInf;
+  for (auto& bw : blocks_) {
+    bw.w = bw.offset;
+    for (size_t a = 0; a < bw.vars.size(); ++a) bw.w.noalias() += y[bw.vars[a]] * bw.coef.col(a);
+    m = std::min(m, bw.cone.margin(bw.w));
+  }
+  return m;
+}
+
+double Engine::objective(const Eigen::Ref<const VecX>& y) {
+  double f = c_.dot(y);
+  for (auto& bw : blocks_)
+    if (bw.in_log_det) f -= bw.weight * bw.cone.log_det(bw.w);
+  return f;
+}
+
+double Engine::merit(double alpha, double mu) {
+  double f = alpha * c_.dot(dy_);
+  for (auto& bw : blocks_) {
+    bw.wt = bw.w + alpha * bw.d;
+    const double ld = bw.cone.log_det(bw.wt);
+    if (!std::isfinite(ld)) return kInf;
+    f -= (bw.in_log_det ? bw.weight : mu) * ld;
+  }
+  return f;
+}
+
+bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
+  grad_ = c_;
+  for (auto& g : groups_) {
+    g.H.setZero();
+    g.B.setZero();
+  }
+  C_.setZero();
+
+  for (auto& bw : blocks_) {
+    const double rho = bw.in_log_det ? bw.weight : mu;
+    bw.cone.derivatives(bw.w, bw.g, bw.H);
+    const int nv = static_cast<int>(bw.vars.size());
+    for (int a = 0; a < nv; ++a) grad_[bw.vars[a]] += rho * bw.coef.col(a).dot(bw.g);
+    if (bw.cls == BlockWork::wide) {
+      // Auxiliary rows sigma = rho H U' dy; -(rho H)^-1 on their diagonal.
+      bw.llt.compute(bw.H);
+      if (bw.llt.info() != Eigen::Success) return false;
+      bw.Hinv.setIdentity();
+      bw.llt.solveInPlace(bw.Hinv);
+      C_.block(bw.aux, bw.aux, bw.dim, bw.dim) = (-1.0 / rho) * bw.Hinv;
+      for (int a = 0; a < nv; ++a) {
+        const int v = bw.vars[a];
+        if (var_group_[v] >= 0) {
+          groups_[var_group_[v]].B.block(var_local_[v], bw.aux, 1, bw.dim) += bw.coef.col(a).transpose();
+        } else {
+          const int gi = var_global_[v];
+          C_.block(gi, bw.aux, 1, bw.dim) += bw.coef.col(a).transpose();
+          C_.block(bw.aux, gi, bw.dim, 1) += bw.coef.col(a);
+        }
+      }
+      continue;
+    }
+    bw.Hc.noalias() = rho * bw.H * bw.coef;
+    for (int a = 0; a < nv; ++a) {
+      const int va = bw.vars[a];
+      for (int bb = 0; bb < nv; ++bb) {
+        const int vb = bw.vars[bb];
+        const double h = bw.coef.col(a).dot(bw.Hc.col(bb));
+        const int ga = var_group_[va], gb = var_group_[vb];
+        if (ga >= 0 && gb >= 0) {
+          groups_[ga].H(var_local_[va], var_local_[vb]) += h;
+        } else if (ga >= 0) {
+          groups_[ga].B(var_local_[va], var_global_[vb]) += h;
+        } else if (gb < 0) {
+          C_(var_global_[va], var_global_[vb]) += h;
+        }
+      }
+    }
+  }
+  // Equality rows.
+  for (int v = 0; v < p_; ++v) {
+    const int g = var_group_[v];
+    if (g >= 0) {
+      groups_[g].B.block(var_local_[v], nG_, 1, me_) = A_.col(v).transpose();
+    } else {
+      const int gi = var_global_[v];
+      C_.block(gi, nG_, 1, me_) = A_.col(v).transpose();
+      C_.block(nG_, gi, me_, 1) = A_.col(v);
+    }
+  }
+  resid_.noalias() = b_ - A_ * y;
+  rc_.setZero();
+  for (int gi = 0; gi < nG_; ++gi) rc_[gi] = -grad_[globals_[gi]];
+  rc_.segment(nG_, me_) = resid_;
+
+  // A tiny proximal term keeps directions that no block sees (w constant)
+  // solvable: along them the step becomes long and the objective decides.
+  for (int gi = 0; gi < nG_; ++gi) C_(gi, gi) += kProximal * (1.0 + std::abs(C_(gi, gi)));
+  // Eliminate each group onto the coupling system.
+  S_ = C_;
+  for (auto& g : groups_) {
+    g.llt.compute(g.H);
+    if (g.llt.info() != Eigen::Success) return false;
+    for (size_t a = 0; a < g.vars.size(); ++a) g.r[a] = -grad_[g.vars[a]];
+    g.X = g.B;
+    g.llt.solveInPlace(g.X);
+    g.u = g.r;
+    g.llt.solveInPlace(g.u);
+    S_.noalias() -= g.B.transpose() * g.X;
+    rc_.noalias() -= g.B.transpose() * g.u;
+  }
+  if (nc_ > 0) {
+    lu_.compute(S_);
+    sol_ = lu_.solve(rc_);
+    if (!sol_.allFinite()) return false;
+  }
+  for (auto& g : groups_) {
+    g.u.noalias() -= g.X * sol_;
+    for (size_t a = 0; a < g.vars.size(); ++a) dy_[g.vars[a]] = g.u[a];
+  }
+  for (int gi = 0; gi < nG_; ++gi) dy_[globals_[gi]] = sol_[gi];
+  y_eq_ = -sol_.segment(nG_, me_);
+  if (!dy_.allFinite()) return false;
+
+  lambda2_ = 0;
+  for (auto& bw : blocks_) {
+    bw.d.setZero();
+    for (size_t a = 0; a < bw.vars.size(); ++a) bw.d.noalias() += dy_[bw.vars[a]] * bw.coef.col(a);
+    const double rho = bw.in_log_det ? bw.weight : mu;
+    bw.s.noalias() = bw.H * bw.d;  // scratch: H d
+    lambda2_ += rho * bw.d.dot(bw.s);
+  }
+  return true;
+}
+
+double Engine::max_step() {
+  double a = kInf;
+  for (auto& bw : blocks_) a = std::min(a, bw.cone.max_step(bw.w, bw.d));
+  return a;
+}
+
+double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
+  // s_j = -rho_j (g_j + H_j d_j) satisfies c = sum coef' s + A' y_eq by the
+  // Newton equations; s_j is in the dual cone when w_j - d_j is in the cone.
+  double gap = y_eq_.dot(-resid_);
+  bool valid = true;
+  for (auto& bw : blocks_) {
+    const double rho = bw.in_log_det ? bw.weight : mu;
+    bw.s.noalias() = bw.H * bw.d;
+    bw.s += bw.g;
+    bw.s *= -rho;
+    bw.wt = bw.w - bw.d;
+    if (bw.in_log_det) {
+      // Fenchel: phi(w) >= q + log det W - <W, B(w)> with W = s / rho, whose
+      // log det is psi(w - d) - 2 psi(w) for psi = log det.
+      const double psi_t = bw.cone.log_det(bw.wt);
+      if (!std::isfinite(psi_t)) {
+        valid = false;
+        continue;
+      }
+      const double psi = bw.cone.log_det(bw.w);
+      gap += bw.s.dot(bw.w) - bw.weight * bw.cone.size() + bw.weight * (psi - psi_t);
+    } else {
+      if (bw.cone.margin(bw.wt) < 0) valid = false;
+      gap += bw.s.dot(bw.w);
+    }
+  }
+  (void)y;
+  // The proximal term makes the dual equality inexact along directions no
+  // block sees; a certificate must satisfy it to rounding.
+  grad_ = c_;
+  grad_.noalias() -= A_.transpose() * y_eq_;
+  double scale = c_.cwiseAbs().maxCoeff();
+  for (auto& bw : blocks_)
+    for (size_t a = 0; a < bw.vars.size(); ++a) {
+      const double v = bw.coef.col(a).dot(bw.s);
+      grad_[bw.vars[a]] -= v;
+      scale = std::max(scale, std::abs(v));
+    }
+  if (!(grad_.cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + scale))) return kInf;
+  return std::max(gap, 0.0);
+}
+
+}  // namespace grasplmi::solver::detail

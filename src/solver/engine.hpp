@@ -1,0 +1,93 @@
+#pragma once
+// The barrier engine: Newton steps on F_mu(y) = c'y + sum_j rho_j phi_j(w_j)
+// subject to A y = b, where rho_j is the block's log-det weight (blocks in L)
+// or mu (the others), with the block-eliminated KKT solve. Private to the
+// solver; Phase I runs a second engine on the problem augmented by t.
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <limits>
+#include <vector>
+
+#include "grasplmi/solver/solver.hpp"
+
+namespace grasplmi::solver::detail {
+
+struct BlockWork {
+  Cone cone;
+  int dim = 1;
+  std::vector<int> vars;
+  MatX coef;
+  VecX offset;
+  bool in_log_det = false;
+  double weight = 1.0;
+  enum Class { local, wide, global_only } cls = local;
+  int group = -1;
+  int aux = -1;  // wide: start of its rows in the coupling vector
+  // per-iteration values
+  VecX w, d, g, s, wt;
+  MatX H, Hc, Hinv;
+  Eigen::LLT<MatX> llt;
+};
+
+struct Group {
+  std::vector<int> vars;
+  MatX H, B, X;
+  VecX r, u;
+  Eigen::LLT<MatX> llt;
+};
+
+/// Newton machinery for one problem in standard form.
+class Engine {
+ public:
+  void setup(int p, const VecX& c, const MatX& A, const VecX& b, const std::vector<Block>& blocks);
+
+  int num_variables() const { return p_; }
+  int num_blocks() const { return static_cast<int>(blocks_.size()); }
+  /// Sum of the matrix sizes of the blocks outside L (barrier parameter).
+  double barrier_parameter() const { return nu_; }
+  bool has_barrier_blocks() const { return nu_ > 0; }
+
+  VecX& c() { return c_; }
+  MatX& A() { return A_; }
+  VecX& b() { return b_; }
+  BlockWork& block(int j) { return blocks_[j]; }
+
+  /// Fills w_j at y; returns the smallest block margin.
+  double evaluate(const Eigen::Ref<const VecX>& y);
+  /// F_mu at y + alpha * dy, from the w_j and d_j of the last Newton step.
+  double merit(double alpha, double mu);
+  /// The primal objective c'y + sum_L w_j phi_j at the last evaluated y.
+  double objective(const Eigen::Ref<const VecX>& y);
+  /// Newton step at the last evaluated y (w_j must be interior). Returns
+  /// false when the KKT system is singular. Fills dy, nu and the d_j.
+  bool newton(const Eigen::Ref<const VecX>& y, double mu);
+  /// Newton decrement squared of the last step.
+  double decrement() const { return lambda2_; }
+  /// The largest step keeping every block in its closed cone.
+  double max_step();
+  /// From the last Newton step: the dual point, and the certified gap
+  /// (primal - dual), or +inf when the dual point is outside the cones.
+  double certificate(const Eigen::Ref<const VecX>& y, double mu);
+
+  const VecX& dy() const { return dy_; }
+  const VecX& y_eq() const { return y_eq_; }
+
+ private:
+  void classify();
+  int p_ = 0, me_ = 0, nG_ = 0, nc_ = 0;
+  double nu_ = 0;
+  VecX c_, b_;
+  MatX A_;
+  std::vector<BlockWork> blocks_;
+  std::vector<Group> groups_;
+  std::vector<int> var_group_, var_local_, var_global_;
+  std::vector<int> globals_;
+  // workspace
+  VecX grad_, dy_, y_eq_, rc_, sol_, resid_;
+  MatX C_, S_;
+  Eigen::PartialPivLU<MatX> lu_;
+  double lambda2_ = 0;
+};
+
+}  // namespace grasplmi::solver::detail

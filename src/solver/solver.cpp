@@ -1,0 +1,403 @@
+#include "grasplmi/solver/solver.hpp"
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "engine.hpp"
+
+namespace grasplmi::solver {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using Clock = std::chrono::steady_clock;
+double micros_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+}  // namespace
+
+std::string_view to_string(Status status) {
+  switch (status) {
+    case Status::optimal: return "optimal";
+    case Status::infeasible: return "infeasible";
+    case Status::unbounded: return "unbounded";
+    case Status::max_iterations: return "max_iterations";
+    case Status::numerical_error: return "numerical_error";
+    case Status::not_solved: return "not_solved";
+  }
+  return "unknown";
+}
+
+void Settings::validate() const {
+  auto bad = [](const std::string& field, const std::string& what) {
+    throw std::invalid_argument("solver settings: " + field + " " + what);
+  };
+  if (!(abstol >= 0) || !std::isfinite(abstol)) bad("abstol", "must be a finite number >= 0");
+  if (!(reltol >= 0) || !std::isfinite(reltol)) bad("reltol", "must be a finite number >= 0");
+  if (abstol == 0 && reltol == 0) bad("abstol/reltol", "cannot both be 0");
+  if (max_iterations < 1) bad("max_iterations", "must be >= 1");
+  if (!(mu_factor > 1) || !std::isfinite(mu_factor)) bad("mu_factor", "must be > 1");
+}
+
+struct Solver::Impl {
+  Problem problem;
+  Settings settings;
+  Result result;
+  Callback callback;
+  detail::Engine main, phase1;
+  // Equality rows reduced to an orthonormal basis of A's row space:
+  // A_r = V_r', b_r = S_r^-1 U_r' b; multipliers map back by U_r S_r^-1.
+  MatX eq_map;      // me x r
+  VecX eq_residual; // component of b outside Range(A)
+  bool eq_consistent = true;
+  VecX y, y1, ycb, t_dir;
+  int p = 0;
+
+  void reduce_equality() {
+    const MatX& A = problem.A;
+    const int me = static_cast<int>(A.rows());
+    MatX Ar;
+    VecX br;
+    if (me == 0) {
+      Ar = MatX::Zero(0, p);
+      br = VecX::Zero(0);
+      eq_map = MatX::Zero(0, 0);
+      eq_residual = VecX::Zero(0);
+      eq_consistent = true;
+    } else {
+      Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      const VecX& sv = svd.singularValues();
+      int r = 0;
+      for (int i = 0; i < sv.size(); ++i)
+        if (sv[i] > 1e-12 * sv[0] && sv[i] > 0) ++r;
+      const MatX U = svd.matrixU().leftCols(r);
+      Ar = svd.matrixV().leftCols(r).transpose();
+      br = sv.head(r).cwiseInverse().asDiagonal() * (U.transpose() * problem.b);
+      eq_map = U * sv.head(r).cwiseInverse().asDiagonal();
+      eq_residual = problem.b - U * (U.transpose() * problem.b);
+      eq_consistent = eq_residual.norm() <= 1e-10 * (1 + problem.b.norm());
+    }
+    if (main.num_variables() == p && main.A().rows() == Ar.rows()) {
+      main.A() = Ar;
+      main.b() = br;
+      phase1.A().leftCols(p) = Ar;
+      phase1.b() = br;
+    } else {
+      build_engines(Ar, br);
+    }
+  }
+
+  std::vector<Block> phase1_blocks() const {
+    std::vector<Block> out = problem.blocks;
+    for (auto& b : out) {
+      Cone cone(b.kind, b.size);
+      VecX e(cone.dim());
+      cone.identity(e);
+      b.vars.push_back(p);
+      b.coef.conservativeResize(Eigen::NoChange, b.coef.cols() + 1);
+      b.coef.col(b.coef.cols() - 1) = e;
+      b.in_log_det = false;
+    }
+    return out;
+  }
+
+  void build_engines(const MatX& Ar, const VecX& br) {
+    main.setup(p, problem.c, Ar, br, problem.blocks);
+    VecX c1 = VecX::Zero(p + 1);
+    c1[p] = 1;
+    MatX A1 = MatX::Zero(Ar.rows(), p + 1);
+    A1.leftCols(p) = Ar;
+    phase1.setup(p + 1, c1, A1, br, phase1_blocks());
+  }
+
+  void validate_problem() const {
+    const Problem& P = problem;
+    if (P.num_variables < 0) throw std::invalid_argument("problem: num_variables must be >= 0");
+    if (P.c.size() != P.num_variables)
+      throw std::invalid_argument("problem.c: expected " + std::to_string(P.num_variables) + " entries, got " +
+                                  std::to_string(P.c.size()));
+    if (P.A.cols() != P.num_variables || P.A.rows() != P.b.size())
+      throw std::invalid_argument("problem.A: expected " + std::to_string(P.b.size()) + " x " +
+                                  std::to_string(P.num_variables) + ", got " + std::to_string(P.A.rows()) + " x " +
+                                  std::to_string(P.A.cols()));
+    for (size_t j = 0; j < P.blocks.size(); ++j) {
+      const Block& b = P.blocks[j];
+      const std::string f = "problem.blocks[" + std::to_string(j) + "]";
+      if (b.size < 1) throw std::invalid_argument(f + ".size: must be >= 1");
+      if (b.kind == ConeKind::nonnegative && b.size != 1) throw std::invalid_argument(f + ".size: must be 1 for nonnegative");
+      const int dim = cone_dim(b.kind, b.size);
+      if (b.coef.rows() != dim || b.coef.cols() != static_cast<Eigen::Index>(b.vars.size()))
+        throw std::invalid_argument(f + ".coef: expected " + std::to_string(dim) + " x " + std::to_string(b.vars.size()));
+      if (b.offset.size() != dim) throw std::invalid_argument(f + ".offset: expected " + std::to_string(dim) + " entries");
+      for (int v : b.vars)
+        if (v < 0 || v >= P.num_variables) throw std::invalid_argument(f + ".vars: index out of range");
+      if (b.in_log_det && !(b.weight > 0)) throw std::invalid_argument(f + ".weight: must be > 0");
+      if (!b.coef.allFinite() || !b.offset.allFinite()) throw std::invalid_argument(f + ": data must be finite");
+    }
+    if (!P.c.allFinite() || !P.A.allFinite() || !P.b.allFinite())
+      throw std::invalid_argument("problem: c, A and b must be finite");
+  }
+
+  void allocate_result() {
+    result.y.resize(p);
+    result.s.resize(problem.blocks.size());
+    result.certificate.s.resize(problem.blocks.size());
+    for (size_t j = 0; j < problem.blocks.size(); ++j) {
+      const int dim = cone_dim(problem.blocks[j].kind, problem.blocks[j].size);
+      result.s[j].resize(dim);
+      result.certificate.s[j].resize(dim);
+    }
+    result.y_eq.resize(problem.A.rows());
+    result.certificate.y_eq.resize(problem.A.rows());
+    result.ray.resize(p);
+    y.resize(p);
+    y1.resize(p + 1);
+    ycb.resize(p);
+  }
+
+  void notify(int it, bool ph1, const VecX& yy, double t, double obj, double gap, double mu) {
+    if (!callback) return;
+    ycb = yy.head(p);
+    callback(Iterate{it, ph1, ycb, t, obj, gap, mu});
+  }
+
+  enum class Outcome { converged, found_interior, infeasible, unbounded, max_iterations, numerical_error };
+
+  /// The barrier method on one engine from an interior point.
+  Outcome barrier(detail::Engine& E, VecX& yy, bool ph1, bool stop_at_interior, bool stop_at_infeasible,
+                  double& gap_out, double& primal_out) {
+    const Settings& s = settings;
+    double mu = 0;
+    double margin = E.evaluate(yy);
+    if (!(margin > 0)) return Outcome::numerical_error;
+    double P = E.objective(yy);
+    if (E.has_barrier_blocks()) mu = std::max(1e-12, 0.1 * std::max(1.0, std::abs(P)) / E.barrier_parameter());
+    gap_out = kInf;
+    primal_out = P;
+    for (;;) {
+      if (result.info.iterations >= s.max_iterations) return Outcome::max_iterations;
+      ++result.info.iterations;
+      if (ph1) ++result.info.phase1_iterations;
+      if (!E.newton(yy, mu)) return Outcome::numerical_error;
+      const double gap = E.certificate(yy, mu);
+      P = E.objective(yy);
+      if (gap < gap_out) gap_out = gap;
+      primal_out = P;
+      notify(result.info.iterations, ph1, yy, ph1 ? yy[p] : 0.0, P, gap, mu);
+      if (ph1 && stop_at_interior && yy[p] < 0) return Outcome::found_interior;
+      if (ph1 && stop_at_infeasible && std::isfinite(gap) && P - gap > 0) {
+        gap_out = gap;
+        return Outcome::infeasible;
+      }
+      if (std::isfinite(gap) && (gap <= s.abstol || gap <= s.reltol * std::abs(P))) {
+        gap_out = gap;
+        return Outcome::converged;
+      }
+      // Centered when the decrement of F_mu / mu (self-concordant) is small.
+      if (mu > 0 && E.decrement() < 0.5 * mu) {
+        mu /= s.mu_factor;
+        continue;
+      }
+      const double amax = E.max_step();
+      if (!std::isfinite(amax)) {
+        // The whole ray y + a dy stays feasible: if it also lowers the
+        // objective without bound, it proves unboundedness.
+        const double slope = E.c().dot(E.dy());
+        const bool descends = slope < -1e-12 * (1 + E.dy().norm()) * (1 + E.c().norm());
+        if (descends && !(ph1 && stop_at_interior)) return Outcome::unbounded;
+      }
+      double alpha = std::min(1.0, 0.99 * amax);
+      if (ph1 && stop_at_interior && E.dy()[p] < 0) {
+        // Phase I only needs t < 0: do not run far along a long step.
+        const double target = -0.5 * std::abs(yy[p]) - 1e-3;
+        alpha = std::min(alpha, (yy[p] - target) / -E.dy()[p]);
+      }
+      const double f0 = E.merit(0.0, mu);
+      const double dec = E.decrement();
+      int tries = 0;
+      while (!(E.merit(alpha, mu) <= f0 - 0.25 * alpha * dec) && tries < 60) {
+        alpha *= 0.5;
+        ++tries;
+      }
+      if (tries == 60) return Outcome::numerical_error;
+      yy.noalias() += alpha * E.dy();
+      margin = E.evaluate(yy);
+      if (!(margin > 0)) return Outcome::numerical_error;
+      if (!(yy.cwiseAbs().maxCoeff() < 1e15)) return Outcome::unbounded;
+    }
+  }
+
+  void copy_duals(detail::Engine& E, std::vector<VecX>& s, VecX& y_eq) {
+    for (size_t j = 0; j < s.size(); ++j) s[j] = E.block(static_cast<int>(j)).s;
+    if (eq_map.cols() > 0) {
+      y_eq.noalias() = eq_map * E.y_eq();
+    } else {
+      y_eq.setZero();
+    }
+  }
+
+  const Result& run(const VecX* start) {
+    const auto t0 = Clock::now();
+    Info& info = result.info;
+    info = Info{};
+    info.setup_time_us = result.info.setup_time_us;
+    for (auto& sj : result.certificate.s) sj.setZero();
+    result.certificate.y_eq.setZero();
+    result.ray.setZero();
+    auto finish = [&](Status st) -> const Result& {
+      info.status = st;
+      info.solve_time_us = micros_since(t0);
+      return result;
+    };
+
+    if (!eq_consistent) {
+      result.certificate.y_eq = eq_residual;
+      return finish(Status::infeasible);
+    }
+    const MatX& Ar = main.A();
+    const VecX& br = main.b();
+    if (start) {
+      y = *start;
+      y.noalias() += Ar.transpose() * (br - Ar * y);
+    } else {
+      y.noalias() = Ar.transpose() * br;
+    }
+    double margin = main.evaluate(y);
+    double gap = kInf, primal = 0;
+
+    if (!(margin > 0) || settings.margin_only) {
+      y1.head(p) = y;
+      const double m0 = std::isfinite(margin) ? margin : -1e300;
+      y1[p] = -m0 + std::max(1.0, 1e-3 * std::abs(m0));
+      const bool early = settings.phase1_stop_early && !settings.margin_only;
+      const Outcome o = barrier(phase1, y1, true, early, !settings.margin_only, gap, primal);
+      switch (o) {
+        case Outcome::found_interior: y = y1.head(p); break;
+        case Outcome::infeasible:
+          copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
+          result.y = y1.head(p);
+          info.margin = -y1[p];
+          return finish(Status::infeasible);
+        case Outcome::converged: {
+          const double tstar = y1[p];
+          info.margin = -tstar;
+          result.y = y1.head(p);
+          info.primal_objective = tstar;
+          info.dual_objective = tstar - gap;
+          info.gap = gap;
+          copy_duals(phase1, result.s, result.y_eq);
+          if (settings.margin_only) {
+            if (info.dual_objective > 0) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
+            return finish(Status::optimal);
+          }
+          if (tstar >= 0) {
+            if (info.dual_objective > 0) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
+            return finish(Status::infeasible);
+          }
+          y = y1.head(p);
+          break;
+        }
+        case Outcome::unbounded:
+          result.y = y1.head(p);
+          result.ray = phase1.dy().head(p);
+          info.margin_unbounded = true;
+          info.margin = kInf;
+          return finish(Status::unbounded);
+        case Outcome::max_iterations:
+          result.y = y1.head(p);
+          info.margin = -y1[p];
+          return finish(Status::max_iterations);
+        case Outcome::numerical_error:
+          result.y = y1.head(p);
+          info.margin = -y1[p];
+          return finish(Status::numerical_error);
+      }
+    }
+
+    const Outcome o = barrier(main, y, false, false, false, gap, primal);
+    result.y = y;
+    info.primal_objective = primal;
+    info.gap = gap;
+    info.dual_objective = primal - gap;
+    copy_duals(main, result.s, result.y_eq);
+    switch (o) {
+      case Outcome::converged: return finish(Status::optimal);
+      case Outcome::unbounded: result.ray = main.dy(); return finish(Status::unbounded);
+      case Outcome::max_iterations: return finish(Status::max_iterations);
+      default: return finish(Status::numerical_error);
+    }
+  }
+};
+
+Solver::Solver() : impl_(new Impl) {}
+Solver::~Solver() { delete impl_; }
+Solver::Solver(Solver&& o) noexcept : impl_(o.impl_) { o.impl_ = new Impl; }
+Solver& Solver::operator=(Solver&& o) noexcept {
+  std::swap(impl_, o.impl_);
+  return *this;
+}
+
+void Solver::setup(const Problem& problem, const Settings& settings) {
+  const auto t0 = Clock::now();
+  settings.validate();
+  impl_->problem = problem;
+  impl_->settings = settings;
+  impl_->p = problem.num_variables;
+  impl_->validate_problem();
+  impl_->main = detail::Engine{};
+  impl_->reduce_equality();
+  impl_->allocate_result();
+  impl_->result.info = Info{};
+  impl_->result.info.setup_time_us = micros_since(t0);
+}
+
+void Solver::update_linear_cost(const Eigen::Ref<const VecX>& c) {
+  if (c.size() != impl_->p) throw std::invalid_argument("update_linear_cost: wrong size");
+  impl_->problem.c = c;
+  impl_->main.c() = c;
+}
+
+void Solver::update_equality(const Eigen::Ref<const MatX>& A, const Eigen::Ref<const VecX>& b) {
+  if (A.rows() != impl_->problem.A.rows() || A.cols() != impl_->p || b.size() != A.rows())
+    throw std::invalid_argument("update_equality: shape differs from setup");
+  impl_->problem.A = A;
+  impl_->problem.b = b;
+  impl_->reduce_equality();
+}
+
+void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset) {
+  Block& b = impl_->problem.blocks.at(j);
+  if (coef.rows() != b.coef.rows() || coef.cols() != b.coef.cols() || offset.size() != b.offset.size())
+    throw std::invalid_argument("update_block: shape differs from setup");
+  b.coef = coef;
+  b.offset = offset;
+  impl_->main.block(j).coef = coef;
+  impl_->main.block(j).offset = offset;
+  impl_->phase1.block(j).coef.leftCols(coef.cols()) = coef;
+  impl_->phase1.block(j).offset = offset;
+}
+
+void Solver::update_settings(const Settings& settings) {
+  settings.validate();
+  impl_->settings = settings;
+}
+
+const Result& Solver::solve() { return impl_->run(nullptr); }
+const Result& Solver::solve(const Eigen::Ref<const VecX>& y_start) {
+  if (y_start.size() != impl_->p) throw std::invalid_argument("solve: warm start has the wrong size");
+  impl_->y1.head(impl_->p) = y_start;  // reuse storage: no allocation
+  impl_->ycb = y_start;
+  return impl_->run(&impl_->ycb);
+}
+void Solver::set_callback(Callback cb) { impl_->callback = std::move(cb); }
+const Result& Solver::result() const { return impl_->result; }
+const Problem& Solver::problem() const { return impl_->problem; }
+
+Result solve(const Problem& problem, const Settings& settings) {
+  Solver s;
+  s.setup(problem, settings);
+  return s.solve();
+}
+
+}  // namespace grasplmi::solver
