@@ -343,6 +343,7 @@ double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
     }
   }
   (void)y;
+  if (!valid) return kInf;
   // The proximal term makes the dual equality inexact along directions no
   // block sees; a certificate must satisfy it to rounding.
   grad_ = c_;
