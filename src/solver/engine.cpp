@@ -59,6 +59,13 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
   y_eq_.resize(me_);
   rc_.resize(nc_);
   sol_.resize(nc_);
+  dsol_.resize(nc_);
+  rhs_c_.resize(nc_);
+  res_c_.resize(nc_);
+  rhs_v_.resize(p_);
+  res_v_.resize(p_);
+  ddy_.resize(p_);
+  prox_.resize(nG_);
   resid_.resize(me_);
   C_.resize(nc_, nc_);
   S_.resize(nc_, nc_);
@@ -266,36 +273,37 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
     }
   }
   resid_.noalias() = b_ - A_ * y;
-  rc_.setZero();
-  for (int gi = 0; gi < nG_; ++gi) rc_[gi] = -grad_[globals_[gi]];
-  rc_.segment(nG_, me_) = resid_;
 
   // A tiny proximal term keeps directions that no block sees (w constant)
   // solvable: along them the step becomes long and the objective decides.
-  for (int gi = 0; gi < nG_; ++gi) C_(gi, gi) += kProximal * (1.0 + std::abs(C_(gi, gi)));
+  for (int gi = 0; gi < nG_; ++gi) {
+    prox_[gi] = kProximal * (1.0 + std::abs(C_(gi, gi)));
+    C_(gi, gi) += prox_[gi];
+  }
   // Eliminate each group onto the coupling system.
   S_ = C_;
   for (auto& g : groups_) {
     g.llt.compute(g.H);
     if (g.llt.info() != Eigen::Success) return false;
-    for (size_t a = 0; a < g.vars.size(); ++a) g.r[a] = -grad_[g.vars[a]];
     g.X = g.B;
     g.llt.solveInPlace(g.X);
-    g.u = g.r;
-    g.llt.solveInPlace(g.u);
     S_.noalias() -= g.B.transpose() * g.X;
-    rc_.noalias() -= g.B.transpose() * g.u;
   }
-  if (nc_ > 0) {
-    lu_.compute(S_);
-    sol_ = lu_.solve(rc_);
-    if (!sol_.allFinite()) return false;
+  if (nc_ > 0) lu_.compute(S_);
+
+  rhs_v_ = -grad_;
+  rhs_c_.setZero();
+  rhs_c_.segment(nG_, me_) = resid_;
+  solve_factored(rhs_v_, rhs_c_, dy_, sol_);
+  // Iterative refinement: near the boundary H spans many orders of magnitude
+  // and one eliminated solve loses digits; two corrections recover them.
+  for (int pass = 0; pass < 2; ++pass) {
+    kkt_residual(dy_, sol_, mu);
+    solve_factored(res_v_, res_c_, ddy_, dsol_);
+    dy_ += ddy_;
+    sol_ += dsol_;
   }
-  for (auto& g : groups_) {
-    g.u.noalias() -= g.X * sol_;
-    for (size_t a = 0; a < g.vars.size(); ++a) dy_[g.vars[a]] = g.u[a];
-  }
-  for (int gi = 0; gi < nG_; ++gi) dy_[globals_[gi]] = sol_[gi];
+  if (!sol_.allFinite()) return false;
   y_eq_ = -sol_.segment(nG_, me_);
   if (!dy_.allFinite()) return false;
 
@@ -314,6 +322,65 @@ double Engine::max_step() {
   double a = kInf;
   for (auto& bw : blocks_) a = std::min(a, bw.cone.max_step(bw.w, bw.d));
   return a;
+}
+
+void Engine::solve_factored(const VecX& rv, const VecX& rc_in, VecX& dy, VecX& sol) {
+  rc_ = rc_in;
+  for (int gi = 0; gi < nG_; ++gi) rc_[gi] += rv[globals_[gi]];
+  for (auto& g : groups_) {
+    for (size_t a = 0; a < g.vars.size(); ++a) g.r[a] = rv[g.vars[a]];
+    g.u = g.r;
+    g.llt.solveInPlace(g.u);
+    rc_.noalias() -= g.B.transpose() * g.u;
+  }
+  if (nc_ > 0) sol = lu_.solve(rc_);
+  for (auto& g : groups_) {
+    g.u.noalias() -= g.X * sol;
+    for (size_t a = 0; a < g.vars.size(); ++a) dy[g.vars[a]] = g.u[a];
+  }
+  for (int gi = 0; gi < nG_; ++gi) dy[globals_[gi]] = sol[gi];
+}
+
+void Engine::kkt_residual(const VecX& dy, const VecX& sol, double mu) {
+  // res = rhs - K [dy; sol], with K's rows: variables, coupling (globals'
+  // rows are variable rows too), equality, auxiliary.
+  res_v_ = rhs_v_;
+  res_c_ = rhs_c_;
+  res_v_.noalias() -= A_.transpose() * sol.segment(nG_, me_);
+  res_c_.segment(nG_, me_).noalias() -= A_ * dy;
+  for (int gi = 0; gi < nG_; ++gi) res_v_[globals_[gi]] -= prox_[gi] * dy[globals_[gi]];
+  for (auto& bw : blocks_) {
+    const double rho = bw.in_log_det ? bw.weight : mu;
+    bw.wt.setZero();
+    for (size_t a = 0; a < bw.vars.size(); ++a) bw.wt.noalias() += dy[bw.vars[a]] * bw.coef.col(a);
+    if (bw.cls == BlockWork::wide) {
+      const auto sigma = sol.segment(bw.aux, bw.dim);
+      for (size_t a = 0; a < bw.vars.size(); ++a) res_v_[bw.vars[a]] -= bw.coef.col(a).dot(sigma);
+      res_c_.segment(bw.aux, bw.dim) -= bw.wt;
+      res_c_.segment(bw.aux, bw.dim).noalias() += (1.0 / rho) * bw.Hinv * sigma;
+    } else {
+      bw.s.noalias() = rho * bw.H * bw.wt;
+      for (size_t a = 0; a < bw.vars.size(); ++a) res_v_[bw.vars[a]] -= bw.coef.col(a).dot(bw.s);
+    }
+  }
+  // Global variables' rows live in the coupling vector.
+  for (int gi = 0; gi < nG_; ++gi) {
+    res_c_[gi] = res_v_[globals_[gi]];
+    res_v_[globals_[gi]] = 0;
+  }
+}
+
+bool Engine::is_ray(const VecX& r) {
+  const double rn = r.norm();
+  if (!(rn > 0) || !r.allFinite()) return false;
+  if (!(c_.dot(r) < -1e-9 * rn * (1.0 + c_.norm()))) return false;
+  if (me_ > 0 && !((A_ * r).norm() <= 1e-9 * rn)) return false;
+  for (auto& bw : blocks_) {
+    bw.wt.setZero();
+    for (size_t a = 0; a < bw.vars.size(); ++a) bw.wt.noalias() += r[bw.vars[a]] * bw.coef.col(a);
+    if (bw.cone.margin(bw.wt) < -1e-9 * (rn * (1.0 + bw.coef.norm()))) return false;
+  }
+  return true;
 }
 
 double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {

@@ -71,10 +71,17 @@ class Engine {
   double certificate(const Eigen::Ref<const VecX>& y, double mu);
 
   const VecX& dy() const { return dy_; }
+  /// Whether r is a primal ray: A r = 0, each block's linear part at r in
+  /// its cone, c'r < 0 (relative tolerances).
+  bool is_ray(const VecX& r);
   const VecX& y_eq() const { return y_eq_; }
 
  private:
   void classify();
+  /// Solves K [dy; sol] = [rv; rc] with the factorization of the last newton().
+  void solve_factored(const VecX& rv, const VecX& rc, VecX& dy, VecX& sol);
+  /// res_v_, res_c_ = rhs - K [dy; sol].
+  void kkt_residual(const VecX& dy, const VecX& sol, double mu);
   int p_ = 0, me_ = 0, nG_ = 0, nc_ = 0;
   double nu_ = 0;
   VecX c_, b_;
@@ -84,7 +91,7 @@ class Engine {
   std::vector<int> var_group_, var_local_, var_global_;
   std::vector<int> globals_;
   // workspace
-  VecX grad_, dy_, y_eq_, rc_, sol_, resid_;
+  VecX grad_, dy_, y_eq_, rc_, sol_, resid_, dsol_, rhs_c_, res_c_, rhs_v_, res_v_, ddy_, prox_;
   MatX C_, S_;
   Eigen::PartialPivLU<MatX> lu_;
   double lambda2_ = 0;

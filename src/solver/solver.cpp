@@ -24,6 +24,7 @@ std::string_view to_string(Status status) {
     case Status::unbounded: return "unbounded";
     case Status::max_iterations: return "max_iterations";
     case Status::numerical_error: return "numerical_error";
+    case Status::no_interior: return "no_interior";
     case Status::not_solved: return "not_solved";
   }
   return "unknown";
@@ -51,7 +52,7 @@ struct Solver::Impl {
   MatX eq_map;      // me x r
   VecX eq_residual; // component of b outside Range(A)
   bool eq_consistent = true;
-  VecX y, y1, ycb, t_dir;
+  VecX y, y1, ycb, last_y, y_begin, ray;
   int p = 0;
 
   void reduce_equality() {
@@ -154,6 +155,9 @@ struct Solver::Impl {
     y.resize(p);
     y1.resize(p + 1);
     ycb.resize(p);
+    last_y.resize(p + 1);
+    y_begin.resize(p + 1);
+    ray.resize(p + 1);
   }
 
   void notify(int it, bool ph1, const VecX& yy, double t, double obj, double gap, double mu) {
@@ -163,6 +167,11 @@ struct Solver::Impl {
   }
 
   enum class Outcome { converged, found_interior, infeasible, unbounded, max_iterations, numerical_error };
+
+  /// A Phase I dual bound above this proves infeasibility.
+  double infeasibility_tolerance(double t) const {
+    return std::max(settings.abstol, 1e-9 * std::max(1.0, std::abs(t)));
+  }
 
   /// The barrier method on one engine from an interior point.
   Outcome barrier(detail::Engine& E, VecX& yy, bool ph1, bool stop_at_interior, bool stop_at_infeasible,
@@ -175,6 +184,20 @@ struct Solver::Impl {
     if (E.has_barrier_blocks()) mu = std::max(1e-12, 0.1 * std::max(1.0, std::abs(P)) / E.barrier_parameter());
     gap_out = kInf;
     primal_out = P;
+    y_begin.head(yy.size()) = yy;
+    // A point far out along a ray of the feasible set that lowers the
+    // objective proves unboundedness.
+    auto along_ray = [&]() {
+      const int n = static_cast<int>(yy.size());
+      // Candidates: the last Newton direction (offsets cancel out of it) and
+      // the whole displacement.
+      ray.head(n) = E.dy();
+      if (E.is_ray(ray.head(n))) return ray.head(n) /= ray.head(n).norm(), true;
+      ray.head(n) = yy - y_begin.head(n);
+      return E.is_ray(ray.head(n)) ? (ray.head(n) /= ray.head(n).norm(), true) : false;
+    };
+    bool polished = false;
+    double polished_gap = kInf;
     for (;;) {
       if (result.info.iterations >= s.max_iterations) return Outcome::max_iterations;
       ++result.info.iterations;
@@ -186,13 +209,35 @@ struct Solver::Impl {
       primal_out = P;
       notify(result.info.iterations, ph1, yy, ph1 ? yy[p] : 0.0, P, gap, mu);
       if (ph1 && stop_at_interior && yy[p] < 0) return Outcome::found_interior;
-      if (ph1 && stop_at_infeasible && std::isfinite(gap) && P - gap > 0) {
+      if (ph1 && stop_at_infeasible && std::isfinite(gap) && P - gap > infeasibility_tolerance(P)) {
         gap_out = gap;
         return Outcome::infeasible;
       }
-      if (std::isfinite(gap) && (gap <= s.abstol || gap <= s.reltol * std::abs(P))) {
-        gap_out = gap;
+      const bool within = std::isfinite(gap) && (gap <= s.abstol || gap <= s.reltol * std::abs(P));
+      if (polished && !within) {  // the polishing step did not certify: keep the certified point
+        yy = last_y.head(yy.size());
+        E.evaluate(yy);
+        gap_out = polished_gap;
+        primal_out = E.objective(yy);
         return Outcome::converged;
+      }
+      if (within) {
+        gap_out = gap;
+        // Without barrier terms Newton converges quadratically: one more full
+        // step costs one system and makes the point itself accurate.
+        if (mu > 0 || polished) return Outcome::converged;
+        polished = true;
+        if (!(E.max_step() > 1.0)) return Outcome::converged;
+        last_y.head(yy.size()) = yy;
+        polished_gap = gap;
+        yy.noalias() += E.dy();
+        margin = E.evaluate(yy);
+        if (!(margin > 0)) {
+          yy = last_y.head(yy.size());
+          E.evaluate(yy);
+          return Outcome::converged;
+        }
+        continue;
       }
       // Centered when the decrement of F_mu / mu (self-concordant) is small.
       if (mu > 0 && E.decrement() < 0.5 * mu) {
@@ -205,9 +250,18 @@ struct Solver::Impl {
         // objective without bound, it proves unboundedness.
         const double slope = E.c().dot(E.dy());
         const bool descends = slope < -1e-12 * (1 + E.dy().norm()) * (1 + E.c().norm());
-        if (descends && !(ph1 && stop_at_interior)) return Outcome::unbounded;
+        if (descends && !(ph1 && stop_at_interior)) {
+          ray.head(yy.size()) = E.dy() / E.dy().norm();
+          return Outcome::unbounded;
+        }
       }
       double alpha = std::min(1.0, 0.99 * amax);
+      // Damped Newton (Nesterov): far from the center a full step can zig-zag
+      // along the boundary; 1 / (1 + lambda) guarantees a fixed decrease.
+      {
+        const double lam = std::sqrt(E.decrement() / (mu > 0 ? mu : 1.0));
+        if (lam > 0.5) alpha = std::min(alpha, 1.0 / (1.0 + lam));
+      }
       if (ph1 && stop_at_interior && E.dy()[p] < 0) {
         // Phase I only needs t < 0: do not run far along a long step.
         const double target = -0.5 * std::abs(yy[p]) - 1e-3;
@@ -220,11 +274,13 @@ struct Solver::Impl {
         alpha *= 0.5;
         ++tries;
       }
-      if (tries == 60) return Outcome::numerical_error;
+      if (tries == 60) return along_ray() ? Outcome::unbounded : Outcome::numerical_error;
       yy.noalias() += alpha * E.dy();
       margin = E.evaluate(yy);
-      if (!(margin > 0)) return Outcome::numerical_error;
-      if (!(yy.cwiseAbs().maxCoeff() < 1e15)) return Outcome::unbounded;
+      if (!(margin > 0)) return along_ray() ? Outcome::unbounded : Outcome::numerical_error;
+      const double far = 1e6 * (1.0 + y_begin.head(yy.size()).cwiseAbs().maxCoeff());
+      if (yy.cwiseAbs().maxCoeff() > far && along_ray()) return Outcome::unbounded;
+      if (!(yy.cwiseAbs().maxCoeff() < 1e15 * far)) return Outcome::numerical_error;
     }
   }
 
@@ -287,20 +343,16 @@ struct Solver::Impl {
           info.dual_objective = tstar - gap;
           info.gap = gap;
           copy_duals(phase1, result.s, result.y_eq);
-          if (settings.margin_only) {
-            if (info.dual_objective > 0) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
-            return finish(Status::optimal);
-          }
-          if (tstar >= 0) {
-            if (info.dual_objective > 0) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
-            return finish(Status::infeasible);
-          }
+          const bool certified = info.dual_objective > infeasibility_tolerance(tstar);
+          if (certified) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
+          if (settings.margin_only) return finish(Status::optimal);
+          if (tstar >= 0) return finish(certified ? Status::infeasible : Status::no_interior);
           y = y1.head(p);
           break;
         }
         case Outcome::unbounded:
           result.y = y1.head(p);
-          result.ray = phase1.dy().head(p);
+          result.ray = ray.head(p);
           info.margin_unbounded = true;
           info.margin = kInf;
           return finish(Status::unbounded);
@@ -323,7 +375,7 @@ struct Solver::Impl {
     copy_duals(main, result.s, result.y_eq);
     switch (o) {
       case Outcome::converged: return finish(Status::optimal);
-      case Outcome::unbounded: result.ray = main.dy(); return finish(Status::unbounded);
+      case Outcome::unbounded: result.ray = ray.head(p); return finish(Status::unbounded);
       case Outcome::max_iterations: return finish(Status::max_iterations);
       default: return finish(Status::numerical_error);
     }

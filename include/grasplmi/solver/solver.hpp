@@ -71,6 +71,9 @@ enum class Status {
   unbounded,        ///< a primal ray in `Result::ray`
   max_iterations,   ///< iteration limit reached; best point returned
   numerical_error,  ///< the Newton system or line search broke down
+  /// feasible, perhaps, but with no strictly feasible point (Phase I's
+  /// optimum is 0): a barrier method cannot start; `y` is Phase I's point
+  no_interior,
   not_solved,       ///< no solve yet
 };
 std::string_view to_string(Status status);

@@ -1,0 +1,126 @@
+#pragma once
+// The established reference: CSDP (Debian's libsdp-dev) on the SDP form of a
+// solver problem without equality rows. Our `min c'y, B0 + sum y_i B_i >= 0`
+// is CSDP's dual `min a'y, sum y_i A_i - C >= 0` with a = c, A_i = B_i,
+// C = -B0; arrow blocks go in as their dense LMI matrices.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+
+extern "C" {
+#include <csdp/declarations.h>
+}
+
+#include "grasplmi/solver/solver.hpp"
+
+namespace csdp_reference {
+
+using grasplmi::solver::Block;
+using grasplmi::solver::ConeKind;
+using grasplmi::solver::MatX;
+using grasplmi::solver::Problem;
+using grasplmi::solver::VecX;
+
+/// CSDP reads its parameters from ./param.csdp; this one silences it.
+inline void quiet() {
+  std::ofstream f("param.csdp");
+  f << "axtol=1.0e-8\natytol=1.0e-8\nobjtol=1.0e-8\npinftol=1.0e8\ndinftol=1.0e8\nmaxiter=100\n"
+       "minstepfrac=0.90\nmaxstepfrac=0.97\nminstepp=1.0e-8\nminstepd=1.0e-8\nusexzgap=1\ntweakgap=0\n"
+       "affine=0\nprintlevel=0\nperturbobj=0\nfastmode=0\n";
+}
+
+/// The matrix of block `b` at the affine part (`var = -1`) or the
+/// coefficient of variable index `a` within the block.
+inline MatX block_matrix(const Block& b, int a) {
+  const VecX w = a < 0 ? b.offset : VecX(b.coef.col(a));
+  const int q = b.size;
+  MatX M = MatX::Zero(q, q);
+  if (b.kind == ConeKind::nonnegative) {
+    M(0, 0) = w[0];
+  } else if (b.kind == ConeKind::arrow) {
+    M.diagonal().setConstant(w[0]);
+    for (int i = 0; i + 1 < q; ++i) M(i, q - 1) = M(q - 1, i) = w[i + 1];
+  } else {
+    M = Eigen::Map<const MatX>(w.data(), q, q);
+  }
+  return M;
+}
+
+struct Answer {
+  int status;
+  double primal, dual;
+  VecX y;
+};
+
+/// Solves with CSDP; `status` is CSDP's return code (0 = solved).
+inline Answer solve(const Problem& p) {
+  if (p.A.rows() != 0) throw std::invalid_argument("csdp_reference: equality rows not supported");
+  quiet();
+  const int k = p.num_variables;
+  const int nb = static_cast<int>(p.blocks.size());
+  int n = 0;
+  for (const auto& b : p.blocks) n += b.size;
+
+  struct blockmatrix C;
+  C.nblocks = nb;
+  C.blocks = static_cast<blockrec*>(std::malloc((nb + 1) * sizeof(blockrec)));
+  for (int j = 0; j < nb; ++j) {
+    const Block& b = p.blocks[j];
+    blockrec& r = C.blocks[j + 1];
+    r.blocksize = b.size;
+    r.blockcategory = MATRIX;
+    r.data.mat = static_cast<double*>(std::malloc(b.size * b.size * sizeof(double)));
+    const MatX B0 = block_matrix(b, -1);
+    for (int jj = 1; jj <= b.size; ++jj)
+      for (int ii = 1; ii <= b.size; ++ii) r.data.mat[ijtok(ii, jj, b.size)] = -B0(ii - 1, jj - 1);
+  }
+  double* a = static_cast<double*>(std::malloc((k + 1) * sizeof(double)));
+  for (int i = 0; i < k; ++i) a[i + 1] = p.c[i];
+
+  auto* constraints = static_cast<constraintmatrix*>(std::malloc((k + 1) * sizeof(constraintmatrix)));
+  for (int i = 1; i <= k; ++i) constraints[i].blocks = nullptr;
+  for (int j = nb - 1; j >= 0; --j) {  // prepend, so lists end up in block order
+    const Block& b = p.blocks[j];
+    for (size_t av = 0; av < b.vars.size(); ++av) {
+      const int var = b.vars[av];
+      const MatX M = block_matrix(b, static_cast<int>(av));
+      int count = 0;
+      for (int jj = 0; jj < b.size; ++jj)
+        for (int ii = 0; ii <= jj; ++ii) count += M(ii, jj) != 0;
+      if (count == 0) continue;
+      auto* sb = static_cast<sparseblock*>(std::malloc(sizeof(sparseblock)));
+      sb->blocknum = j + 1;
+      sb->blocksize = b.size;
+      sb->constraintnum = var + 1;
+      sb->numentries = count;
+      sb->issparse = 1;
+      sb->nextbyblock = nullptr;
+      sb->entries = static_cast<double*>(std::malloc((count + 1) * sizeof(double)));
+      sb->iindices = static_cast<int*>(std::malloc((count + 1) * sizeof(int)));
+      sb->jindices = static_cast<int*>(std::malloc((count + 1) * sizeof(int)));
+      int e = 1;
+      for (int jj = 0; jj < b.size; ++jj)
+        for (int ii = 0; ii <= jj; ++ii)
+          if (M(ii, jj) != 0) {
+            sb->entries[e] = M(ii, jj);
+            sb->iindices[e] = ii + 1;
+            sb->jindices[e] = jj + 1;
+            ++e;
+          }
+      sb->next = constraints[var + 1].blocks;
+      constraints[var + 1].blocks = sb;
+    }
+  }
+  struct blockmatrix X, Z;
+  double* y = nullptr;
+  double pobj = 0, dobj = 0;
+  initsoln(n, k, C, a, constraints, &X, &y, &Z);
+  const int ret = easy_sdp(n, k, C, a, constraints, 0.0, &X, &y, &Z, &pobj, &dobj);
+  Answer ans{ret, pobj, dobj, VecX(k)};
+  for (int i = 0; i < k; ++i) ans.y[i] = y[i + 1];
+  free_prob(n, k, C, a, constraints, X, y, Z);
+  return ans;
+}
+
+}  // namespace csdp_reference

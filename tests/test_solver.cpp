@@ -1,0 +1,409 @@
+// The conic / log-det solver on its own: closed-form problems, random
+// LPs, SOCPs and SDPs against CSDP, log-det problems by their optimality
+// conditions, certificates of infeasibility and unboundedness checked by
+// Farkas' conditions, and degenerate problems.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "csdp_reference.hpp"
+#include "grasplmi/solver/solver.hpp"
+
+using namespace grasplmi::solver;
+
+namespace {
+
+Block scalar(std::vector<int> vars, std::vector<double> coef, double offset, bool log_det = false) {
+  Block b;
+  b.kind = ConeKind::nonnegative;
+  b.vars = std::move(vars);
+  b.coef = MatX(1, b.vars.size());
+  for (size_t i = 0; i < coef.size(); ++i) b.coef(0, i) = coef[i];
+  b.offset = VecX::Constant(1, offset);
+  b.in_log_det = log_det;
+  return b;
+}
+
+Problem empty_problem(int p) {
+  Problem P;
+  P.num_variables = p;
+  P.c = VecX::Zero(p);
+  P.A = MatX::Zero(0, p);
+  P.b = VecX::Zero(0);
+  return P;
+}
+
+/// Dense block matrix B_j(y).
+MatX block_at(const Block& b, const VecX& y) {
+  VecX w = b.offset;
+  for (size_t a = 0; a < b.vars.size(); ++a) w += y[b.vars[a]] * b.coef.col(a);
+  Block tmp = b;
+  tmp.offset = w;
+  return csdp_reference::block_matrix(tmp, -1);
+}
+
+double lambda_min(const MatX& M) { return Eigen::SelfAdjointEigenSolver<MatX>(M).eigenvalues().minCoeff(); }
+
+/// Whether s is in the dual cone of the block (self-dual cones).
+bool in_dual_cone(const Block& b, const VecX& s, double tol) {
+  Block tmp = b;
+  tmp.offset = s;
+  if (b.kind == ConeKind::arrow) return s[0] - s.tail(s.size() - 1).norm() >= -tol;
+  return lambda_min(csdp_reference::block_matrix(tmp, -1)) >= -tol;
+}
+
+/// Farkas: s_j in K_j*, sum coef_j' s_j + A' y_eq = 0, b' y_eq - sum offset' s > 0.
+void expect_farkas(const Problem& P, const Certificate& c) {
+  VecX r = P.A.transpose() * c.y_eq;
+  double value = P.b.dot(c.y_eq);
+  double scale = c.y_eq.cwiseAbs().sum();
+  for (size_t j = 0; j < P.blocks.size(); ++j) {
+    const Block& b = P.blocks[j];
+    EXPECT_TRUE(in_dual_cone(b, c.s[j], 1e-9)) << "block " << j;
+    for (size_t a = 0; a < b.vars.size(); ++a) r[b.vars[a]] += b.coef.col(a).dot(c.s[j]);
+    value -= b.offset.dot(c.s[j]);
+    scale += c.s[j].cwiseAbs().sum();
+  }
+  EXPECT_LT(r.cwiseAbs().maxCoeff(), 1e-8 * scale);
+  EXPECT_GT(value, 1e-6 * scale);
+}
+
+/// A primal ray: A r = 0, every block's linear part at r in its cone, c'r < 0.
+void expect_ray(const Problem& P, const VecX& ray) {
+  ASSERT_GT(ray.norm(), 0);
+  const VecX r = ray / ray.norm();
+  if (P.A.rows()) EXPECT_LT((P.A * r).cwiseAbs().maxCoeff(), 1e-8);
+  for (const Block& b : P.blocks) {
+    Block lin = b;
+    lin.offset.setZero();
+    EXPECT_GE(lambda_min(block_at(lin, r)), -1e-8);
+  }
+  EXPECT_LT(P.c.dot(r), -1e-9);
+}
+
+/// A random bounded problem with y = 0 strictly feasible.
+Problem random_problem(std::mt19937& rng, int p, int n_lp, int n_soc, int n_sdp) {
+  std::normal_distribution<double> g;
+  Problem P = empty_problem(p);
+  for (int i = 0; i < p; ++i) P.c[i] = g(rng);
+  auto dense_vars = [&](Block& b) {
+    for (int i = 0; i < p; ++i) b.vars.push_back(i);
+  };
+  for (int i = 0; i < p; ++i) {  // box |y_i| <= 3 keeps it bounded
+    P.blocks.push_back(scalar({i}, {1}, 3));
+    P.blocks.push_back(scalar({i}, {-1}, 3));
+  }
+  for (int l = 0; l < n_lp; ++l) {
+    Block b;
+    b.kind = ConeKind::nonnegative;
+    dense_vars(b);
+    b.coef = MatX(1, p);
+    for (int i = 0; i < p; ++i) b.coef(0, i) = g(rng);
+    b.offset = VecX::Constant(1, 1.0 + std::abs(g(rng)));
+    P.blocks.push_back(b);
+  }
+  for (int l = 0; l < n_soc; ++l) {
+    Block b;
+    b.kind = ConeKind::arrow;
+    b.size = 3 + l % 3;
+    dense_vars(b);
+    b.coef = MatX(b.size, p);
+    for (int r = 0; r < b.size; ++r)
+      for (int i = 0; i < p; ++i) b.coef(r, i) = g(rng);
+    b.offset = VecX::Zero(b.size);
+    b.offset[0] = 2.0 + std::abs(g(rng));
+    for (int r = 1; r < b.size; ++r) b.offset[r] = 0.5 * g(rng);
+    P.blocks.push_back(b);
+  }
+  for (int l = 0; l < n_sdp; ++l) {
+    Block b;
+    b.kind = ConeKind::semidefinite;
+    b.size = 2 + l % 3;
+    const int q = b.size;
+    dense_vars(b);
+    b.coef = MatX(q * q, p);
+    for (int i = 0; i < p; ++i) {
+      MatX S = MatX::Zero(q, q);
+      for (int r = 0; r < q; ++r)
+        for (int c = 0; c <= r; ++c) S(r, c) = S(c, r) = g(rng);
+      b.coef.col(i) = Eigen::Map<VecX>(S.data(), q * q);
+    }
+    MatX S0 = MatX::Identity(q, q) * (1.5 + std::abs(g(rng)));
+    b.offset = Eigen::Map<VecX>(S0.data(), q * q);
+    P.blocks.push_back(b);
+  }
+  return P;
+}
+
+}  // namespace
+
+TEST(Solver, BoxLinearProgram) {
+  Problem P = empty_problem(3);
+  P.c << 1, -2, 0.5;
+  for (int i = 0; i < 3; ++i) {
+    P.blocks.push_back(scalar({i}, {1}, 1));
+    P.blocks.push_back(scalar({i}, {-1}, 1));
+  }
+  const Result r = solve(P);
+  ASSERT_EQ(r.info.status, Status::optimal);
+  EXPECT_NEAR(r.info.primal_objective, -3.5, 1e-8);
+  EXPECT_LT((r.y - Eigen::Vector3d(-1, 1, -1)).norm(), 1e-7);
+  EXPECT_LE(r.info.gap, 1e-9 * 3.5 + 1e-12);
+  EXPECT_GE(r.info.primal_objective - (-3.5), -1e-12);  // primal feasible, so never below the optimum
+  EXPECT_LE(r.info.primal_objective - r.info.gap, -3.5 + 1e-12);  // the dual bound is a true bound
+}
+
+TEST(Solver, SingleSecondOrderCone) {
+  // minimize -u1 - u2 subject to ||(u1, u2)|| <= 2: optimum -2 sqrt 2.
+  Problem P = empty_problem(2);
+  P.c << -1, -1;
+  Block b;
+  b.kind = ConeKind::arrow;
+  b.size = 3;
+  b.vars = {0, 1};
+  b.coef = MatX::Zero(3, 2);
+  b.coef(1, 0) = b.coef(2, 1) = 1;
+  b.offset = VecX::Zero(3);
+  b.offset[0] = 2;
+  P.blocks.push_back(b);
+  const Result r = solve(P);
+  ASSERT_EQ(r.info.status, Status::optimal);
+  EXPECT_NEAR(r.info.primal_objective, -2 * std::sqrt(2.0), 1e-8);
+  EXPECT_NEAR(r.y[0], std::sqrt(2.0), 1e-4);
+}
+
+TEST(Solver, SmallSdpWithKnownSolution) {
+  // minimize y0 + y1 subject to [[y0, 1], [1, y1]] >= 0: optimum 2 at (1, 1).
+  Problem P = empty_problem(2);
+  P.c << 1, 1;
+  Block b;
+  b.kind = ConeKind::semidefinite;
+  b.size = 2;
+  b.vars = {0, 1};
+  b.coef = MatX::Zero(4, 2);
+  b.coef(0, 0) = 1;
+  b.coef(3, 1) = 1;
+  b.offset = VecX::Zero(4);
+  b.offset[1] = b.offset[2] = 1;
+  P.blocks.push_back(b);
+  const Result r = solve(P);
+  ASSERT_EQ(r.info.status, Status::optimal);
+  EXPECT_NEAR(r.info.primal_objective, 2.0, 1e-8);
+  EXPECT_LT((r.y - Eigen::Vector2d(1, 1)).norm(), 1e-4);
+}
+
+TEST(Solver, LogDetProblemsWithKnownOptimum) {
+  {  // minimize 2y - log y: y = 1/2, value 1 + log 2.
+    Problem P = empty_problem(1);
+    P.c << 2;
+    P.blocks.push_back(scalar({0}, {1}, 0, true));
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::optimal);
+    EXPECT_NEAR(r.y[0], 0.5, 1e-8);
+    EXPECT_NEAR(r.info.primal_objective, 1 + std::log(2.0), 1e-9);
+  }
+  {  // minimize a - log det [[a, 1], [1, a]] = a - log(a^2 - 1): a = 1 + sqrt 2.
+    Problem P = empty_problem(1);
+    P.c << 1;
+    Block b;
+    b.kind = ConeKind::arrow;
+    b.size = 2;
+    b.vars = {0};
+    b.coef = MatX::Zero(2, 1);
+    b.coef(0, 0) = 1;
+    b.offset = VecX::Zero(2);
+    b.offset[1] = 1;
+    b.in_log_det = true;
+    P.blocks.push_back(b);
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::optimal);
+    const double a = 1 + std::sqrt(2.0);
+    EXPECT_NEAR(r.y[0], a, 1e-7);
+    EXPECT_NEAR(r.info.primal_objective, a - std::log(a * a - 1), 1e-9);
+  }
+  {  // with a weight and an equality: minimize -3 log x1 - log x2 s.t. x1 + x2 = 4: x = (3, 1).
+    Problem P = empty_problem(2);
+    P.A = MatX::Ones(1, 2);
+    P.b = VecX::Constant(1, 4);
+    P.blocks.push_back(scalar({0}, {1}, 0, true));
+    P.blocks.back().weight = 3;
+    P.blocks.push_back(scalar({1}, {1}, 0, true));
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::optimal);
+    EXPECT_LT((r.y - Eigen::Vector2d(3, 1)).norm(), 1e-7);
+    EXPECT_NEAR(r.info.primal_objective, -3 * std::log(3.0), 1e-9);
+  }
+}
+
+TEST(Solver, RandomConicProblemsAgreeWithCsdp) {
+  std::mt19937 rng(2024);
+  int solved = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int kind = trial % 3;
+    const int p = 2 + trial % 5;
+    Problem P = random_problem(rng, p, kind == 0 ? 4 : 1, kind == 1 ? 3 : 0, kind == 2 ? 2 : 0);
+    const Result r = solve(P);
+    const auto ref = csdp_reference::solve(P);
+    ASSERT_TRUE(ref.status == 0 || ref.status == 3) << "CSDP failed on trial " << trial;
+    ASSERT_EQ(r.info.status, Status::optimal) << "trial " << trial;
+    EXPECT_NEAR(r.info.primal_objective, ref.dual, 1e-6 * (1 + std::abs(ref.dual))) << "trial " << trial;
+    // Our dual bound is a true bound on CSDP's optimum.
+    EXPECT_LE(r.info.primal_objective - r.info.gap, ref.dual + 1e-7 * (1 + std::abs(ref.dual)));
+    for (const Block& b : P.blocks) EXPECT_GE(lambda_min(block_at(b, r.y)), -1e-9);
+    ++solved;
+  }
+  EXPECT_EQ(solved, 60);
+}
+
+TEST(Solver, RandomLogDetProblemsMeetOptimalityConditions) {
+  std::mt19937 rng(99);
+  for (int trial = 0; trial < 30; ++trial) {
+    const int p = 2 + trial % 4;
+    Problem P = random_problem(rng, p, 2, 2, trial % 2);
+    for (auto& b : P.blocks) b.in_log_det = true;  // maxdet2-like: everything in the log det
+    for (int i = 0; i < p; ++i) P.c[i] *= 0.3;
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::optimal) << "trial " << trial;
+    // Stationarity computed independently: c_i = sum_j w_j tr(B_j^-1 B_ji).
+    VecX grad = P.c;
+    for (const Block& b : P.blocks) {
+      const MatX Binv = block_at(b, r.y).inverse();
+      for (size_t a = 0; a < b.vars.size(); ++a) {
+        Block unit = b;
+        unit.offset = b.coef.col(a);
+        grad[b.vars[a]] -= b.weight * (Binv * csdp_reference::block_matrix(unit, -1)).trace();
+      }
+    }
+    EXPECT_LT(grad.norm(), 1e-6 * (1 + P.c.norm())) << "trial " << trial;
+    EXPECT_LE(r.info.gap, 1e-8);
+  }
+}
+
+TEST(Solver, InfeasibleProblemsCarryAFarkasCertificate) {
+  {  // y0 + y1 = -1 with y >= 0
+    Problem P = empty_problem(2);
+    P.c << 1, 1;
+    P.A = MatX::Ones(1, 2);
+    P.b = VecX::Constant(1, -1);
+    P.blocks.push_back(scalar({0}, {1}, 0));
+    P.blocks.push_back(scalar({1}, {1}, 0));
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::infeasible);
+    expect_farkas(P, r.certificate);
+  }
+  {  // ||(y, 1)|| <= y - 2: no y
+    Problem P = empty_problem(1);
+    P.c << 1;
+    Block b;
+    b.kind = ConeKind::arrow;
+    b.size = 3;
+    b.vars = {0};
+    b.coef = MatX::Zero(3, 1);
+    b.coef(0, 0) = 1;
+    b.coef(1, 0) = 1;
+    b.offset = VecX::Zero(3);
+    b.offset[0] = -2;
+    b.offset[2] = 1;
+    P.blocks.push_back(b);
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::infeasible);
+    expect_farkas(P, r.certificate);
+  }
+  {  // inconsistent equalities
+    Problem P = empty_problem(2);
+    P.A = MatX(2, 2);
+    P.A << 1, 1, 2, 2;
+    P.b = Eigen::Vector2d(1, 3);
+    P.blocks.push_back(scalar({0}, {1}, 0));
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::infeasible);
+    expect_farkas(P, r.certificate);
+  }
+}
+
+TEST(Solver, UnboundedProblemsCarryARay) {
+  Problem P = empty_problem(2);
+  P.c << -1, 0.5;
+  P.blocks.push_back(scalar({0}, {1}, 0));
+  P.blocks.push_back(scalar({1}, {1}, 0));
+  P.blocks.push_back(scalar({0, 1}, {-1, 1}, 1));  // y1 >= y0 - 1
+  const Result r = solve(P);
+  ASSERT_EQ(r.info.status, Status::unbounded);
+  expect_ray(P, r.ray);
+}
+
+TEST(Solver, DegenerateProblemsEndWithACorrectStatus) {
+  {  // redundant equality rows
+    Problem P = empty_problem(2);
+    P.c << 1, 2;
+    P.A = MatX(3, 2);
+    P.A << 1, 1, 2, 2, -1, -1;
+    P.b = Eigen::Vector3d(1, 2, -1);
+    P.blocks.push_back(scalar({0}, {1}, 0));
+    P.blocks.push_back(scalar({1}, {1}, 0));
+    const Result r = solve(P);
+    ASSERT_EQ(r.info.status, Status::optimal);
+    EXPECT_NEAR(r.info.primal_objective, 1.0, 1e-8);
+  }
+  for (double scale : {1e-6, 1.0, 1e6}) {  // data scaled
+    std::mt19937 rng(5);
+    Problem P = random_problem(rng, 3, 2, 2, 1);
+    for (auto& b : P.blocks) {
+      b.coef *= scale;
+      b.offset *= scale;
+    }
+    P.c *= scale;
+    Settings relative_only;
+    relative_only.abstol = 1e-300;  // abstol is absolute: at scale 1e-6 it would stop early
+    const Result r = solve(P, relative_only);
+    const auto ref = csdp_reference::solve(random_problem(*new std::mt19937(5), 3, 2, 2, 1));
+    ASSERT_EQ(r.info.status, Status::optimal) << "scale " << scale;
+    EXPECT_NEAR(r.info.primal_objective / scale, ref.dual, 1e-6 * (1 + std::abs(ref.dual))) << "scale " << scale;
+  }
+  {  // no strict interior: y >= 0 and -y >= 0; never called infeasible
+    Problem P = empty_problem(1);
+    P.c << 1;
+    P.blocks.push_back(scalar({0}, {1}, 0));
+    P.blocks.push_back(scalar({0}, {-1}, 0));
+    const Result r = solve(P);
+    EXPECT_EQ(r.info.status, Status::no_interior);
+    EXPECT_NEAR(r.y[0], 0.0, 1e-6);
+  }
+  {  // a maxdet block with no interior: not optimal, never a crash
+    Problem P = empty_problem(1);
+    P.blocks.push_back(scalar({0}, {1}, 0, true));
+    P.blocks.push_back(scalar({0}, {-1}, 0));
+    const Result r = solve(P);
+    EXPECT_EQ(r.info.status, Status::no_interior);
+  }
+}
+
+TEST(Solver, WarmStartAndCallback) {
+  std::mt19937 rng(3);
+  Problem P = random_problem(rng, 4, 2, 2, 1);
+  Solver s;
+  s.setup(P);
+  int calls = 0;
+  s.set_callback([&](const Iterate& it) {
+    ++calls;
+    EXPECT_EQ(it.y.size(), 4);
+  });
+  const VecX cold = s.solve().y;
+  const int cold_iters = s.result().info.iterations;
+  EXPECT_EQ(calls, cold_iters);
+  const Result& warm = s.solve(cold);
+  ASSERT_EQ(warm.info.status, Status::optimal);
+  EXPECT_EQ(warm.info.phase1_iterations, 0);
+  EXPECT_LT((warm.y - cold).norm(), 1e-4);
+}
+
+TEST(Solver, SettingsAreValidated) {
+  Settings s;
+  s.max_iterations = 0;
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  Problem P = empty_problem(2);
+  P.blocks.push_back(scalar({0, 5}, {1, 1}, 0));
+  EXPECT_THROW(solve(P), std::invalid_argument);
+}
