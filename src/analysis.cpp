@@ -141,21 +141,24 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
   if (mode == Mode::constraints) {
     f.slacks = p.slacks();
     for (int row = 0; row < f.slacks.size(); ++row) {
-      const VecX a = f.slacks.A.row(row).transpose();
+      const LinearSlacks::Row& sr = f.slacks.rows[row];
       solver::Block blk;
       blk.kind = solver::ConeKind::nonnegative;
       blk.size = 1;
       blk.in_log_det = limits_in_L;
       if (f.identity) {
-        for (int v = 0; v < f.m; ++v)
-          if (a[v] != 0) blk.vars.push_back(v);
-        blk.coef.resize(1, static_cast<Eigen::Index>(blk.vars.size()));
-        for (size_t q = 0; q < blk.vars.size(); ++q) blk.coef(0, q) = a[blk.vars[q]];
-        blk.offset = VecX::Constant(1, f.slacks.b[row]);
+        blk.vars = sr.idx;
+        blk.coef = Eigen::Map<const Eigen::RowVectorXd>(sr.val.data(), static_cast<Eigen::Index>(sr.val.size()));
+        blk.offset = VecX::Constant(1, sr.b);
       } else {
         for (int v = 0; v < f.r; ++v) blk.vars.push_back(v);
-        blk.coef = a.transpose() * f.V;
-        blk.offset = VecX::Constant(1, a.dot(f.x0) + f.slacks.b[row]);
+        blk.coef = MatX::Zero(1, f.r);
+        double off = sr.b;
+        for (size_t q = 0; q < sr.idx.size(); ++q) {
+          blk.coef.row(0) += sr.val[q] * f.V.row(sr.idx[q]);
+          off += sr.val[q] * f.x0[sr.idx[q]];
+        }
+        blk.offset = VecX::Constant(1, off);
       }
       f.problem.blocks.push_back(std::move(blk));
       f.tags.push_back({BlockTag::limit_row, -1, row});
@@ -419,6 +422,21 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
   if (sr.info.status == solver::Status::unbounded) r.objective = -kInf;
   if (r.status == solver::Status::infeasible) r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
   return r;
+}
+
+ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::optional<Objective>& objective) {
+  const std::optional<Objective> obj =
+      analysis == Analysis::optimize ? std::optional<Objective>(objective ? *objective : p.objective_or_default())
+                                     : std::nullopt;
+  Formulation f = formulate(p, analysis == Analysis::closure ? Mode::closure : Mode::constraints, obj);
+  ConicForm c;
+  c.problem = std::move(f.problem);
+  c.margin_only = analysis != Analysis::optimize || obj->type == ObjectiveType::max_margin;
+  c.identity = f.identity;
+  c.x0 = f.x0;
+  c.V = f.V;
+  c.m = f.m;
+  return c;
 }
 
 // ---------------------------------------------------------------------------

@@ -66,26 +66,28 @@ MatX pseudo_inverse(const MatX& A) {
 }
 
 LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds) {
-  std::vector<std::pair<VecX, double>> rows;  // slack = a' x + b
+  LinearSlacks s;
+  auto joint_row = [&](int j, double sign, double b) {
+    LinearSlacks::Row row;
+    for (int l = 0; l < m; ++l)
+      if (hand->jacobian(l, j) != 0) {
+        row.idx.push_back(l);
+        row.val.push_back(sign * hand->jacobian(l, j));
+      }
+    row.b = b;
+    s.rows.push_back(std::move(row));
+  };
   if (hand) {
-    const MatX& J = hand->jacobian;
     for (int j = 0; j < hand->joints(); ++j)
-      if (std::isfinite(hand->tau_min[j])) rows.emplace_back(J.col(j), hand->tau_ext[j] - hand->tau_min[j]);
+      if (std::isfinite(hand->tau_min[j])) joint_row(j, 1.0, hand->tau_ext[j] - hand->tau_min[j]);
     for (int j = 0; j < hand->joints(); ++j)
-      if (std::isfinite(hand->tau_max[j])) rows.emplace_back(-J.col(j), hand->tau_max[j] - hand->tau_ext[j]);
+      if (std::isfinite(hand->tau_max[j])) joint_row(j, -1.0, hand->tau_max[j] - hand->tau_ext[j]);
   }
   if (bounds) {
     for (int l = 0; l < m; ++l)
-      if (std::isfinite(bounds->lower[l])) rows.emplace_back(VecX::Unit(m, l), -bounds->lower[l]);
+      if (std::isfinite(bounds->lower[l])) s.rows.push_back({{l}, {1.0}, -bounds->lower[l]});
     for (int l = 0; l < m; ++l)
-      if (std::isfinite(bounds->upper[l])) rows.emplace_back(-VecX::Unit(m, l), bounds->upper[l]);
-  }
-  LinearSlacks s;
-  s.A.resize(static_cast<Eigen::Index>(rows.size()), m);
-  s.b.resize(static_cast<Eigen::Index>(rows.size()));
-  for (size_t r = 0; r < rows.size(); ++r) {
-    s.A.row(r) = rows[r].first.transpose();
-    s.b[r] = rows[r].second;
+      if (std::isfinite(bounds->upper[l])) s.rows.push_back({{l}, {-1.0}, bounds->upper[l]});
   }
   return s;
 }

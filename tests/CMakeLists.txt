@@ -19,6 +19,15 @@ set(GRASPLMI_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python with NumPy,
 add_test(NAME cli COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:grasplmi_cli>)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "GRASPLMI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
+# Counting allocations wraps malloc, which the sanitizers' runtime owns.
+if(NOT GRASPLMI_SANITIZE)
+  add_executable(no_alloc_tests test_no_alloc.cpp)
+  target_link_libraries(no_alloc_tests PRIVATE grasplmi GTest::gtest_main)
+  target_compile_definitions(no_alloc_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_options(no_alloc_tests PRIVATE -rdynamic)
+  gtest_discover_tests(no_alloc_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 # Install into a scratch prefix and build a tiny consumer with find_package.
 if(NOT GRASPLMI_SANITIZE)
   add_test(NAME package_consumer COMMAND ${CMAKE_COMMAND}

@@ -90,6 +90,22 @@ GraspResult force_feasibility(const GraspProblem& problem, const AnalysisOptions
 GraspResult force_optimization(const GraspProblem& problem, const std::optional<Objective>& objective = std::nullopt,
                                const AnalysisOptions& options = {});
 
+/// The conic problem behind an analysis, for benchmarks and cross-checks:
+/// contact forces are `x = x0 + V y` (or `x = y` when `identity`).
+struct ConicForm {
+  solver::Problem problem;
+  bool margin_only = false;  ///< solve Phase I to optimality (the margin)
+  bool identity = true;
+  VecX x0;
+  MatX V;
+  int m = 0;
+  VecX force(const Eigen::Ref<const VecX>& y) const {
+    return identity ? VecX(y.head(m)) : VecX(x0 + V * y.head(V.cols()));
+  }
+};
+ConicForm conic_form(const GraspProblem& problem, Analysis analysis,
+                     const std::optional<Objective>& objective = std::nullopt);
+
 /// A stateful optimizer for sequences of nearby problems (contacts or wrench
 /// change a little each step): the formulation is built once, then each step
 /// updates the data and warm-starts from the last solution.

@@ -61,10 +61,23 @@ struct ForceBounds {
 /// finite limit: effort lower limits, effort upper limits, then force lower
 /// bounds, then force upper bounds.
 struct LinearSlacks {
-  MatX A;
-  VecX b;
-  int size() const { return static_cast<int>(b.size()); }
-  VecX evaluate(const Eigen::Ref<const VecX>& x) const { return A * x + b; }
+  /// One row `slack = sum_k val[k] x[idx[k]] + b`, kept sparse: a force
+  /// bound touches one component, an effort limit the contacts its joint moves.
+  struct Row {
+    std::vector<int> idx;
+    std::vector<double> val;
+    double b = 0;
+  };
+  std::vector<Row> rows;
+  int size() const { return static_cast<int>(rows.size()); }
+  VecX evaluate(const Eigen::Ref<const VecX>& x) const {
+    VecX s(size());
+    for (int r = 0; r < size(); ++r) {
+      s[r] = rows[r].b;
+      for (size_t k = 0; k < rows[r].idx.size(); ++k) s[r] += rows[r].val[k] * x[rows[r].idx[k]];
+    }
+    return s;
+  }
 };
 LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds);
 

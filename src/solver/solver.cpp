@@ -52,7 +52,7 @@ struct Solver::Impl {
   MatX eq_map;      // me x r
   VecX eq_residual; // component of b outside Range(A)
   bool eq_consistent = true;
-  VecX y, y1, ycb, last_y, y_begin, ray;
+  VecX y, y1, ycb, last_y, y_begin, ray, eq_tmp;
   int p = 0;
 
   void reduce_equality() {
@@ -157,6 +157,7 @@ struct Solver::Impl {
     ycb.resize(p);
     last_y.resize(p + 1);
     y_begin.resize(p + 1);
+    eq_tmp.resize(main.A().rows());
     ray.resize(p + 1);
   }
 
@@ -315,7 +316,9 @@ struct Solver::Impl {
     const VecX& br = main.b();
     if (start) {
       y = *start;
-      y.noalias() += Ar.transpose() * (br - Ar * y);
+      eq_tmp = br;
+      eq_tmp.noalias() -= Ar * y;
+      y.noalias() += Ar.transpose() * eq_tmp;
     } else {
       y.noalias() = Ar.transpose() * br;
     }

@@ -1,0 +1,97 @@
+// Solver speed on the paper's example (every objective, internal-basis and
+// x-space forms) and on random grasps of 4 to 1000 contacts, against CSDP on
+// the same SDP form, in one run on one machine. Prints medians and ratios.
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "../tests/csdp_reference.hpp"
+#include "grasplmi/analysis.hpp"
+
+using namespace grasplmi;
+
+namespace {
+GraspProblem load(const std::string& rel) {
+  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/" + rel);
+  std::stringstream s;
+  s << f.rdbuf();
+  return parse_problem(s.str());
+}
+
+/// k point contacts with friction on a unit sphere, squeezed inward, with
+/// force bounds; feasible for the wrench of a small weight.
+GraspProblem random_grasp(int k, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  GraspProblem p;
+  for (int i = 0; i < k; ++i) {
+    Vec3 d;
+    do d = Vec3(U(rng), U(rng), U(rng));
+    while (d.norm() < 0.2 || d.norm() > 1);
+    d.normalize();
+    Contact c;
+    c.model = ContactModel::point_friction;
+    c.position = d;
+    c.frame = frame_from_normal(-d);
+    c.mu = 0.5;
+    p.contacts.push_back(c);
+  }
+  p.wrench << 0, 0, 0.1 * k / 4.0, 0, 0, 0;
+  const int m = p.wrench_size();
+  p.force_bounds = ForceBounds{VecX::Constant(m, -10), VecX::Constant(m, 10)};
+  p.objective = Objective{ObjectiveType::min_normal, std::vector<double>(k, 1.0)};
+  return p;
+}
+
+void run_grasplmi(benchmark::State& state, const ConicForm& form) {
+  solver::Settings s;
+  s.margin_only = form.margin_only;
+  solver::Solver solver;
+  solver.setup(form.problem, s);
+  int iterations = 0;
+  for (auto _ : state) {
+    const auto& r = solver.solve();
+    benchmark::DoNotOptimize(r.y.data());
+    iterations = r.info.iterations;
+    if (r.info.status != solver::Status::optimal) state.SkipWithError("not optimal");
+  }
+  state.counters["iterations"] = iterations;
+}
+
+void run_csdp(benchmark::State& state, const ConicForm& form) {
+  for (auto _ : state) {
+    const auto a = csdp_reference::solve(form.problem);
+    benchmark::DoNotOptimize(a.dual);
+  }
+}
+
+void register_paper() {
+  static std::vector<std::pair<std::string, ConicForm>> forms;
+  const GraspProblem paper = load("examples/paper_ball.json");
+  forms.emplace_back("paper/feasibility_margin", conic_form(paper, Analysis::feasibility));
+  for (auto t : {ObjectiveType::min_normal, ObjectiveType::maxdet_cones, ObjectiveType::maxdet_all,
+                 ObjectiveType::min_max_force, ObjectiveType::max_margin}) {
+    Objective o{t, std::vector<double>(4, t == ObjectiveType::maxdet_all ? 0.01 : 0.6)};
+    forms.emplace_back("paper/" + std::string(to_string(t)), conic_form(paper, Analysis::optimize, o));
+  }
+  for (auto& [name, form] : forms) {
+    benchmark::RegisterBenchmark(("grasplmi/" + name).c_str(), [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+    if (form.problem.A.rows() == 0 && !form.margin_only)
+      benchmark::RegisterBenchmark(("csdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
+  }
+  static std::vector<std::pair<int, ConicForm>> grasps;
+  for (int k : {4, 16, 64, 256, 1000}) grasps.emplace_back(k, conic_form(random_grasp(k, 7), Analysis::optimize));
+  for (auto& [k, form] : grasps)
+    benchmark::RegisterBenchmark(("grasplmi/random_min_normal/contacts:" + std::to_string(k)).c_str(),
+                                 [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_paper();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

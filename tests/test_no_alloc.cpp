@@ -1,0 +1,118 @@
+// The solver's hot loop allocates nothing after setup: every malloc made
+// while solving is counted (glibc's allocator is wrapped), and the count must
+// be zero for LP, SOCP, SDP and log-det problems and for grasp forms.
+#include <gtest/gtest.h>
+
+#include <execinfo.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "grasplmi/analysis.hpp"
+
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+thread_local bool t_in_hook = false;
+
+void note() {
+  if (!g_counting.load() || t_in_hook) return;
+  ++g_allocations;
+  if (std::getenv("GRASPLMI_ALLOC_TRACE")) {
+    t_in_hook = true;
+    void* frames[16];
+    const int n = backtrace(frames, 16);
+    backtrace_symbols_fd(frames, n, 2);
+    t_in_hook = false;
+  }
+}
+}  // namespace
+
+extern "C" void* malloc(size_t n) {
+  note();
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(size_t a, size_t b) {
+  note();
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, size_t n) {
+  note();
+  return __libc_realloc(p, n);
+}
+
+using namespace grasplmi;
+
+namespace {
+long allocations_during_solve(const solver::Problem& problem, solver::Settings s = {}) {
+  solver::Solver solver;
+  solver.setup(problem, s);
+  solver.solve();  // first solve may touch lazily sized buffers of the runtime
+  g_allocations = 0;
+  g_counting = true;
+  const auto& r = solver.solve();
+  solver.solve(r.y);
+  g_counting = false;
+  return g_allocations.load();
+}
+
+GraspProblem paper() {
+  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/examples/paper_ball.json");
+  std::stringstream s;
+  s << f.rdbuf();
+  return parse_problem(s.str());
+}
+}  // namespace
+
+TEST(NoAllocation, GraspFormsEveryObjective) {
+  const GraspProblem p = paper();
+  for (auto t : {ObjectiveType::min_normal, ObjectiveType::maxdet_cones, ObjectiveType::maxdet_all,
+                 ObjectiveType::min_max_force, ObjectiveType::max_margin}) {
+    const ConicForm form = conic_form(p, Analysis::optimize, Objective{t, std::vector<double>(4, 0.6)});
+    solver::Settings s;
+    s.margin_only = form.margin_only;
+    EXPECT_EQ(allocations_during_solve(form.problem, s), 0) << to_string(t);
+  }
+  // The x-space form with G x = F as equality rows.
+  GraspProblem x_space = p;
+  x_space.internal_basis.reset();
+  const ConicForm form = conic_form(x_space, Analysis::optimize, Objective{ObjectiveType::min_normal, {1, 1, 1, 1}});
+  EXPECT_EQ(allocations_during_solve(form.problem), 0);
+  const ConicForm closure = conic_form(x_space, Analysis::closure);
+  solver::Settings s;
+  s.margin_only = true;
+  EXPECT_EQ(allocations_during_solve(closure.problem, s), 0);
+}
+
+TEST(NoAllocation, SemidefiniteBlock) {
+  solver::Problem P;
+  P.num_variables = 2;
+  P.c = Eigen::Vector2d(1, 1);
+  P.A = solver::MatX::Zero(0, 2);
+  P.b = solver::VecX::Zero(0);
+  solver::Block b;
+  b.kind = solver::ConeKind::semidefinite;
+  b.size = 2;
+  b.vars = {0, 1};
+  b.coef = solver::MatX::Zero(4, 2);
+  b.coef(0, 0) = b.coef(3, 1) = 1;
+  b.offset = solver::VecX::Zero(4);
+  b.offset[1] = b.offset[2] = 1;
+  P.blocks.push_back(b);
+  EXPECT_EQ(allocations_during_solve(P), 0);
+}
+
+TEST(NoAllocation, TheCounterCounts) {
+  g_allocations = 0;
+  g_counting = true;
+  solver::VecX v(1000);  // must be seen, or the zero above proves nothing
+  v.setZero();
+  g_counting = false;
+  EXPECT_GE(g_allocations.load(), 1);
+}
