@@ -62,8 +62,11 @@ double Cone::log_det(const Eigen::Ref<const VecX>& w) {
       const double a = w[0];
       if (!(a > 0)) return -kInf;
       if (q_ == 1) return std::log(a);
-      const double s = a * a - w.tail(q_ - 1).squaredNorm();
-      if (!(s > 0)) return -kInf;
+      // (a - |u|)(a + |u|) rather than a^2 - |u|^2: near the boundary it keeps
+      // the sign the margin has, and its digits.
+      const double un = w.tail(q_ - 1).norm();
+      const double s = (a - un) * (a + un);
+      if (!(a - un > 0)) return -kInf;
       return (q_ - 2) * std::log(a) + std::log(s);
     }
     case ConeKind::semidefinite: {
@@ -97,7 +100,8 @@ void Cone::derivatives(const Eigen::Ref<const VecX>& w, Eigen::Ref<VecX> grad, E
       }
       const int n = q_ - 1;
       const auto u = w.tail(n);
-      const double s = a * a - u.squaredNorm();
+      const double un = u.norm();
+      const double s = (a - un) * (a + un);
       const double k = q_ - 2.0;
       // psi = k log a + log s; phi = -psi.
       grad[0] = -(k / a + 2 * a / s);
@@ -135,7 +139,8 @@ double Cone::max_step(const Eigen::Ref<const VecX>& w, const Eigen::Ref<const Ve
       const int n = q_ - 1;
       // (a + t da)^2 - ||u + t du||^2 stays positive up to its first positive
       // root; the cone's a > 0 side cannot be left without crossing it.
-      const double s = w[0] * w[0] - w.tail(n).squaredNorm();
+      const double un = w.tail(n).norm();
+      const double s = (w[0] - un) * (w[0] + un);
       const double b = w[0] * d[0] - w.tail(n).dot(d.tail(n));
       const double g = d[0] * d[0] - d.tail(n).squaredNorm();
       double t = first_positive_root(std::max(s, 0.0), b, g);

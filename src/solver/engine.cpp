@@ -284,6 +284,13 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
   S_ = C_;
   for (auto& g : groups_) {
     g.llt.compute(g.H);
+    // Near the boundary a group's Hessian can lose definiteness to rounding;
+    // a diagonal shift restores it, and the refinement below solves against
+    // the unshifted system.
+    for (double shift = 1e-14; g.llt.info() != Eigen::Success && shift < 1e-4; shift *= 100) {
+      g.H.diagonal().array() += shift * g.H.diagonal().cwiseAbs().maxCoeff();
+      g.llt.compute(g.H);
+    }
     if (g.llt.info() != Eigen::Success) return false;
     g.X = g.B;
     g.llt.solveInPlace(g.X);

@@ -182,7 +182,11 @@ struct Solver::Impl {
     double margin = E.evaluate(yy);
     if (!(margin > 0)) return Outcome::numerical_error;
     double P = E.objective(yy);
-    if (E.has_barrier_blocks()) mu = std::max(1e-12, 0.1 * std::max(1.0, std::abs(P)) / E.barrier_parameter());
+    if (E.has_barrier_blocks()) {
+      // The objective's size at the start, in the data's units.
+      const double scale = std::abs(P) + E.c().cwiseAbs().maxCoeff() * (1.0 + yy.cwiseAbs().maxCoeff());
+      mu = std::max(1e-300, 0.1 * scale / E.barrier_parameter());
+    }
     gap_out = kInf;
     primal_out = P;
     y_begin.head(yy.size()) = yy;
@@ -198,6 +202,8 @@ struct Solver::Impl {
       return E.is_ray(ray.head(n)) ? (ray.head(n) /= ray.head(n).norm(), true) : false;
     };
     bool polished = false;
+    int stalls = 0, raises = 0;
+    double last_lambda = kInf;
     double polished_gap = kInf;
     for (;;) {
       if (result.info.iterations >= s.max_iterations) return Outcome::max_iterations;
@@ -241,8 +247,10 @@ struct Solver::Impl {
         continue;
       }
       // Centered when the decrement of F_mu / mu (self-concordant) is small.
-      if (mu > 0 && E.decrement() < 0.5 * mu) {
+      if (mu > 0 && E.decrement() < settings.centering * mu) {
         mu /= s.mu_factor;
+        stalls = 0;
+        last_lambda = kInf;
         continue;
       }
       const double amax = E.max_step();
@@ -257,11 +265,24 @@ struct Solver::Impl {
         }
       }
       double alpha = std::min(1.0, 0.99 * amax);
-      // Damped Newton (Nesterov): far from the center a full step can zig-zag
-      // along the boundary; 1 / (1 + lambda) guarantees a fixed decrease.
+      // Long steps (to 0.99 of the boundary, then backtracking) recenter in a
+      // few steps; when the decrement stops shrinking they have jammed along
+      // the boundary, and damped Newton (Nesterov's 1 / (1 + lambda)), which
+      // guarantees a fixed decrease, takes over until the next mu.
       {
         const double lam = std::sqrt(E.decrement() / (mu > 0 ? mu : 1.0));
-        if (lam > 0.5) alpha = std::min(alpha, 1.0 / (1.0 + lam));
+        if (lam > 0.5 && lam >= 0.95 * last_lambda) ++stalls;
+        last_lambda = lam;
+        if (stalls >= 3 && lam > 0.5) alpha = std::min(alpha, 1.0 / (1.0 + lam));
+        // Still far from the center after many steps: the center of a larger
+        // mu is nearer; back off once or twice.
+        if (!ph1 && stalls >= 12 && mu > 0 && raises < 4) {
+          mu *= s.mu_factor;
+          ++raises;
+          stalls = 0;
+          last_lambda = kInf;
+          continue;
+        }
       }
       if (ph1 && stop_at_interior && E.dy()[p] < 0) {
         // Phase I only needs t < 0: do not run far along a long step.

@@ -56,7 +56,10 @@ struct Settings {
   double abstol = 1e-9;        ///< stop when the certified gap <= abstol
   double reltol = 1e-9;        ///< ... or gap <= reltol * |objective|
   int max_iterations = 200;    ///< Newton steps, Phase I included
-  double mu_factor = 12.0;     ///< barrier reduction per centering
+  double mu_factor = 30.0;     ///< barrier reduction per centering
+  /// Centered enough to reduce mu when the Newton decrement of F_mu / mu is
+  /// below this (it is also the radius in which certificates are valid).
+  double centering = 0.5;
   /// Phase I only looks for a strictly feasible point (stops at t < 0,
   /// Remark 4); when false, Phase I's optimum t* (the margin) is computed.
   bool phase1_stop_early = true;
