@@ -334,8 +334,11 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
       // From the dual: for every admissible cone force x, u' G x <= 0, so the
       // wrench u is out of reach.
       Vec6 u = Vec6::Zero();
+      // Inconsistent equality rows (no internal force with sum n = 1 at all)
+      // leave their multipliers in the certificate.
+      const VecX& y_eq = sr.info.status == solver::Status::infeasible ? sr.certificate.y_eq : sr.y_eq;
       if (f.identity || p.admissible_basis) {
-        u = sr.y_eq.head(6);
+        u = y_eq.head(6);
       } else {
         const VecX h = dual_in_x(f, sr.s);
         u = -(f.G.transpose()).colPivHouseholderQr().solve(h);
@@ -412,15 +415,19 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
     if (sr.info.status == solver::Status::optimal && !r.feasible) r.status = solver::Status::infeasible;
   } else {
     r.feasible = sr.info.status != solver::Status::infeasible;
-    if (sr.info.status == solver::Status::infeasible) {
-      // Phase I ended without a strictly feasible point: a non-strict one may
-      // still exist (margin 0).
-      r.feasible = sr.info.margin >= -tol && sr.info.dual_objective <= 0;
+    if (sr.info.status == solver::Status::no_interior) {
+      // Feasible, but with no strictly feasible point. The spec: a maxdet
+      // objective then has no solution ("infeasible", feasible still true);
+      // a barrier method cannot reach the others' optimum on the boundary.
+      r.feasible = true;
+      const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
+      r.status = maxdet ? solver::Status::infeasible : solver::Status::numerical_error;
     }
   }
   r.objective = objective_value(p, obj, r.x, f.slacks);
   if (sr.info.status == solver::Status::unbounded) r.objective = -kInf;
-  if (r.status == solver::Status::infeasible) r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+  if (r.status == solver::Status::infeasible && !r.feasible)
+    r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
   return r;
 }
 

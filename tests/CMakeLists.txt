@@ -15,6 +15,11 @@ add_executable(solver_tests test_solver.cpp)
 target_link_libraries(solver_tests PRIVATE grasplmi GTest::gtest_main sdp lapack blas m)
 gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(grasp_tests test_grasp_problems.cpp)
+target_link_libraries(grasp_tests PRIVATE grasplmi GTest::gtest_main sdp lapack blas m)
+target_compile_definitions(grasp_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT 60)
+
 set(GRASPLMI_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python with NumPy, for the command-line tests")
 add_test(NAME cli COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:grasplmi_cli>)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "GRASPLMI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,295 @@
+// The paper's three problems end to end: section V's example and its
+// verdicts, the relations section V.C reports between the objectives, and
+// every solution checked by independent means (equilibrium, cones, bounds,
+// the same problem in SDP form and in CSDP).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "csdp_reference.hpp"
+#include "grasplmi/analysis.hpp"
+
+using namespace grasplmi;
+
+namespace {
+GraspProblem load(const std::string& name) {
+  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/examples/" + name);
+  std::stringstream s;
+  s << f.rdbuf();
+  return parse_problem(s.str());
+}
+
+Objective objective(ObjectiveType t, double d) { return Objective{t, std::vector<double>(4, d)}; }
+
+/// Independent feasibility checks of a contact force: cones by the spec's
+/// formulas, bounds, and the equilibrium residual.
+void expect_admissible(const GraspProblem& p, const VecX& x, double residual_tol) {
+  const auto off = wrench_offsets(p.contacts);
+  for (size_t i = 0; i < p.contacts.size(); ++i)
+    EXPECT_TRUE(FrictionCone(p.contacts[i]).contains(x.segment(off[i], p.contacts[i].size()), 1e-7)) << "contact " << i;
+  if (p.force_bounds) {
+    EXPECT_GE((x - p.force_bounds->lower).minCoeff(), -1e-7);
+    EXPECT_GE((p.force_bounds->upper - x).minCoeff(), -1e-7);
+  }
+  EXPECT_LT((grasp_map(p.contacts) * x - p.wrench).cwiseAbs().maxCoeff(), residual_tol);
+}
+
+/// The same conic problem with every arrow block written as a dense LMI.
+solver::Problem as_sdp(const solver::Problem& in) {
+  solver::Problem out = in;
+  for (auto& b : out.blocks) {
+    if (b.kind != solver::ConeKind::arrow) continue;
+    const int q = b.size;
+    solver::Block d = b;
+    d.kind = solver::ConeKind::semidefinite;
+    d.coef = MatX(q * q, b.vars.size());
+    for (size_t a = 0; a < b.vars.size(); ++a) {
+      MatX M = csdp_reference::block_matrix(b, static_cast<int>(a));
+      d.coef.col(a) = Eigen::Map<VecX>(M.data(), q * q);
+    }
+    MatX M0 = csdp_reference::block_matrix(b, -1);
+    d.offset = Eigen::Map<VecX>(M0.data(), q * q);
+    b = d;
+  }
+  return out;
+}
+
+double sum_normals(const GraspResult& r) {
+  double s = 0;
+  for (const auto& c : r.contacts) s += c.normal;
+  return s;
+}
+}  // namespace
+
+TEST(PaperExample, FeasibilityVerdictsAndMargins) {
+  const GraspProblem first_out = load("paper_ball.json");
+  const GraspResult yes = force_feasibility(first_out);
+  EXPECT_EQ(yes.status, solver::Status::optimal);
+  EXPECT_TRUE(yes.feasible);
+  ASSERT_TRUE(yes.margin.has_value());
+  EXPECT_NEAR(*yes.margin, 2.0921406, 2e-6);
+  expect_admissible(first_out, yes.x, 1e-3);  // the printed 4-digit basis leaves ~1e-4
+  EXPECT_GT(yes.equilibrium_residual, 1e-6);
+  EXPECT_LT(yes.duality_gap, 1e-8);
+
+  const GraspProblem last_out = load("paper_ball_last_not_admissible.json");
+  const GraspResult no = force_feasibility(last_out);
+  EXPECT_FALSE(no.feasible);
+  EXPECT_EQ(no.status, solver::Status::infeasible);
+  ASSERT_TRUE(no.margin.has_value());
+  EXPECT_NEAR(*no.margin, -2.2038664, 2e-6);
+  ASSERT_TRUE(no.certificate.has_value());
+  EXPECT_GT(no.certificate->value, 0);
+}
+
+TEST(PaperExample, InfeasibilityCertificateHoldsIndependently) {
+  // Farkas in the paper's variables z (x = x0 + V z): duals s_j of every
+  // block (cones and bounds) with sum_j M_j' s_j = 0 and -sum_j g_j' s_j > 0
+  // rule out every z; checked here from the conic form without the solver.
+  const GraspProblem p = load("paper_ball_last_not_admissible.json");
+  const GraspResult r = force_feasibility(p);
+  const ConicForm form = conic_form(p, Analysis::feasibility);
+  ASSERT_TRUE(r.certificate.has_value());
+  const auto& blocks = form.problem.blocks;
+  VecX stationarity = VecX::Zero(form.problem.num_variables);
+  double value = 0;
+  size_t limit = 0;
+  std::vector<size_t> piece_at(p.contacts.size(), 0);
+  int contact = 0;
+  size_t cone_blocks = 0;
+  for (const auto& c : p.contacts) cone_blocks += FrictionCone(c).pieces().size();
+  for (size_t j = 0; j < blocks.size(); ++j) {
+    VecX s;
+    if (j < cone_blocks) {
+      while (piece_at[contact] >= static_cast<size_t>(r.certificate->cone_duals[contact].size())) ++contact;
+      s = r.certificate->cone_duals[contact].segment(piece_at[contact], blocks[j].offset.size());
+      piece_at[contact] += blocks[j].offset.size();
+    } else {
+      s = VecX::Constant(1, r.certificate->limit_duals[limit++]);
+    }
+    if (s.size() == 1) EXPECT_GE(s[0], -1e-12);
+    else EXPECT_GE(s[0] - s.tail(s.size() - 1).norm(), -1e-12);
+    for (size_t a = 0; a < blocks[j].vars.size(); ++a) stationarity[blocks[j].vars[a]] += blocks[j].coef.col(a).dot(s);
+    value -= blocks[j].offset.dot(s);
+  }
+  EXPECT_LT(stationarity.cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_GT(value, 1e-3);
+  EXPECT_NEAR(value, r.certificate->value, 1e-9);
+}
+
+TEST(PaperExample, ForceClosureAndItsMargin) {
+  const GraspResult r = force_closure(load("paper_ball_closure.json"));
+  EXPECT_EQ(r.rank, 6);
+  EXPECT_TRUE(r.force_closure);
+  ASSERT_TRUE(r.margin.has_value());
+  EXPECT_NEAR(*r.margin, 0.100420, 2e-6);
+  EXPECT_LT(r.equilibrium_residual, 1e-9);
+  EXPECT_NEAR(sum_normals(r), 1.0, 1e-9);
+  for (const auto& c : r.contacts) EXPECT_GE(c.cone_margin, *r.margin - 1e-7);
+}
+
+TEST(ForceClosure, NoClosureCarriesAnUnreachableWrench) {
+  GraspProblem p;
+  auto add = [&](Vec3 pos, Vec3 n) {
+    Contact c;
+    c.model = ContactModel::point_friction;
+    c.position = pos;
+    c.frame = frame_from_normal(n);
+    c.mu = 0.3;
+    p.contacts.push_back(c);
+  };
+  // Antipodal pair: rank 5; the certificate is the missing torsion.
+  add(Vec3(1, 0, 0), Vec3(-1, 0, 0));
+  add(Vec3(-1, 0, 0), Vec3(1, 0, 0));
+  GraspResult r = force_closure(p);
+  EXPECT_EQ(r.rank, 5);
+  EXPECT_FALSE(r.force_closure);
+  ASSERT_TRUE(r.certificate && r.certificate->wrench);
+  EXPECT_NEAR(std::abs((*r.certificate->wrench)[3]), 1.0, 1e-9);
+
+  // Four fingers all pushing up from below a plate: rank 6, but no internal
+  // force; no cone force x reaches the certificate wrench u (u' G x <= 0).
+  p.contacts.clear();
+  add(Vec3(1, 0, 0), Vec3(0, 0, 1));
+  add(Vec3(0, 1, 0), Vec3(0, 0, 1));
+  add(Vec3(-1, 0, 0.2), Vec3(0, 0, 1));
+  add(Vec3(0, -1, 0.1), Vec3(0, 0, 1));
+  r = force_closure(p);
+  EXPECT_EQ(r.rank, 6);
+  EXPECT_FALSE(r.force_closure);
+  ASSERT_TRUE(r.certificate && r.certificate->wrench);
+  const Vec6 u = *r.certificate->wrench;
+  EXPECT_NEAR(u.norm(), 1.0, 1e-9);
+  const MatX G = grasp_map(p.contacts);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> g;
+  for (int trial = 0; trial < 2000; ++trial) {
+    VecX x(12);
+    for (int i = 0; i < 4; ++i) {
+      const double n = std::abs(g(rng));
+      const double ang = g(rng), rad = 0.3 * n * std::abs(std::tanh(g(rng)));
+      x.segment(3 * i, 3) << rad * std::cos(ang), rad * std::sin(ang), n;
+    }
+    EXPECT_LE(u.dot(G * x), 1e-9 * (1 + x.norm()));
+  }
+}
+
+TEST(PaperExample, ObjectivesBehaveAsSectionVCReports) {
+  const GraspProblem p = load("paper_ball.json");
+  const GraspResult d10 = force_optimization(p, objective(ObjectiveType::maxdet_cones, 10));
+  const GraspResult d06 = force_optimization(p, objective(ObjectiveType::maxdet_cones, 0.6));
+  const GraspResult d001 = force_optimization(p, objective(ObjectiveType::maxdet_cones, 0.01));
+  const GraspResult m2 = force_optimization(p, objective(ObjectiveType::maxdet_all, 0.01));
+  for (const GraspResult* r : {&d10, &d06, &d001, &m2}) {
+    EXPECT_EQ(r->status, solver::Status::optimal);
+    expect_admissible(p, r->x, 1e-3);
+    EXPECT_LT(r->duality_gap, 1e-9 * (1 + std::abs(r->objective)));
+  }
+  // Larger weights give smaller normal forces.
+  EXPECT_LT(sum_normals(d10), sum_normals(d06));
+  EXPECT_LT(sum_normals(d06), sum_normals(d001));
+  // d = 10 lies nearest the friction-cone boundaries (contacts 3 and 4).
+  for (int i : {2, 3}) {
+    EXPECT_LT(d10.contacts[i].cone_margin, d06.contacts[i].cone_margin);
+    EXPECT_LT(d06.contacts[i].cone_margin, d001.contacts[i].cone_margin);
+  }
+  // maxdet1 at d = 0.01 drives a normal force to its bound 10, maxdet2 keeps
+  // every component off its bounds.
+  double max_normal = 0;
+  for (const auto& c : d001.contacts) max_normal = std::max(max_normal, c.normal);
+  EXPECT_GT(max_normal, 10 - 1e-4);
+  EXPECT_LT(m2.x.cwiseAbs().maxCoeff(), 10 - 0.5);
+}
+
+TEST(GraspProblems, SocpAndSdpFormsAgreeOnEveryObjective) {
+  // The same analyses with each arrow block as a dense LMI block, and the
+  // linear objectives against CSDP.
+  for (const char* file : {"paper_ball.json"}) {
+    GraspProblem base = load(file);
+    for (bool x_space : {false, true}) {
+      GraspProblem p = base;
+      if (x_space) p.internal_basis.reset();
+      for (auto t : {ObjectiveType::min_normal, ObjectiveType::maxdet_cones, ObjectiveType::maxdet_all,
+                     ObjectiveType::min_max_force, ObjectiveType::max_margin}) {
+        const ConicForm form = conic_form(p, Analysis::optimize, objective(t, 0.6));
+        solver::Settings s;
+        s.margin_only = form.margin_only;
+        const solver::Result soc = solver::solve(form.problem, s);
+        const solver::Result sdp = solver::solve(as_sdp(form.problem), s);
+        ASSERT_EQ(soc.info.status, solver::Status::optimal) << to_string(t);
+        ASSERT_EQ(sdp.info.status, solver::Status::optimal) << to_string(t);
+        EXPECT_NEAR(soc.info.primal_objective, sdp.info.primal_objective, 1e-7 * (1 + std::abs(soc.info.primal_objective)))
+            << to_string(t) << (x_space ? " x-space" : " z-space");
+        // Each dual bound is a true bound on the other form's optimum.
+        EXPECT_LE(soc.info.primal_objective - soc.info.gap, sdp.info.primal_objective + 1e-9);
+        if (!x_space && !form.margin_only &&
+            (t == ObjectiveType::min_normal || t == ObjectiveType::min_max_force)) {
+          const auto ref = csdp_reference::solve(form.problem);
+          EXPECT_NEAR(soc.info.primal_objective, ref.dual, 1e-6 * (1 + std::abs(ref.dual))) << to_string(t);
+        }
+        expect_admissible(p, form.force(soc.y), x_space ? 1e-8 : 1e-3);
+      }
+    }
+  }
+}
+
+TEST(GraspProblems, HandEffortLimitsAndExternalLoad) {
+  // One finger joint that moves contacts 3's normal: its effort bounds the force.
+  GraspProblem p = load("paper_ball.json");
+  p.internal_basis.reset();
+  Hand h;
+  h.jacobian = MatX::Zero(9, 1);
+  h.jacobian(4, 0) = 0.05;  // contact 3's normal component
+  h.tau_min = VecX::Constant(1, -std::numeric_limits<double>::infinity());
+  h.tau_max = VecX::Constant(1, 0.2);
+  h.tau_ext = VecX::Constant(1, 0.05);
+  p.hand = h;
+  const GraspResult r = force_optimization(p, objective(ObjectiveType::maxdet_all, 0.01));
+  ASSERT_EQ(r.status, solver::Status::optimal);
+  ASSERT_TRUE(r.tau.has_value());
+  EXPECT_NEAR((*r.tau)[0], 0.05 * r.x[4] + 0.05, 1e-12);
+  EXPECT_LT((*r.tau)[0], 0.2);
+  EXPECT_LT(r.x[4], (0.2 - 0.05) / 0.05);
+  expect_admissible(p, r.x, 1e-8);
+  // A limit the grasp cannot meet: infeasible, with a certificate.
+  p.hand->tau_max[0] = 0.05 + 0.05 * 0.5;  // contact 3 normal force <= 0.5
+  const GraspResult f = force_feasibility(p);
+  EXPECT_FALSE(f.feasible);
+  EXPECT_TRUE(f.certificate.has_value());
+}
+
+TEST(GraspProblems, SequenceWarmStartsMatchColdSolves) {
+  GraspProblem p = load("paper_ball.json");
+  p.internal_basis.reset();
+  const Objective obj = objective(ObjectiveType::maxdet_all, 0.01);
+  GraspSequence seq(p, obj);
+  for (int step = 0; step < 5; ++step) {
+    GraspProblem q = p;
+    const double a = 0.02 * step;
+    q.wrench[0] += a;
+    q.wrench[5] -= a;
+    const GraspResult warm = seq.solve(q);
+    const GraspResult cold = force_optimization(q, obj);
+    ASSERT_EQ(warm.status, solver::Status::optimal);
+    EXPECT_NEAR(warm.objective, cold.objective, 1e-8 * (1 + std::abs(cold.objective)));
+    EXPECT_LT((warm.x - cold.x).norm(), 1e-5);
+    if (step > 0) EXPECT_LT(warm.iterations, cold.iterations);
+  }
+}
+
+TEST(GraspProblems, TraceSeesEveryIterate) {
+  const GraspProblem p = load("paper_ball.json");
+  int rows = 0, phase1 = 0;
+  AnalysisOptions o;
+  o.trace = [&](const TraceRow& row) {
+    ++rows;
+    phase1 += row.phase1;
+    EXPECT_EQ(row.x.size(), 9);
+  };
+  const GraspResult r = force_optimization(p, objective(ObjectiveType::maxdet_cones, 0.6), o);
+  EXPECT_EQ(rows, r.iterations);
+  EXPECT_GT(phase1, 0);
+}
