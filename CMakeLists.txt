@@ -32,6 +32,7 @@ add_library(grasplmi
   src/problem_io.cpp
   src/report.cpp
   src/analysis.cpp
+  src/trajectory.cpp
   src/solver/cones.cpp
   src/solver/engine.cpp
   src/solver/solver.cpp

@@ -11,6 +11,9 @@
 #include "grasplmi/analysis.hpp"
 #include "grasplmi/problem.hpp"
 #include "grasplmi/report.hpp"
+#include "grasplmi/trajectory.hpp"
+
+#include <unistd.h>
 
 namespace {
 
@@ -59,6 +62,77 @@ class TraceWriter {
   std::ofstream out_;
   std::vector<grasplmi::Contact> contacts_;
 };
+
+grasplmi::Objective chosen_objective(const grasplmi::GraspProblem& problem, const std::string& objective,
+                                     const std::string& weights) {
+  grasplmi::Objective obj = problem.objective_or_default();
+  if (!objective.empty()) {
+    const auto t = grasplmi::objective_type_from_string(objective);
+    if (!t)
+      throw grasplmi::ProblemError("--objective", "unknown objective \"" + objective +
+                                                      "\"; expected min_normal, maxdet_cones, maxdet_all, "
+                                                      "min_max_force or max_margin");
+    obj.type = *t;
+  }
+  if (!weights.empty()) obj.weights = grasplmi::parse_weights(weights, problem.contacts.size());
+  return obj;
+}
+
+int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::string& objective,
+                           const std::string& weights, int steps, double step_deg, const std::string& increments,
+                           bool world, const std::string& csv) {
+  grasplmi::TrajectorySetup setup;
+  setup.steps = steps;
+  setup.step_deg = step_deg;
+  setup.wrench_fixed_in_world = world;
+  if (!increments.empty()) {
+    setup.increments.clear();
+    std::stringstream ss(increments);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      try {
+        size_t used = 0;
+        setup.increments.push_back(std::stod(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } catch (const std::exception&) {
+        throw grasplmi::ProblemError("--increments", "expected comma-separated numbers, got \"" + increments + "\"");
+      }
+    }
+  }
+  std::ofstream out(csv);
+  if (!out) throw grasplmi::ProblemError("--csv", "cannot write '" + csv + "'");
+  const bool tty = isatty(2);
+  const auto rep = grasplmi::run_trajectory(problem, chosen_objective(problem, objective, weights), setup,
+                                            [tty](int step, int total) {
+                                              if (tty) std::cerr << "\rtrajectory: step " << step << "/" << total << std::flush;
+                                              if (tty && step == total) std::cerr << "\n";
+                                            });
+  const size_t k = problem.contacts.size();
+  out << "step,angle_deg,status";
+  for (size_t l = 0; l < static_cast<size_t>(problem.wrench_size()); ++l) out << ",x" << l;
+  for (size_t i = 0; i < k; ++i) out << ",normal_" << i + 1 << ",tangential_" << i + 1 << ",torsion_" << i + 1;
+  out << ",objective,iterations,solve_time_us\n";
+  out.precision(12);
+  for (const auto& s : rep.steps) {
+    out << s.step << "," << s.angle_deg << "," << grasplmi::solver::to_string(s.result.status);
+    for (Eigen::Index l = 0; l < s.result.x.size(); ++l) out << "," << s.result.x[l];
+    for (const auto& c : s.result.contacts) out << "," << c.normal << "," << c.tangential << "," << c.torsion;
+    out << "," << s.result.objective << "," << s.result.iterations << "," << s.result.solve_time_us << "\n";
+  }
+  std::ostringstream js;
+  js.precision(10);
+  js << "{\n  \"steps\": " << steps << ",\n  \"failed_steps\": " << rep.failed_steps
+     << ",\n  \"total_solve_time_us\": " << rep.total_solve_time_us << ",\n  \"paper_total_solve_time_us\": 945300"
+     << ",\n  \"total_iterations\": " << rep.total_iterations
+     << ",\n  \"max_force_change\": " << rep.max_force_change << ",\n  \"friction_turn_deg\": [";
+  for (size_t i = 0; i < k; ++i) js << (i ? ", " : "") << rep.friction_turn_deg[i];
+  js << "],\n  \"friction_net_turn_deg\": [";
+  for (size_t i = 0; i < k; ++i) js << (i ? ", " : "") << rep.friction_net_deg[i];
+  js << "],\n  \"paper_friction_turn_deg\": {\"contact_3\": 129.04, \"contact_4\": 305.47},\n  \"csv\": \"" << csv
+     << "\"\n}";
+  std::cout << js.str() << "\n";
+  return 0;
+}
 
 }  // namespace
 
@@ -109,6 +183,28 @@ int main(int argc, char** argv) {
                        "weights d_i on the normal forces: one number, or one per contact separated by commas");
   optimize->add_option("--trace", trace, trace_help);
 
+  auto* trajectory = app.add_subcommand(
+      "trajectory",
+      "The manipulation of section V.C: the object turns about z in --steps steps of --step-deg while\n"
+      "the contacts' sphere coordinates change by --increments; the force optimization (the file's\n"
+      "objective, default maxdet_all) is solved at every step, warm-started from the last. Writes the\n"
+      "forces along the motion as CSV and prints a JSON report: total solve time, largest step-to-step\n"
+      "change of any force component, how far each contact's friction direction turns.");
+  trajectory->add_option("FILE", file, file_help + " (contacts given by sphere coordinates)")->required();
+  int steps = 100;
+  double step_deg = 1.8;
+  std::string increments, csv = "trajectory.csv", wrench_frame = "world";
+  trajectory->add_option("--steps", steps, "number of steps after the start")->capture_default_str();
+  trajectory->add_option("--step-deg", step_deg, "rotation about z per step, degrees")->capture_default_str();
+  trajectory->add_option("--increments", increments,
+                         "per-step increments of (u, v) of every contact, comma-separated (default: the paper's)");
+  trajectory->add_option("--wrench-frame", wrench_frame, "frame in which the wrench stays fixed: world | object")
+      ->check(CLI::IsMember({"world", "object"}))
+      ->capture_default_str();
+  trajectory->add_option("--csv", csv, "where to write the forces along the motion")->capture_default_str();
+  trajectory->add_option("--objective", objective, "objective (overrides the file)");
+  trajectory->add_option("--weights", weights, "weights d_i: one number or one per contact");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -128,6 +224,8 @@ int main(int argc, char** argv) {
       std::cout << grasplmi::inspect_json(problem) << "\n";
       return 0;
     }
+    if (trajectory->parsed()) return run_trajectory_command(problem, objective, weights, steps, step_deg, increments,
+                                                            wrench_frame == "world", csv);
     grasplmi::AnalysisOptions options;
     std::unique_ptr<TraceWriter> writer;
     if (!trace.empty()) {
@@ -140,16 +238,7 @@ int main(int argc, char** argv) {
     } else if (feasibility->parsed()) {
       result = grasplmi::force_feasibility(problem, options);
     } else {
-      grasplmi::Objective obj = problem.objective_or_default();
-      if (!objective.empty()) {
-        const auto t = grasplmi::objective_type_from_string(objective);
-        if (!t)
-          throw grasplmi::ProblemError("--objective", "unknown objective \"" + objective +
-                                                          "\"; expected min_normal, maxdet_cones, maxdet_all, "
-                                                          "min_max_force or max_margin");
-        obj.type = *t;
-      }
-      if (!weights.empty()) obj.weights = grasplmi::parse_weights(weights, problem.contacts.size());
+      const grasplmi::Objective obj = chosen_objective(problem, objective, weights);
       result = grasplmi::force_optimization(problem, obj, options);
     }
     std::cout << grasplmi::result_json(result) << "\n";

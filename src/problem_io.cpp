@@ -199,6 +199,7 @@ Contact read_contact(Reader& rd, const json& j, const std::string& path) {
     const SpherePoint p = sphere_contact(r, u, v);
     c.position = p.position;
     c.frame = p.frame;
+    c.sphere = Vec3(r, u, v);
   } else {
     if (!j.contains("position")) throw ProblemError(path + ".position", "is required (or give sphere)");
     if (!j.contains("normal")) throw ProblemError(path + ".normal", "is required (or give sphere)");

@@ -70,6 +70,9 @@ struct Contact {
   ContactFrame frame{Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
   double mu = 0.0;          ///< tangential friction coefficient (all but frictionless)
   double mu_torsion = 0.0;  ///< torsion friction coefficient (soft models)
+  /// Sphere coordinates `(radius, u, v)` when the contact was placed by them
+  /// (kept so that motions like the paper's trajectory can move it).
+  std::optional<Vec3> sphere;
 
   int size() const { return wrench_size(model); }
 };
