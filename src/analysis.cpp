@@ -426,6 +426,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
   }
   r.objective = objective_value(p, obj, r.x, f.slacks);
   if (sr.info.status == solver::Status::unbounded) r.objective = -kInf;
+  if (!r.feasible || r.status != solver::Status::optimal) r.duality_gap = kInf;  // no certified bound
   if (r.status == solver::Status::infeasible && !r.feasible)
     r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
   return r;

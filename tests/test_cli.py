@@ -138,6 +138,92 @@ class Inspect(unittest.TestCase):
             self.assertIn("inspect", out)
 
 
+CHECK_RESULT = os.path.join(SRC, "..", "shared", "tools", "check-result")
+EXAMPLES = os.path.join(SRC, "examples")
+
+
+class Analyses(unittest.TestCase):
+    def analyse(self, command, name, *extra):
+        path = os.path.join(EXAMPLES, name)
+        rc, out, err = run([command, path] + list(extra))
+        self.assertEqual(rc, 0, err)
+        r = json.loads(out)
+        if os.path.exists(CHECK_RESULT):  # the contract's own checker, where shared/ is beside the clone
+            p = subprocess.run([sys.executable, CHECK_RESULT, command, path, "-"], input=out, capture_output=True,
+                               text=True)
+            self.assertEqual(p.returncode, 0, p.stdout)
+        return r
+
+    def test_paper_feasibility_verdicts(self):
+        r = self.analyse("feasibility", "paper_ball.json")
+        self.assertTrue(r["feasible"])
+        self.assertAlmostEqual(r["margin"], 2.0921406, places=5)
+        r = self.analyse("feasibility", "paper_ball_last_not_admissible.json")
+        self.assertFalse(r["feasible"])
+        self.assertEqual(r["status"], "infeasible")
+        self.assertAlmostEqual(r["margin"], -2.2038664, places=5)
+        self.assertGreater(r["certificate"]["value"], 0)
+
+    def test_paper_closure(self):
+        r = self.analyse("closure", "paper_ball_closure.json")
+        self.assertTrue(r["force_closure"])
+        self.assertEqual(r["rank"], 6)
+        self.assertAlmostEqual(r["margin"], 0.100420, places=5)
+
+    def test_no_closure_certificate(self):
+        rc, out, err = run(["closure", "-"], stdin=json.dumps(problem()))
+        self.assertEqual(rc, 0, err)
+        r = json.loads(out)
+        self.assertFalse(r["force_closure"])
+        self.assertEqual(r["rank"], 5)
+        self.assertEqual(len(r["certificate"]["wrench"]), 6)
+
+    def test_optimize_every_objective(self):
+        for objective in ["min_normal", "maxdet_cones", "maxdet_all", "min_max_force", "max_margin"]:
+            r = self.analyse("optimize", "paper_ball.json", "--objective", objective, "--weights", "0.6")
+            self.assertEqual(r["status"], "optimal", objective)
+            self.assertTrue(r["feasible"])
+            self.assertLess(r["duality_gap"], 1e-8 * (1 + abs(r["objective"])))
+            self.assertLess(r["equilibrium_residual"], 1e-3)
+        r = self.analyse("optimize", "paper_ball.json", "--objective", "maxdet_cones", "--weights", "10,10,10,10")
+        self.assertEqual(r["objective_type"], "maxdet_cones")
+
+    def test_bad_options(self):
+        path = os.path.join(EXAMPLES, "paper_ball.json")
+        for args in (["--objective", "fastest"], ["--weights", "1,2"], ["--weights", "-1"]):
+            rc, out, err = run(["optimize", path] + args)
+            self.assertEqual((rc, out), (2, ""), err)
+            self.assertIn(args[0], err)
+
+    def test_trace_has_every_iterate(self):
+        trace = os.path.join(os.environ.get("TMPDIR", "/tmp"), "grasplmi_trace_%d.csv" % os.getpid())
+        r = self.analyse("optimize", "paper_ball.json", "--objective", "maxdet_cones", "--trace", trace)
+        with open(trace) as f:
+            lines = f.read().splitlines()
+        os.unlink(trace)
+        self.assertEqual(len(lines) - 1, r["iterations"])
+        header = lines[0].split(",")
+        self.assertIn("normal_4", header)
+        self.assertIn("weighted_tangential_3", header)
+        self.assertTrue(any(",feasibility," in l for l in lines[1:]))
+        self.assertTrue(any(",optimization," in l for l in lines[1:]))
+
+    def test_trajectory(self):
+        csv = os.path.join(os.environ.get("TMPDIR", "/tmp"), "grasplmi_traj_%d.csv" % os.getpid())
+        rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--csv", csv])
+        self.assertEqual(rc, 0, err)
+        r = json.loads(out)
+        with open(csv) as f:
+            rows = f.read().splitlines()
+        os.unlink(csv)
+        self.assertEqual(len(rows), 1 + 101)
+        self.assertEqual(r["failed_steps"], 0)
+        # Smooth: no force component jumps by more than 0.1 between steps.
+        self.assertLess(r["max_force_change"], 0.1)
+        # The set-up the README documents turns contact 4 a long way, as the paper's does.
+        self.assertGreater(r["friction_turn_deg"][3], 250)
+
+
 if __name__ == "__main__":
     EXE = os.path.abspath(sys.argv.pop(1))
     unittest.main(verbosity=2)

@@ -380,14 +380,20 @@ void Engine::kkt_residual(const VecX& dy, const VecX& sol, double mu) {
 bool Engine::is_ray(const VecX& r) {
   const double rn = r.norm();
   if (!(rn > 0) || !r.allFinite()) return false;
-  if (!(c_.dot(r) < -1e-9 * rn * (1.0 + c_.norm()))) return false;
+  const double slope = c_.dot(r), tol = 1e-9 * rn * (1.0 + c_.norm());
+  if (slope > tol) return false;
   if (me_ > 0 && !((A_ * r).norm() <= 1e-9 * rn)) return false;
+  // Along r the objective falls without bound if c'r < 0, or if c'r = 0
+  // while some log-det block grows into its cone's interior.
+  bool log_det_grows = false;
   for (auto& bw : blocks_) {
     bw.wt.setZero();
     for (size_t a = 0; a < bw.vars.size(); ++a) bw.wt.noalias() += r[bw.vars[a]] * bw.coef.col(a);
-    if (bw.cone.margin(bw.wt) < -1e-9 * (rn * (1.0 + bw.coef.norm()))) return false;
+    const double m = bw.cone.margin(bw.wt);
+    if (m < -1e-9 * (rn * (1.0 + bw.coef.norm()))) return false;
+    if (bw.in_log_det && m > 1e-6 * rn * (1.0 + bw.coef.norm())) log_det_grows = true;
   }
-  return true;
+  return slope < -tol || log_det_grows;
 }
 
 double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
