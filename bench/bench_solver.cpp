@@ -78,7 +78,9 @@ void register_paper() {
   }
   for (auto& [name, form] : forms) {
     benchmark::RegisterBenchmark(("grasplmi/" + name).c_str(), [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
-    if (form.problem.A.rows() == 0 && !form.margin_only)
+    // CSDP has no log-det objective: it is a peer for the linear objectives.
+    const bool linear = name.find("maxdet") == std::string::npos;
+    if (form.problem.A.rows() == 0 && !form.margin_only && linear)
       benchmark::RegisterBenchmark(("csdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
   }
   static std::vector<std::pair<int, ConicForm>> grasps;
