@@ -358,7 +358,8 @@ TEST(Solver, DegenerateProblemsEndWithACorrectStatus) {
     Settings relative_only;
     relative_only.abstol = 1e-300;  // abstol is absolute: at scale 1e-6 it would stop early
     const Result r = solve(P, relative_only);
-    const auto ref = csdp_reference::solve(random_problem(*new std::mt19937(5), 3, 2, 2, 1));
+    std::mt19937 same_seed(5);
+    const auto ref = csdp_reference::solve(random_problem(same_seed, 3, 2, 2, 1));
     ASSERT_EQ(r.info.status, Status::optimal) << "scale " << scale;
     EXPECT_NEAR(r.info.primal_objective / scale, ref.dual, 1e-6 * (1 + std::abs(ref.dual))) << "scale " << scale;
   }

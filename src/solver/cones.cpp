@@ -24,13 +24,20 @@ double first_positive_root(double s, double b, double g) {
 }
 }  // namespace
 
-Cone::Cone(ConeKind kind, int q) : kind_(kind), q_(q), dim_(cone_dim(kind, q)) {
+void Cone::reset(ConeKind kind, int q) {
+  kind_ = kind;
+  q_ = q;
+  dim_ = cone_dim(kind, q);
+  sdp_.reset();
   if (kind_ == ConeKind::semidefinite) {
-    W_.resize(q, q);
-    Winv_.resize(q, q);
-    D_.resize(q, q);
-    llt_ = Eigen::LLT<MatX>(q);
-    eig_ = Eigen::SelfAdjointEigenSolver<MatX>(q);
+    sdp_ = std::make_unique<Scratch>();
+    sdp_->W.resize(q, q);
+    sdp_->Winv.resize(q, q);
+    sdp_->D.resize(q, q);
+    // Computing once on the identity sizes the decompositions' storage (and
+    // initializes their state, which their sizing constructors leave unset).
+    sdp_->llt.compute(MatX::Identity(q, q));
+    sdp_->eig.compute(MatX::Identity(q, q), Eigen::EigenvaluesOnly);
   }
 }
 
@@ -48,9 +55,9 @@ double Cone::margin(const Eigen::Ref<const VecX>& w) {
     case ConeKind::nonnegative: return w[0];
     case ConeKind::arrow: return q_ == 1 ? w[0] : w[0] - w.tail(q_ - 1).norm();
     case ConeKind::semidefinite:
-      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
-      eig_.compute(W_, Eigen::EigenvaluesOnly);
-      return eig_.eigenvalues()[0];
+      sdp_->W = Eigen::Map<const MatX>(w.data(), q_, q_);
+      sdp_->eig.compute(sdp_->W, Eigen::EigenvaluesOnly);
+      return sdp_->eig.eigenvalues()[0];
   }
   return -kInf;
 }
@@ -70,10 +77,10 @@ double Cone::log_det(const Eigen::Ref<const VecX>& w) {
       return (q_ - 2) * std::log(a) + std::log(s);
     }
     case ConeKind::semidefinite: {
-      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
-      llt_.compute(W_);
-      if (llt_.info() != Eigen::Success) return -kInf;
-      const auto& L = llt_.matrixLLT();
+      sdp_->W = Eigen::Map<const MatX>(w.data(), q_, q_);
+      sdp_->llt.compute(sdp_->W);
+      if (sdp_->llt.info() != Eigen::Success) return -kInf;
+      const auto& L = sdp_->llt.matrixLLT();
       double s = 0;
       for (int i = 0; i < q_; ++i) {
         if (!(L(i, i) > 0)) return -kInf;
@@ -116,16 +123,16 @@ void Cone::derivatives(const Eigen::Ref<const VecX>& w, Eigen::Ref<VecX> grad, E
     case ConeKind::semidefinite: {
       // grad_ij = -(W^-1)_ij, Hess[(ij),(kl)] = (W^-1)_ik (W^-1)_lj, acting on
       // the full column-major vectorization (symmetric directions only).
-      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
-      llt_.compute(W_);
-      Winv_.setIdentity();
-      llt_.solveInPlace(Winv_);
+      sdp_->W = Eigen::Map<const MatX>(w.data(), q_, q_);
+      sdp_->llt.compute(sdp_->W);
+      sdp_->Winv.setIdentity();
+      sdp_->llt.solveInPlace(sdp_->Winv);
       for (int j = 0; j < q_; ++j)
-        for (int i = 0; i < q_; ++i) grad[j * q_ + i] = -Winv_(i, j);
+        for (int i = 0; i < q_; ++i) grad[j * q_ + i] = -sdp_->Winv(i, j);
       for (int j = 0; j < q_; ++j)
         for (int i = 0; i < q_; ++i)
           for (int l = 0; l < q_; ++l)
-            for (int k = 0; k < q_; ++k) hess(j * q_ + i, l * q_ + k) = Winv_(i, k) * Winv_(l, j);
+            for (int k = 0; k < q_; ++k) hess(j * q_ + i, l * q_ + k) = sdp_->Winv(i, k) * sdp_->Winv(l, j);
       return;
     }
   }
@@ -149,14 +156,14 @@ double Cone::max_step(const Eigen::Ref<const VecX>& w, const Eigen::Ref<const Ve
     }
     case ConeKind::semidefinite: {
       // Largest t with L^-1 (W + t D) L^-T >= 0, i.e. 1 / max(0, -lambda_min(L^-1 D L^-T)).
-      W_ = Eigen::Map<const MatX>(w.data(), q_, q_);
-      llt_.compute(W_);
-      D_ = Eigen::Map<const MatX>(d.data(), q_, q_);
-      llt_.matrixL().solveInPlace(D_);
-      Winv_ = D_.transpose();
-      llt_.matrixL().solveInPlace(Winv_);
-      eig_.compute(Winv_, Eigen::EigenvaluesOnly);
-      const double lmin = eig_.eigenvalues()[0];
+      sdp_->W = Eigen::Map<const MatX>(w.data(), q_, q_);
+      sdp_->llt.compute(sdp_->W);
+      sdp_->D = Eigen::Map<const MatX>(d.data(), q_, q_);
+      sdp_->llt.matrixL().solveInPlace(sdp_->D);
+      sdp_->Winv = sdp_->D.transpose();
+      sdp_->llt.matrixL().solveInPlace(sdp_->Winv);
+      sdp_->eig.compute(sdp_->Winv, Eigen::EigenvaluesOnly);
+      const double lmin = sdp_->eig.eigenvalues()[0];
       return lmin < 0 ? -1.0 / lmin : kInf;
     }
   }

@@ -16,6 +16,8 @@ constexpr int kWideVariables = 16;
 constexpr int kGlobalBlocks = 32;
 constexpr double kProximal = 1e-13;
 
+double inf_norm(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
 int find(std::vector<int>& parent, int v) {
   while (parent[v] != v) v = parent[v] = parent[parent[v]];
   return v;
@@ -34,7 +36,7 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
   for (size_t j = 0; j < blocks.size(); ++j) {
     const Block& in = blocks[j];
     BlockWork& bw = blocks_[j];
-    bw.cone = Cone(in.kind, in.size);
+    bw.cone.reset(in.kind, in.size);
     bw.dim = bw.cone.dim();
     bw.vars = in.vars;
     bw.coef = in.coef;
@@ -49,8 +51,9 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
     bw.wt.resize(bw.dim);
     bw.H.resize(bw.dim, bw.dim);
     bw.Hc.resize(bw.dim, nv);
+    bw.K.resize(nv, nv);
     bw.Hinv.resize(bw.dim, bw.dim);
-    bw.llt = Eigen::LLT<MatX>(bw.dim);
+    bw.llt.compute(MatX::Identity(bw.dim, bw.dim));  // sizes it (and sets its state)
     if (!in.in_log_det) nu_ += in.size;
   }
   classify();
@@ -69,7 +72,7 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
   resid_.resize(me_);
   C_.resize(nc_, nc_);
   S_.resize(nc_, nc_);
-  lu_ = Eigen::PartialPivLU<MatX>(nc_);
+  if (nc_ > 0) lu_.compute(MatX::Identity(nc_, nc_));  // sizes it (and sets its state)
 }
 
 void Engine::classify() {
@@ -110,6 +113,7 @@ void Engine::classify() {
 
     // Build groups.
     groups_.clear();
+    groups_.reserve(p_);  // no reallocation: a moved LLT copies its unset state
     var_group_.assign(p_, -1);
     var_local_.assign(p_, -1);
     var_global_.assign(p_, -1);
@@ -180,7 +184,7 @@ void Engine::classify() {
     g.X.resize(pg, nc_);
     g.r.resize(pg);
     g.u.resize(pg);
-    g.llt = Eigen::LLT<MatX>(pg);
+    g.llt.compute(MatX::Identity(pg, pg));
   }
 }
 
@@ -244,12 +248,14 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
       }
       continue;
     }
-    bw.Hc.noalias() = rho * bw.H * bw.coef;
+    // Blocks are tiny: coefficient-wise (lazy) products beat GEMM dispatch.
+    bw.Hc.noalias() = bw.H.lazyProduct(bw.coef);
+    bw.K.noalias() = bw.coef.transpose().lazyProduct(bw.Hc);
     for (int a = 0; a < nv; ++a) {
       const int va = bw.vars[a];
       for (int bb = 0; bb < nv; ++bb) {
         const int vb = bw.vars[bb];
-        const double h = bw.coef.col(a).dot(bw.Hc.col(bb));
+        const double h = rho * bw.K(a, bb);
         const int ga = var_group_[va], gb = var_group_[vb];
         if (ga >= 0 && gb >= 0) {
           groups_[ga].H(var_local_[va], var_local_[vb]) += h;
@@ -292,9 +298,11 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
       g.llt.compute(g.H);
     }
     if (g.llt.info() != Eigen::Success) return false;
-    g.X = g.B;
-    g.llt.solveInPlace(g.X);
-    S_.noalias() -= g.B.transpose() * g.X;
+    if (nc_ > 0) {  // (Eigen's triangular solve does not take an empty right side)
+      g.X = g.B;
+      g.llt.solveInPlace(g.X);
+      S_.noalias() -= g.B.transpose() * g.X;
+    }
   }
   if (nc_ > 0) lu_.compute(S_);
 
@@ -304,8 +312,10 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
   solve_factored(rhs_v_, rhs_c_, dy_, sol_);
   // Iterative refinement: near the boundary H spans many orders of magnitude
   // and one eliminated solve loses digits; two corrections recover them.
+  const double rhs_size = inf_norm(rhs_v_) + inf_norm(rhs_c_);
   for (int pass = 0; pass < 2; ++pass) {
     kkt_residual(dy_, sol_, mu);
+    if (!(inf_norm(res_v_) + inf_norm(res_c_) > 1e-13 * rhs_size)) break;
     solve_factored(res_v_, res_c_, ddy_, dsol_);
     dy_ += ddy_;
     sol_ += dsol_;
@@ -319,7 +329,7 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
     bw.d.setZero();
     for (size_t a = 0; a < bw.vars.size(); ++a) bw.d.noalias() += dy_[bw.vars[a]] * bw.coef.col(a);
     const double rho = bw.in_log_det ? bw.weight : mu;
-    bw.s.noalias() = bw.H * bw.d;  // scratch: H d
+    bw.s.noalias() = bw.H.lazyProduct(bw.d);  // scratch: H d
     lambda2_ += rho * bw.d.dot(bw.s);
   }
   return true;
@@ -342,7 +352,7 @@ void Engine::solve_factored(const VecX& rv, const VecX& rc_in, VecX& dy, VecX& s
   }
   if (nc_ > 0) sol = lu_.solve(rc_);
   for (auto& g : groups_) {
-    g.u.noalias() -= g.X * sol;
+    if (nc_ > 0) g.u.noalias() -= g.X * sol;
     for (size_t a = 0; a < g.vars.size(); ++a) dy[g.vars[a]] = g.u[a];
   }
   for (int gi = 0; gi < nG_; ++gi) dy[globals_[gi]] = sol[gi];
@@ -366,7 +376,8 @@ void Engine::kkt_residual(const VecX& dy, const VecX& sol, double mu) {
       res_c_.segment(bw.aux, bw.dim) -= bw.wt;
       res_c_.segment(bw.aux, bw.dim).noalias() += (1.0 / rho) * bw.Hinv * sigma;
     } else {
-      bw.s.noalias() = rho * bw.H * bw.wt;
+      bw.s.noalias() = bw.H.lazyProduct(bw.wt);
+      bw.s *= rho;
       for (size_t a = 0; a < bw.vars.size(); ++a) res_v_[bw.vars[a]] -= bw.coef.col(a).dot(bw.s);
     }
   }
@@ -403,7 +414,7 @@ double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
   bool valid = true;
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
-    bw.s.noalias() = bw.H * bw.d;
+    bw.s.noalias() = bw.H.lazyProduct(bw.d);
     bw.s += bw.g;
     bw.s *= -rho;
     bw.wt = bw.w - bw.d;

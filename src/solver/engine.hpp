@@ -26,7 +26,7 @@ struct BlockWork {
   int aux = -1;  // wide: start of its rows in the coupling vector
   // per-iteration values
   VecX w, d, g, s, wt;
-  MatX H, Hc, Hinv;
+  MatX H, Hc, K, Hinv;
   Eigen::LLT<MatX> llt;
 };
 

@@ -421,7 +421,6 @@ void Solver::setup(const Problem& problem, const Settings& settings) {
   impl_->settings = settings;
   impl_->p = problem.num_variables;
   impl_->validate_problem();
-  impl_->main = detail::Engine{};
   impl_->reduce_equality();
   impl_->allocate_result();
   impl_->result.info = Info{};

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <memory>
 
 namespace grasplmi::solver {
 
@@ -33,7 +34,9 @@ inline int cone_dim(ConeKind kind, int q) { return kind == ConeKind::semidefinit
 class Cone {
  public:
   Cone() = default;
-  Cone(ConeKind kind, int q);
+  Cone(ConeKind kind, int q) { reset(kind, q); }
+  /// Makes this a cone of `kind` and size `q`, sizing its scratch.
+  void reset(ConeKind kind, int q);
 
   ConeKind kind() const { return kind_; }
   int size() const { return q_; }          ///< matrix size q (barrier parameter)
@@ -54,10 +57,13 @@ class Cone {
  private:
   ConeKind kind_ = ConeKind::nonnegative;
   int q_ = 1, dim_ = 1;
-  // semidefinite scratch
-  MatX W_, Winv_, D_;
-  Eigen::LLT<MatX> llt_;
-  Eigen::SelfAdjointEigenSolver<MatX> eig_;
+  // Scratch of the semidefinite case only, sized by reset().
+  struct Scratch {
+    MatX W, Winv, D;
+    Eigen::LLT<MatX> llt;
+    Eigen::SelfAdjointEigenSolver<MatX> eig;
+  };
+  std::unique_ptr<Scratch> sdp_;
 };
 
 }  // namespace grasplmi::solver
