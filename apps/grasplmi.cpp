@@ -156,32 +156,31 @@ int main(int argc, char** argv) {
       "null-space basis (m rows), each contact's frame (t1, t2, n), position, model and LMI block size.");
   inspect->add_option("FILE", file, file_help)->required();
 
-  auto* closure = app.add_subcommand(
+  // The three analyses share FILE and --trace.
+  auto analysis = [&](const char* name, const char* help) {
+    auto* sub = app.add_subcommand(name, help);
+    sub->add_option("FILE", file, file_help)->required();
+    sub->add_option("--trace", trace, trace_help);
+    return sub;
+  };
+  auto* closure = analysis(
       "closure",
       "Problem 1, force closure: true iff rank G = 6 and an admissible strictly internal force exists.\n"
       "margin = max lambda_min(P(x)) over admissible internal forces with sum of normal forces 1;\n"
       "a 'no' carries a unit wrench that no admissible cone force can produce.");
-  closure->add_option("FILE", file, file_help)->required();
-  closure->add_option("--trace", trace, trace_help);
-
-  auto* feasibility = app.add_subcommand(
+  auto* feasibility = analysis(
       "feasibility",
       "Problem 2, force feasibility: is there an admissible x with G x = F, in the friction cones and\n"
       "within the effort limits and force bounds (D(x) >= 0)? margin = max lambda_min(D(x)) (null when\n"
       "unbounded); a 'no' carries the Farkas multipliers that prove it.");
-  feasibility->add_option("FILE", file, file_help)->required();
-  feasibility->add_option("--trace", trace, trace_help);
-
-  auto* optimize = app.add_subcommand(
+  auto* optimize = analysis(
       "optimize",
       "Problem 3, force optimization with an objective of section IV; the interior-point method starts\n"
       "from the point its feasibility phase found (Remark 4). Default objective: the file's, else maxdet_all.");
-  optimize->add_option("FILE", file, file_help)->required();
   optimize->add_option("--objective", objective,
                        "min_normal | maxdet_cones | maxdet_all | min_max_force | max_margin (overrides the file)");
   optimize->add_option("--weights", weights,
                        "weights d_i on the normal forces: one number, or one per contact separated by commas");
-  optimize->add_option("--trace", trace, trace_help);
 
   auto* trajectory = app.add_subcommand(
       "trajectory",

@@ -243,6 +243,24 @@ void fill_common(GraspResult& r, const GraspProblem& p, const Formulation& f, co
   if (p.hand) r.tau = p.hand->joint_efforts(r.x);
 }
 
+/// Sets up and runs the solver on a formulation, filling what every result
+/// reports; returns the solver's result.
+solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
+                                 bool margin_only, GraspResult& r) {
+  solver::Settings s = settings_for(p, o);
+  s.margin_only = margin_only;
+  solver::Solver sv;
+  sv.setup(f.problem, s);
+  attach_trace(sv, f, o);
+  solver::Result sr = sv.solve();
+  fill_common(r, p, f, sr);
+  r.duality_gap = sr.info.gap;
+  return sr;
+}
+
+/// Margins this far below zero still count as feasible (rounding).
+double feasibility_tolerance(const GraspProblem& p) { return 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff()); }
+
 /// The Farkas multipliers of a Phase I dual, grouped as the spec reports them.
 Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts) {
   Certificate c;
@@ -306,16 +324,9 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
   r.analysis = Analysis::closure;
   const GraspMapAnalysis ga = analyze_grasp_map(f.G);
   r.rank = ga.rank;
-  solver::Settings s = settings_for(p, o);
-  s.margin_only = true;
-  solver::Solver sv;
-  sv.setup(f.problem, s);
-  attach_trace(sv, f, o);
-  const solver::Result& sr = sv.solve();
+  const solver::Result sr = solve_formulation(p, f, o, true, r);
   GraspResult& res = r;
-  fill_common(res, p, f, sr);
   res.equilibrium_residual = (f.G * res.x).cwiseAbs().maxCoeff();  // internal: F = 0
-  res.duality_gap = sr.info.gap;
   if (sr.info.status == solver::Status::optimal || sr.info.status == solver::Status::infeasible) {
     res.margin = sr.info.margin;
   } else if (sr.info.status == solver::Status::unbounded) {
@@ -356,15 +367,8 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
   GraspResult r;
   r.analysis = Analysis::feasibility;
   r.rank = analyze_grasp_map(f.G).rank;
-  solver::Settings s = settings_for(p, o);
-  s.margin_only = true;
-  solver::Solver sv;
-  sv.setup(f.problem, s);
-  attach_trace(sv, f, o);
-  const solver::Result& sr = sv.solve();
-  fill_common(r, p, f, sr);
-  r.duality_gap = sr.info.gap;
-  const double tol = 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff());
+  const solver::Result sr = solve_formulation(p, f, o, true, r);
+  const double tol = feasibility_tolerance(p);
   switch (sr.info.status) {
     case solver::Status::unbounded:
       r.feasible = true;
@@ -399,15 +403,8 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
   r.analysis = Analysis::optimize;
   r.objective_type = obj.type;
   r.rank = analyze_grasp_map(f.G).rank;
-  solver::Settings s = settings_for(p, o);
-  s.margin_only = obj.type == ObjectiveType::max_margin;
-  solver::Solver sv;
-  sv.setup(f.problem, s);
-  attach_trace(sv, f, o);
-  const solver::Result& sr = sv.solve();
-  fill_common(r, p, f, sr);
-  r.duality_gap = sr.info.gap;
-  const double tol = 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff());
+  const solver::Result sr = solve_formulation(p, f, o, obj.type == ObjectiveType::max_margin, r);
+  const double tol = feasibility_tolerance(p);
   if (obj.type == ObjectiveType::max_margin) {
     r.margin = sr.info.status == solver::Status::unbounded ? std::nullopt : std::optional<double>(sr.info.margin);
     r.feasible = sr.info.status == solver::Status::unbounded ||
