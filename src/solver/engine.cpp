@@ -191,6 +191,14 @@ void Engine::classify() {
 double Engine::evaluate(const Eigen::Ref<const VecX>& y) {
   double m = kInf;
   for (auto& bw : blocks_) {
+    if (bw.dim == 1) {  // scalar blocks are most of a grasp's: plain arithmetic
+      double w = bw.offset[0];
+      const double* c = bw.coef.data();
+      for (size_t a = 0; a < bw.vars.size(); ++a) w += y[bw.vars[a]] * c[a];
+      bw.w[0] = w;
+      m = std::min(m, w);
+      continue;
+    }
     bw.w = bw.offset;
     for (size_t a = 0; a < bw.vars.size(); ++a) bw.w.noalias() += y[bw.vars[a]] * bw.coef.col(a);
     m = std::min(m, bw.cone.margin(bw.w));
@@ -208,6 +216,12 @@ double Engine::objective(const Eigen::Ref<const VecX>& y) {
 double Engine::merit(double alpha, double mu) {
   double f = alpha * c_.dot(dy_);
   for (auto& bw : blocks_) {
+    if (bw.dim == 1) {
+      const double w = bw.w[0] + alpha * bw.d[0];
+      if (!(w > 0)) return kInf;
+      f -= (bw.in_log_det ? bw.weight : mu) * std::log(w);
+      continue;
+    }
     bw.wt = bw.w + alpha * bw.d;
     const double ld = bw.cone.log_det(bw.wt);
     if (!std::isfinite(ld)) return kInf;
@@ -226,9 +240,17 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
 
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
-    bw.cone.derivatives(bw.w, bw.g, bw.H);
     const int nv = static_cast<int>(bw.vars.size());
-    for (int a = 0; a < nv; ++a) grad_[bw.vars[a]] += rho * bw.coef.col(a).dot(bw.g);
+    if (bw.dim == 1) {
+      const double inv = 1.0 / bw.w[0];
+      bw.g[0] = -inv;
+      bw.H(0, 0) = inv * inv;
+      const double* c = bw.coef.data();
+      for (int a = 0; a < nv; ++a) grad_[bw.vars[a]] -= rho * inv * c[a];
+    } else {
+      bw.cone.derivatives(bw.w, bw.g, bw.H);
+      for (int a = 0; a < nv; ++a) grad_[bw.vars[a]] += rho * bw.coef.col(a).dot(bw.g);
+    }
     if (bw.cls == BlockWork::wide) {
       // Auxiliary rows sigma = rho H U' dy; -(rho H)^-1 on their diagonal.
       bw.llt.compute(bw.H);
@@ -249,8 +271,15 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
       continue;
     }
     // Blocks are tiny: coefficient-wise (lazy) products beat GEMM dispatch.
-    bw.Hc.noalias() = bw.H.lazyProduct(bw.coef);
-    bw.K.noalias() = bw.coef.transpose().lazyProduct(bw.Hc);
+    if (bw.dim == 1) {
+      const double h = bw.H(0, 0);
+      const double* c = bw.coef.data();
+      for (int bb = 0; bb < nv; ++bb)
+        for (int a = 0; a < nv; ++a) bw.K(a, bb) = h * c[a] * c[bb];
+    } else {
+      bw.Hc.noalias() = bw.H.lazyProduct(bw.coef);
+      bw.K.noalias() = bw.coef.transpose().lazyProduct(bw.Hc);
+    }
     for (int a = 0; a < nv; ++a) {
       const int va = bw.vars[a];
       for (int bb = 0; bb < nv; ++bb) {
@@ -326,9 +355,17 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
 
   lambda2_ = 0;
   for (auto& bw : blocks_) {
+    const double rho = bw.in_log_det ? bw.weight : mu;
+    if (bw.dim == 1) {
+      double d = 0;
+      const double* c = bw.coef.data();
+      for (size_t a = 0; a < bw.vars.size(); ++a) d += dy_[bw.vars[a]] * c[a];
+      bw.d[0] = d;
+      lambda2_ += rho * bw.H(0, 0) * d * d;
+      continue;
+    }
     bw.d.setZero();
     for (size_t a = 0; a < bw.vars.size(); ++a) bw.d.noalias() += dy_[bw.vars[a]] * bw.coef.col(a);
-    const double rho = bw.in_log_det ? bw.weight : mu;
     bw.s.noalias() = bw.H.lazyProduct(bw.d);  // scratch: H d
     lambda2_ += rho * bw.d.dot(bw.s);
   }
@@ -337,7 +374,13 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
 
 double Engine::max_step() {
   double a = kInf;
-  for (auto& bw : blocks_) a = std::min(a, bw.cone.max_step(bw.w, bw.d));
+  for (auto& bw : blocks_) {
+    if (bw.dim == 1) {
+      if (bw.d[0] < 0) a = std::min(a, -bw.w[0] / bw.d[0]);
+      continue;
+    }
+    a = std::min(a, bw.cone.max_step(bw.w, bw.d));
+  }
   return a;
 }
 
@@ -368,6 +411,14 @@ void Engine::kkt_residual(const VecX& dy, const VecX& sol, double mu) {
   for (int gi = 0; gi < nG_; ++gi) res_v_[globals_[gi]] -= prox_[gi] * dy[globals_[gi]];
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
+    if (bw.dim == 1 && bw.cls != BlockWork::wide) {
+      const double* c = bw.coef.data();
+      double d = 0;
+      for (size_t a = 0; a < bw.vars.size(); ++a) d += dy[bw.vars[a]] * c[a];
+      const double hs = rho * bw.H(0, 0) * d;
+      for (size_t a = 0; a < bw.vars.size(); ++a) res_v_[bw.vars[a]] -= c[a] * hs;
+      continue;
+    }
     bw.wt.setZero();
     for (size_t a = 0; a < bw.vars.size(); ++a) bw.wt.noalias() += dy[bw.vars[a]] * bw.coef.col(a);
     if (bw.cls == BlockWork::wide) {
@@ -414,6 +465,21 @@ double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
   bool valid = true;
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
+    if (bw.dim == 1) {
+      const double w = bw.w[0], d = bw.d[0];
+      bw.s[0] = -rho * (bw.g[0] + bw.H(0, 0) * d);  // = rho (w - d) / w^2
+      if (bw.in_log_det) {
+        if (!(w - d > 0)) {
+          valid = false;
+          continue;
+        }
+        gap += bw.s[0] * w - bw.weight + bw.weight * (std::log(w) - std::log(w - d));
+      } else {
+        if (w - d < 0) valid = false;
+        gap += bw.s[0] * w;
+      }
+      continue;
+    }
     bw.s.noalias() = bw.H.lazyProduct(bw.d);
     bw.s += bw.g;
     bw.s *= -rho;
@@ -442,7 +508,7 @@ double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
   double scale = c_.cwiseAbs().maxCoeff();
   for (auto& bw : blocks_)
     for (size_t a = 0; a < bw.vars.size(); ++a) {
-      const double v = bw.coef.col(a).dot(bw.s);
+      const double v = bw.dim == 1 ? bw.coef.data()[a] * bw.s[0] : bw.coef.col(a).dot(bw.s);
       grad_[bw.vars[a]] -= v;
       scale = std::max(scale, std::abs(v));
     }
