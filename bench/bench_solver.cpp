@@ -88,6 +88,19 @@ void register_paper() {
   for (auto& [k, form] : grasps)
     benchmark::RegisterBenchmark(("grasplmi/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                  [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+  // The same grasps in the paper's form x = G# F + V z (no equality rows),
+  // which CSDP takes; dense in z (cost ~ k^3 for both), so only small ones.
+  static std::vector<std::pair<int, ConicForm>> reduced;
+  for (int k : {4, 16}) {
+    GraspProblem p = random_grasp(k, 7);
+    p.internal_basis = analyze_grasp_map(grasp_map(p.contacts)).null_space;
+    reduced.emplace_back(k, conic_form(p, Analysis::optimize));
+  }
+  for (auto& [k, form] : reduced) {
+    const std::string suffix = "random_min_normal_z/contacts:" + std::to_string(k);
+    benchmark::RegisterBenchmark(("grasplmi/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+    benchmark::RegisterBenchmark(("csdp/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
+  }
 }
 }  // namespace
 

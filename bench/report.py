@@ -34,7 +34,7 @@ def main():
     print("| problem | grasplmi (us) | CSDP (us) | CSDP / grasplmi |")
     print("|---|---:|---:|---:|")
     for name, t in med.items():
-        if not name.startswith("grasplmi/paper/"):
+        if not (name.startswith("grasplmi/paper/") or name.startswith("grasplmi/random_min_normal_z")):
             continue
         key = name[len("grasplmi/"):]
         peer = med.get("csdp/" + key)
@@ -43,9 +43,9 @@ def main():
         else:
             print(f"| {key} | {t:.1f} | - | - |")
     print()
-    print("| random grasp (min_normal) | grasplmi (us) | us per contact | per contact / per contact at 16 |")
+    print("| random grasp, x-space (min_normal) | grasplmi (us) | us per contact | per contact / per contact at 16 |")
     print("|---|---:|---:|---:|")
-    rows = sorted((int(n.split(":")[-1]), t) for n, t in med.items() if n.startswith("grasplmi/random_min_normal"))
+    rows = sorted((int(n.split(":")[-1]), t) for n, t in med.items() if n.startswith("grasplmi/random_min_normal/"))
     base = next((t / k for k, t in rows if k == 16), None)
     for k, t in rows:
         rel = f"{(t / k) / base:.2f}" if base else "-"
