@@ -458,7 +458,7 @@ bool Engine::is_ray(const VecX& r) {
   return slope < -tol || log_det_grows;
 }
 
-double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
+double Engine::certificate(double mu) {
   // s_j = -rho_j (g_j + H_j d_j) satisfies c = sum coef' s + A' y_eq by the
   // Newton equations; s_j is in the dual cone when w_j - d_j is in the cone.
   double gap = y_eq_.dot(-resid_);
@@ -499,7 +499,6 @@ double Engine::certificate(const Eigen::Ref<const VecX>& y, double mu) {
       gap += bw.s.dot(bw.w);
     }
   }
-  (void)y;
   if (!valid) return kInf;
   // The proximal term makes the dual equality inexact along directions no
   // block sees; a certificate must satisfy it to rounding.

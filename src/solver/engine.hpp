@@ -68,7 +68,7 @@ class Engine {
   double max_step();
   /// From the last Newton step: the dual point, and the certified gap
   /// (primal - dual), or +inf when the dual point is outside the cones.
-  double certificate(const Eigen::Ref<const VecX>& y, double mu);
+  double certificate(double mu);
 
   const VecX& dy() const { return dy_; }
   /// Whether r is a primal ray: A r = 0, each block's linear part at r in

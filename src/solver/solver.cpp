@@ -210,7 +210,7 @@ struct Solver::Impl {
       ++result.info.iterations;
       if (ph1) ++result.info.phase1_iterations;
       if (!E.newton(yy, mu)) return Outcome::numerical_error;
-      const double gap = E.certificate(yy, mu);
+      const double gap = E.certificate(mu);
       P = E.objective(yy);
       if (gap < gap_out) gap_out = gap;
       primal_out = P;
@@ -318,8 +318,9 @@ struct Solver::Impl {
   const Result& run(const VecX* start) {
     const auto t0 = Clock::now();
     Info& info = result.info;
+    const double setup_time = info.setup_time_us;
     info = Info{};
-    info.setup_time_us = result.info.setup_time_us;
+    info.setup_time_us = setup_time;
     for (auto& sj : result.certificate.s) sj.setZero();
     result.certificate.y_eq.setZero();
     result.ray.setZero();
@@ -461,8 +462,7 @@ void Solver::update_settings(const Settings& settings) {
 const Result& Solver::solve() { return impl_->run(nullptr); }
 const Result& Solver::solve(const Eigen::Ref<const VecX>& y_start) {
   if (y_start.size() != impl_->p) throw std::invalid_argument("solve: warm start has the wrong size");
-  impl_->y1.head(impl_->p) = y_start;  // reuse storage: no allocation
-  impl_->ycb = y_start;
+  impl_->ycb = y_start;  // preallocated: no allocation
   return impl_->run(&impl_->ycb);
 }
 void Solver::set_callback(Callback cb) { impl_->callback = std::move(cb); }
