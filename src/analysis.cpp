@@ -7,6 +7,7 @@
 #include "grasplmi/analysis.hpp"
 
 #include <Eigen/QR>
+#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -285,20 +286,6 @@ Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts)
   return c;
 }
 
-/// Sums each block's dual through its map back to x-space: sum_j M_j' s_j.
-VecX dual_in_x(const Formulation& f, const std::vector<VecX>& s) {
-  VecX g = VecX::Zero(f.m);
-  for (size_t j = 0; j < f.tags.size(); ++j) {
-    const BlockTag& t = f.tags[j];
-    if (t.kind != BlockTag::cone_piece) continue;
-    const solver::Block& blk = f.problem.blocks[j];
-    if (f.identity) {
-      for (size_t a = 0; a < blk.vars.size(); ++a) g[blk.vars[a]] += blk.coef.col(a).dot(s[j]);
-    }
-  }
-  return g;
-}
-
 }  // namespace
 
 std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x) {
@@ -351,8 +338,12 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
       if (f.identity || p.admissible_basis) {
         u = y_eq.head(6);
       } else {
-        const VecX h = dual_in_x(f, sr.s);
-        u = -(f.G.transpose()).colPivHouseholderQr().solve(h);
+        // With an internal basis every admissible force is x = V z; a unit
+        // wrench orthogonal to G V (it exists: V has fewer than 6 columns
+        // when the closure test fails) is out of reach of all of them.
+        const MatX GV = f.G * f.V;
+        Eigen::JacobiSVD<MatX> svd(GV, Eigen::ComputeFullU);
+        u = svd.matrixU().col(5);
       }
       if (u.norm() > 0) u.normalize();
       c.wrench = u;

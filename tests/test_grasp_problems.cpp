@@ -177,6 +177,23 @@ TEST(ForceClosure, NoClosureCarriesAnUnreachableWrench) {
   }
 }
 
+TEST(ForceClosure, InternalBasisWithoutClosureCertificate) {
+  // The paper's grasp with one printed internal direction only: the wrench
+  // certificate must be orthogonal to everything G V can produce.
+  GraspProblem p = load("paper_ball_closure.json");
+  MatX V(9, 1);
+  V << 0.1866, 0.6042, 0.1183, -0.2781, -0.5772, 0.2051, 0.2368, 0.2781, -0.0128;  // the first printed vector
+  p.internal_basis = V;
+  const GraspResult r = force_closure(p);
+  EXPECT_FALSE(r.force_closure);  // no multiple of it is strictly inside every cone
+  ASSERT_TRUE(r.margin.has_value());
+  EXPECT_LT(*r.margin, 0);
+  ASSERT_TRUE(r.certificate && r.certificate->wrench);
+  const Vec6 u = *r.certificate->wrench;
+  EXPECT_NEAR(u.norm(), 1.0, 1e-12);
+  EXPECT_LT((u.transpose() * grasp_map(p.contacts) * V).norm(), 1e-12);
+}
+
 TEST(PaperExample, ObjectivesBehaveAsSectionVCReports) {
   const GraspProblem p = load("paper_ball.json");
   const GraspResult d10 = force_optimization(p, objective(ObjectiveType::maxdet_cones, 10));
