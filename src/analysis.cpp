@@ -375,9 +375,17 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
       r.margin = std::nullopt;
       r.feasible = false;
       break;
-    default:
-      r.margin = sr.info.margin;
-      r.feasible = false;
+    default: {
+      // Not solved to tolerance: the point found still proves feasibility
+      // if it is one (checked here directly, not through the solver).
+      double witness = std::numeric_limits<double>::infinity();
+      for (const auto& c : r.contacts) witness = std::min(witness, c.cone_margin);
+      const VecX slack = f.slacks.evaluate(r.x);
+      if (slack.size()) witness = std::min(witness, slack.minCoeff());
+      const bool in_equilibrium = p.internal_basis || r.equilibrium_residual <= 1e-8 * (1 + p.wrench.norm());
+      r.feasible = in_equilibrium && witness >= -tol;
+      r.margin = r.feasible ? std::optional<double>(witness) : std::optional<double>(sr.info.margin);
+    }
   }
   if (!r.feasible) r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
   return r;

@@ -408,7 +408,8 @@ void Engine::kkt_residual(const VecX& dy, const VecX& sol, double mu) {
   res_c_ = rhs_c_;
   res_v_.noalias() -= A_.transpose() * sol.segment(nG_, me_);
   res_c_.segment(nG_, me_).noalias() -= A_ * dy;
-  for (int gi = 0; gi < nG_; ++gi) res_v_[globals_[gi]] -= prox_[gi] * dy[globals_[gi]];
+  // The proximal term is left out on purpose: refinement solves the true
+  // system, so the dual point built from dy satisfies the dual equality.
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
     if (bw.dim == 1 && bw.cls != BlockWork::wide) {

@@ -11,6 +11,10 @@ namespace grasplmi::solver {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// When rounding stops a solve short of its tolerance, a certified point
+// whose relative gap is within this still counts as solved (its true gap is
+// reported).
+constexpr double kAccuracyLimit = 1e-6;
 using Clock = std::chrono::steady_clock;
 double micros_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
@@ -52,7 +56,7 @@ struct Solver::Impl {
   MatX eq_map;      // me x r
   VecX eq_residual; // component of b outside Range(A)
   bool eq_consistent = true;
-  VecX y, y1, ycb, last_y, y_begin, ray, eq_tmp;
+  VecX y, y1, ycb, last_y, y_begin, ray, eq_tmp, best_y;
   int p = 0;
 
   void reduce_equality() {
@@ -157,6 +161,7 @@ struct Solver::Impl {
     ycb.resize(p);
     last_y.resize(p + 1);
     y_begin.resize(p + 1);
+    best_y.resize(p + 1);
     eq_tmp.resize(main.A().rows());
     ray.resize(p + 1);
   }
@@ -190,6 +195,20 @@ struct Solver::Impl {
     gap_out = kInf;
     primal_out = P;
     y_begin.head(yy.size()) = yy;
+    // The best certified point so far: where rounding stops progress near
+    // the boundary (mu ~ 1e-10), it is returned with its true gap.
+    double best_gap = kInf, best_mu = mu;
+    auto stalled = [&](Outcome o) {
+      if (!std::isfinite(best_gap)) return o;
+      yy = best_y.head(yy.size());
+      E.evaluate(yy);
+      if (!E.newton(yy, best_mu)) return o;
+      const double g = E.certificate(best_mu);
+      if (!std::isfinite(g)) return o;
+      gap_out = g;
+      primal_out = E.objective(yy);
+      return g <= kAccuracyLimit * std::max(1.0, std::abs(primal_out)) ? Outcome::converged : o;
+    };
     // A point far out along a ray of the feasible set that lowers the
     // objective proves unboundedness.
     auto along_ray = [&]() {
@@ -206,13 +225,18 @@ struct Solver::Impl {
     double last_lambda = kInf;
     double polished_gap = kInf;
     for (;;) {
-      if (result.info.iterations >= s.max_iterations) return Outcome::max_iterations;
+      if (result.info.iterations >= s.max_iterations) return stalled(Outcome::max_iterations);
       ++result.info.iterations;
       if (ph1) ++result.info.phase1_iterations;
-      if (!E.newton(yy, mu)) return Outcome::numerical_error;
+      if (!E.newton(yy, mu)) return stalled(Outcome::numerical_error);
       const double gap = E.certificate(mu);
       P = E.objective(yy);
       if (gap < gap_out) gap_out = gap;
+      if (gap < best_gap) {
+        best_gap = gap;
+        best_mu = mu;
+        best_y.head(yy.size()) = yy;
+      }
       primal_out = P;
       notify(result.info.iterations, ph1, yy, ph1 ? yy[p] : 0.0, P, gap, mu);
       if (ph1 && stop_at_interior && yy[p] < 0) return Outcome::found_interior;
@@ -296,13 +320,16 @@ struct Solver::Impl {
         alpha *= 0.5;
         ++tries;
       }
-      if (tries == 60) return along_ray() ? Outcome::unbounded : Outcome::numerical_error;
+      if (tries == 60) return along_ray() ? Outcome::unbounded : stalled(Outcome::numerical_error);
       yy.noalias() += alpha * E.dy();
       margin = E.evaluate(yy);
-      if (!(margin > 0)) return along_ray() ? Outcome::unbounded : Outcome::numerical_error;
+      if (!(margin > 0)) return along_ray() ? Outcome::unbounded : stalled(Outcome::numerical_error);
       const double far = 1e6 * (1.0 + y_begin.head(yy.size()).cwiseAbs().maxCoeff());
       if (yy.cwiseAbs().maxCoeff() > far && along_ray()) return Outcome::unbounded;
-      if (!(yy.cwiseAbs().maxCoeff() < 1e15 * far)) return Outcome::numerical_error;
+      // Phase I's t falling far below where it began: try the ray early,
+      // the margin may be unbounded (a grasp without limits).
+      if (ph1 && -yy[p] > 1e2 * (1.0 + std::abs(y_begin[p])) && along_ray()) return Outcome::unbounded;
+      if (!(yy.cwiseAbs().maxCoeff() < 1e15 * far)) return stalled(Outcome::numerical_error);
     }
   }
 
