@@ -247,13 +247,13 @@ void fill_common(GraspResult& r, const GraspProblem& p, const Formulation& f, co
 /// Sets up and runs the solver on a formulation, filling what every result
 /// reports; returns the solver's result.
 solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
-                                 bool margin_only, GraspResult& r) {
+                                 bool margin_only, GraspResult& r, const VecX* start = nullptr) {
   solver::Settings s = settings_for(p, o);
   s.margin_only = margin_only;
   solver::Solver sv;
   sv.setup(f.problem, s);
   attach_trace(sv, f, o);
-  solver::Result sr = sv.solve();
+  solver::Result sr = start ? sv.solve(*start) : sv.solve();
   fill_common(r, p, f, sr);
   r.duality_gap = sr.info.gap;
   return sr;
@@ -402,7 +402,40 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
   r.analysis = Analysis::optimize;
   r.objective_type = obj.type;
   r.rank = analyze_grasp_map(f.G).rank;
-  const solver::Result sr = solve_formulation(p, f, o, obj.type == ObjectiveType::max_margin, r);
+  std::optional<VecX> start;
+  int feasibility_iterations = 0;
+  double feasibility_time = 0;
+  if (obj.type == ObjectiveType::min_max_force) {
+    // The bound s on the force norms is free above, so a Phase I on this
+    // problem would chase s upward; the feasibility problem (Remark 4)
+    // decides feasibility and gives the strictly feasible start instead.
+    const GraspResult feas = force_feasibility(p, o);
+    if (!feas.feasible || (feas.margin && !(*feas.margin > 0))) {
+      GraspResult no = feas;
+      no.analysis = Analysis::optimize;
+      no.objective_type = obj.type;
+      no.status = feas.feasible ? solver::Status::numerical_error : solver::Status::infeasible;  // no interior
+      no.objective = objective_value(p, obj, no.x, f.slacks);
+      no.duality_gap = kInf;
+      return no;
+    }
+    VecX y0 = VecX::Zero(f.problem.num_variables);
+    if (f.identity) {
+      y0.head(f.m) = feas.x;
+    } else {
+      y0.head(f.r) = f.V.colPivHouseholderQr().solve(feas.x - f.x0);
+    }
+    double largest = 0;
+    for (int i = 0; i + 1 < static_cast<int>(f.offsets.size()); ++i)
+      largest = std::max(largest, feas.x.segment(f.offsets[i], f.offsets[i + 1] - f.offsets[i]).norm());
+    y0[f.extra] = 1.1 * largest + 1e-6;
+    start = y0;
+    feasibility_iterations = feas.iterations;
+    feasibility_time = feas.solve_time_us;
+  }
+  const solver::Result sr = solve_formulation(p, f, o, obj.type == ObjectiveType::max_margin, r, start ? &*start : nullptr);
+  r.iterations += feasibility_iterations;  // both phases, as the trace shows them
+  r.solve_time_us += feasibility_time;
   const double tol = feasibility_tolerance(p);
   if (obj.type == ObjectiveType::max_margin) {
     r.margin = sr.info.status == solver::Status::unbounded ? std::nullopt : std::optional<double>(sr.info.margin);

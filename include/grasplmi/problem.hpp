@@ -35,7 +35,7 @@ struct Objective {
 struct SolverOptions {
   double abstol = 1e-9;
   double reltol = 1e-9;
-  int max_iterations = 100;
+  int max_iterations = 500;  // Newton steps in all; the barrier method takes 10-60 on most grasps
 };
 
 /// One grasp problem: everything a problem file says.

@@ -55,7 +55,7 @@ struct Problem {
 struct Settings {
   double abstol = 1e-9;        ///< stop when the certified gap <= abstol
   double reltol = 1e-9;        ///< ... or gap <= reltol * |objective|
-  int max_iterations = 200;    ///< Newton steps, Phase I included
+  int max_iterations = 500;    ///< Newton steps, Phase I included
   double mu_factor = 30.0;     ///< barrier reduction per centering
   /// Centered enough to reduce mu when the Newton decrement of F_mu / mu is
   /// below this (it is also the radius in which certificates are valid).
