@@ -8,18 +8,12 @@
 #include <sstream>
 
 #include "../tests/csdp_reference.hpp"
+#include "../tests/example_files.hpp"
 #include "grasplmi/analysis.hpp"
 
 using namespace grasplmi;
 
 namespace {
-GraspProblem load(const std::string& rel) {
-  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/" + rel);
-  std::stringstream s;
-  s << f.rdbuf();
-  return parse_problem(s.str());
-}
-
 /// k point contacts with friction on a unit sphere, squeezed inward, with
 /// force bounds; feasible for the wrench of a small weight.
 GraspProblem random_grasp(int k, unsigned seed) {
@@ -69,7 +63,7 @@ void run_csdp(benchmark::State& state, const ConicForm& form) {
 
 void register_paper() {
   static std::vector<std::pair<std::string, ConicForm>> forms;
-  const GraspProblem paper = load("examples/paper_ball.json");
+  const GraspProblem paper = example_files::load("paper_ball.json");
   forms.emplace_back("paper/feasibility_margin", conic_form(paper, Analysis::feasibility));
   for (auto t : {ObjectiveType::min_normal, ObjectiveType::maxdet_cones, ObjectiveType::maxdet_all,
                  ObjectiveType::min_max_force, ObjectiveType::max_margin}) {

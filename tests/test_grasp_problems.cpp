@@ -10,17 +10,13 @@
 #include <sstream>
 
 #include "csdp_reference.hpp"
+#include "example_files.hpp"
 #include "grasplmi/analysis.hpp"
 
 using namespace grasplmi;
 
 namespace {
-GraspProblem load(const std::string& name) {
-  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/examples/" + name);
-  std::stringstream s;
-  s << f.rdbuf();
-  return parse_problem(s.str());
-}
+using example_files::load;
 
 Objective objective(ObjectiveType t, double d) { return Objective{t, std::vector<double>(4, d)}; }
 

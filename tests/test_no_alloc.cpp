@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "example_files.hpp"
 #include "grasplmi/analysis.hpp"
 
 extern "C" void* __libc_malloc(size_t);
@@ -62,12 +63,7 @@ long allocations_during_solve(const solver::Problem& problem, solver::Settings s
   return g_allocations.load();
 }
 
-GraspProblem paper() {
-  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/examples/paper_ball.json");
-  std::stringstream s;
-  s << f.rdbuf();
-  return parse_problem(s.str());
-}
+GraspProblem paper() { return example_files::load("paper_ball.json"); }
 }  // namespace
 
 TEST(NoAllocation, GraspFormsEveryObjective) {

@@ -3,17 +3,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "example_files.hpp"
 #include "grasplmi/problem.hpp"
 
 using namespace grasplmi;
 
 namespace {
-std::string read(const std::string& rel) {
-  std::ifstream f(std::string(GRASPLMI_SOURCE_DIR) + "/" + rel);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using example_files::read;
 
 std::string field_of(const std::string& text) {
   try {
@@ -27,7 +23,7 @@ std::string field_of(const std::string& text) {
 
 TEST(ProblemIo, ReadsThePaperExample) {
   std::vector<std::string> warnings;
-  const GraspProblem p = parse_problem(read("examples/paper_ball.json"), &warnings);
+  const GraspProblem p = parse_problem(read("paper_ball.json"), &warnings);
   EXPECT_TRUE(warnings.empty());
   ASSERT_EQ(p.contacts.size(), 4u);
   EXPECT_EQ(p.wrench_size(), 9);
@@ -45,7 +41,7 @@ TEST(ProblemIo, ReadsThePaperExample) {
 }
 
 TEST(ProblemIo, WriteThenReadGivesTheSameProblem) {
-  std::string text = read("examples/paper_ball.json");
+  std::string text = read("paper_ball.json");
   // Add a hand with an unlimited side, so that nulls round-trip too.
   text.insert(text.rfind('}'),
               ", \"hand\": {\"jacobian\": [[1],[0],[0],[0],[0],[0],[0],[0],[2]], \"tau_min\": [null], \"tau_max\": [3]}");
