@@ -306,3 +306,51 @@ TEST(GraspProblems, TraceSeesEveryIterate) {
   EXPECT_EQ(rows, r.iterations);
   EXPECT_GT(phase1, 0);
 }
+
+TEST(GraspProblems, RandomGraspsVerdictsAgreeAndSolutionsCheckOut) {
+  // Random grasps of 2-6 mixed contacts on spheres, random wrenches, with
+  // and without bounds: feasibility and optimization must agree on the
+  // verdict, every "yes" must hold up independently, every "no" must carry a
+  // certificate with a positive value.
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> U(0, 1);
+  std::normal_distribution<double> N;
+  const ContactModel models[] = {ContactModel::frictionless, ContactModel::point_friction,
+                                 ContactModel::soft_elliptic, ContactModel::soft_linear};
+  int yes = 0, no = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    GraspProblem p;
+    const int k = 2 + trial % 5;
+    for (int i = 0; i < k; ++i) {
+      Contact c;
+      c.model = models[static_cast<int>(4 * U(rng)) % 4];
+      const SpherePoint s = sphere_contact(0.5 + 1.5 * U(rng), 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
+      c.position = s.position;
+      c.frame = s.frame;
+      c.mu = 0.1 + 1.1 * U(rng);
+      c.mu_torsion = 0.05 + 0.95 * U(rng);
+      p.contacts.push_back(c);
+    }
+    for (int j = 0; j < 6; ++j) p.wrench[j] = N(rng);
+    const int m = p.wrench_size();
+    if (trial % 3 != 0) p.force_bounds = ForceBounds{VecX::Constant(m, -10), VecX::Constant(m, 10)};
+    const GraspResult f = force_feasibility(p);
+    const GraspResult o = force_optimization(p, Objective{ObjectiveType::min_normal, std::vector<double>(k, 1.0)});
+    if (f.status == solver::Status::max_iterations || o.status == solver::Status::max_iterations ||
+        f.status == solver::Status::numerical_error || o.status == solver::Status::numerical_error)
+      continue;  // no verdict to compare (rare; see the closing notes)
+    EXPECT_EQ(f.feasible, o.feasible) << "trial " << trial;
+    if (o.feasible && o.status == solver::Status::optimal) {
+      ++yes;
+      expect_admissible(p, o.x, 1e-7);
+      EXPECT_LE(o.duality_gap, 1e-8 * (1 + std::abs(o.objective)));
+    }
+    if (!f.feasible) {
+      ++no;
+      ASSERT_TRUE(f.certificate.has_value()) << "trial " << trial;
+      EXPECT_GT(f.certificate->value, 0) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(yes, 10);
+  EXPECT_GT(no, 10);
+}
