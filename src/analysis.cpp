@@ -37,11 +37,28 @@ struct Formulation {
   std::vector<BlockTag> tags;
   std::vector<int> offsets;
   LinearSlacks slacks;
-  std::vector<int> equality_rows_of_G;  // number of leading rows that are G (0 with an internal basis)
 
   VecX force(const Eigen::Ref<const VecX>& y) const {
     if (identity) return y.head(m);
     return x0 + V * y.head(r);
+  }
+  /// The solver's variables for contact forces x (least squares with a
+  /// basis); the min_max_force bound, if any, at `grow` times the largest
+  /// ||x_i|| plus `pad`, so that the point is strictly inside its cones.
+  VecX variables_for(const VecX& x, double grow, double pad) const {
+    VecX y = VecX::Zero(problem.num_variables);
+    if (identity) {
+      y.head(m) = x;
+    } else {
+      y.head(r) = V.colPivHouseholderQr().solve(x - x0);
+    }
+    if (extra >= 0) {
+      double largest = 0;
+      for (size_t i = 0; i + 1 < offsets.size(); ++i)
+        largest = std::max(largest, x.segment(offsets[i], offsets[i + 1] - offsets[i]).norm());
+      y[extra] = grow * largest + pad;
+    }
+    return y;
   }
 };
 
@@ -419,17 +436,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
       no.duality_gap = kInf;
       return no;
     }
-    VecX y0 = VecX::Zero(f.problem.num_variables);
-    if (f.identity) {
-      y0.head(f.m) = feas.x;
-    } else {
-      y0.head(f.r) = f.V.colPivHouseholderQr().solve(feas.x - f.x0);
-    }
-    double largest = 0;
-    for (int i = 0; i + 1 < static_cast<int>(f.offsets.size()); ++i)
-      largest = std::max(largest, feas.x.segment(f.offsets[i], f.offsets[i + 1] - f.offsets[i]).norm());
-    y0[f.extra] = 1.1 * largest + 1e-6;
-    start = y0;
+    start = f.variables_for(feas.x, 1.1, 1e-6);
     feasibility_iterations = feas.iterations;
     feasibility_time = feas.solve_time_us;
   }
@@ -517,18 +524,7 @@ const GraspResult& GraspSequence::solve(const GraspProblem& p) {
   s.f = std::move(next);
   const solver::Result* sr;
   if (s.have_last) {
-    VecX y0 = VecX::Zero(s.f.problem.num_variables);
-    if (s.f.identity) {
-      y0.head(s.f.m) = s.last_x;
-    } else {
-      y0.head(s.f.r) = s.f.V.colPivHouseholderQr().solve(s.last_x - s.f.x0);
-    }
-    if (s.f.extra >= 0) {
-      double mx = 0;
-      for (int i = 0; i + 1 < static_cast<int>(s.f.offsets.size()); ++i)
-        mx = std::max(mx, s.last_x.segment(s.f.offsets[i], s.f.offsets[i + 1] - s.f.offsets[i]).norm());
-      y0[s.f.extra] = 1.01 * mx + 1e-9;
-    }
+    const VecX y0 = s.f.variables_for(s.last_x, 1.01, 1e-9);
     sr = &s.solver.solve(y0);
   } else {
     sr = &s.solver.solve();

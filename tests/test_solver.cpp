@@ -26,6 +26,18 @@ Block scalar(std::vector<int> vars, std::vector<double> coef, double offset, boo
   return b;
 }
 
+/// An arrow block `w = offset + coef y[vars]` from dense data.
+Block arrow(std::vector<int> vars, MatX coef, VecX offset, bool log_det = false) {
+  Block b;
+  b.kind = ConeKind::arrow;
+  b.size = static_cast<int>(offset.size());
+  b.vars = std::move(vars);
+  b.coef = std::move(coef);
+  b.offset = std::move(offset);
+  b.in_log_det = log_det;
+  return b;
+}
+
 Problem empty_problem(int p) {
   Problem P;
   P.num_variables = p;
@@ -159,15 +171,9 @@ TEST(Solver, SingleSecondOrderCone) {
   // minimize -u1 - u2 subject to ||(u1, u2)|| <= 2: optimum -2 sqrt 2.
   Problem P = empty_problem(2);
   P.c << -1, -1;
-  Block b;
-  b.kind = ConeKind::arrow;
-  b.size = 3;
-  b.vars = {0, 1};
-  b.coef = MatX::Zero(3, 2);
-  b.coef(1, 0) = b.coef(2, 1) = 1;
-  b.offset = VecX::Zero(3);
-  b.offset[0] = 2;
-  P.blocks.push_back(b);
+  MatX coef = MatX::Zero(3, 2);
+  coef(1, 0) = coef(2, 1) = 1;
+  P.blocks.push_back(arrow({0, 1}, coef, Eigen::Vector3d(2, 0, 0)));
   const Result r = solve(P);
   ASSERT_EQ(r.info.status, Status::optimal);
   EXPECT_NEAR(r.info.primal_objective, -2 * std::sqrt(2.0), 1e-8);
@@ -207,16 +213,7 @@ TEST(Solver, LogDetProblemsWithKnownOptimum) {
   {  // minimize a - log det [[a, 1], [1, a]] = a - log(a^2 - 1): a = 1 + sqrt 2.
     Problem P = empty_problem(1);
     P.c << 1;
-    Block b;
-    b.kind = ConeKind::arrow;
-    b.size = 2;
-    b.vars = {0};
-    b.coef = MatX::Zero(2, 1);
-    b.coef(0, 0) = 1;
-    b.offset = VecX::Zero(2);
-    b.offset[1] = 1;
-    b.in_log_det = true;
-    P.blocks.push_back(b);
+    P.blocks.push_back(arrow({0}, Eigen::Vector2d(1, 0), Eigen::Vector2d(0, 1), true));
     const Result r = solve(P);
     ASSERT_EQ(r.info.status, Status::optimal);
     const double a = 1 + std::sqrt(2.0);
@@ -296,17 +293,7 @@ TEST(Solver, InfeasibleProblemsCarryAFarkasCertificate) {
   {  // ||(y, 1)|| <= y - 2: no y
     Problem P = empty_problem(1);
     P.c << 1;
-    Block b;
-    b.kind = ConeKind::arrow;
-    b.size = 3;
-    b.vars = {0};
-    b.coef = MatX::Zero(3, 1);
-    b.coef(0, 0) = 1;
-    b.coef(1, 0) = 1;
-    b.offset = VecX::Zero(3);
-    b.offset[0] = -2;
-    b.offset[2] = 1;
-    P.blocks.push_back(b);
+    P.blocks.push_back(arrow({0}, Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(-2, 0, 1)));
     const Result r = solve(P);
     ASSERT_EQ(r.info.status, Status::infeasible);
     expect_farkas(P, r.certificate);

@@ -29,11 +29,11 @@ std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, c
 struct Certificate {
   /// Closure: a unit wrench no admissible cone force can produce.
   std::optional<Vec6> wrench;
-  /// Feasibility: Farkas multipliers. For every x with G x = F (in the
-  /// admissible subspace) the identity
-  ///   sum_j s_j' w_j(x) + lambda' slack(x) = value_at_F - y'(G x - F)... (see README)
-  /// holds, while every term on the left is >= 0 for a feasible x and the
-  /// right side is < 0: so no feasible x exists.
+  /// Feasibility: Farkas multipliers (README, "Certificates"). With each
+  /// cone piece and limit row written `w = M x + g`, the multipliers satisfy
+  /// `sum M' s + G' y = 0` on the admissible forces, so for any admissible x
+  /// with G x = F, `sum_j s_j' w_j(x) = -value < 0`; a feasible x would make
+  /// every term >= 0.
   VecX y;                           ///< multipliers of the equality rows (G x = F)
   std::vector<VecX> cone_duals;     ///< per contact: its pieces' duals, stacked
   VecX limit_duals;                 ///< per row of T(x)
