@@ -12,6 +12,7 @@ endif()
 
 option(GRASPLMI_BUILD_TESTS "Build the tests" ON)
 option(GRASPLMI_BUILD_BENCH "Build the benchmarks" ON)
+option(GRASPLMI_BUILD_EXAMPLES "Build the example generators" ON)
 option(GRASPLMI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(GRASPLMI_SANITIZE)
@@ -22,6 +23,9 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
+find_package(orocos_kdl REQUIRED)
 
 include(GNUInstallDirs)
 
@@ -29,6 +33,7 @@ add_library(grasplmi
   src/contact.cpp
   src/friction_cone.cpp
   src/grasp.cpp
+  src/hand_model.cpp
   src/problem_io.cpp
   src/report.cpp
   src/analysis.cpp
@@ -43,7 +48,9 @@ target_include_directories(grasplmi PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grasplmi
   PUBLIC Eigen3::Eigen
-  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          urdfdom::urdfdom_model console_bridge::console_bridge ${orocos_kdl_LIBRARIES})
+target_include_directories(grasplmi PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_features(grasplmi PUBLIC cxx_std_20)
 target_compile_options(grasplmi PRIVATE -Wall -Wextra -Wpedantic)
 
@@ -80,4 +87,10 @@ if(GRASPLMI_BUILD_BENCH)
   add_executable(bench_solver bench/bench_solver.cpp)
   target_link_libraries(bench_solver PRIVATE grasplmi benchmark::benchmark sdp lapack blas m)
   target_compile_definitions(bench_solver PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+if(GRASPLMI_BUILD_EXAMPLES)
+  # Writes examples/allegro_sphere_*.json from the Allegro URDF.
+  add_executable(allegro_sphere examples/allegro_sphere.cpp)
+  target_link_libraries(allegro_sphere PRIVATE grasplmi nlohmann_json::nlohmann_json)
 endif()

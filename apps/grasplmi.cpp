@@ -2,6 +2,7 @@
 // library, print its JSON. Bad input exits 2 with one message on stderr and
 // nothing on stdout.
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -32,7 +33,9 @@ std::string read_input(const std::string& path) {
 
 grasplmi::GraspProblem load(const std::string& path) {
   std::vector<std::string> warnings;
-  grasplmi::GraspProblem p = grasplmi::parse_problem(read_input(path), &warnings);
+  // Relative URDF paths are read from the problem file's folder (stdin: from here).
+  const std::string base_dir = path == "-" ? "" : std::filesystem::path(path).parent_path().string();
+  grasplmi::GraspProblem p = grasplmi::parse_problem(read_input(path), &warnings, base_dir);
   for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
   return p;
 }

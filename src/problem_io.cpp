@@ -1,11 +1,14 @@
 // Reading and writing the spec's problem JSON. Validation happens here, in
 // one pass, so that a bad file is refused before anything is computed.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <initializer_list>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "grasplmi/hand_model.hpp"
 #include "grasplmi/problem.hpp"
 
 namespace grasplmi {
@@ -157,7 +160,7 @@ class Reader {
 
 Contact read_contact(Reader& rd, const json& j, const std::string& path) {
   rd.object(j, path);
-  rd.known_fields(j, path, {"model", "position", "normal", "tangent", "sphere", "mu", "mu_torsion"});
+  rd.known_fields(j, path, {"model", "position", "normal", "tangent", "sphere", "mu", "mu_torsion", "link"});
   Contact c;
   if (!j.contains("model")) throw ProblemError(path + ".model", "is required");
   const json& jm = j["model"];
@@ -182,6 +185,12 @@ Contact read_contact(Reader& rd, const json& j, const std::string& path) {
   } else if (j.contains("mu_torsion")) {
     rd.number(j["mu_torsion"], path + ".mu_torsion");
     rd.warn(path + ".mu_torsion: ignored for " + name);
+  }
+
+  if (j.contains("link")) {
+    if (!j["link"].is_string() || j["link"].get<std::string>().empty())
+      throw ProblemError(path + ".link", "must be a link name (a non-empty string), got " + describe(j["link"]));
+    c.link = j["link"].get<std::string>();
   }
 
   const bool has_sphere = j.contains("sphere");
@@ -217,9 +226,101 @@ Contact read_contact(Reader& rd, const json& j, const std::string& path) {
   return c;
 }
 
+/// `tau_ext` must be numbers throughout: a null entry would mean "no load".
+VecX read_tau_ext(Reader& rd, const json& jh, Eigen::Index n) {
+  const VecX tau_ext = rd.scalar_or_vector(jh.contains("tau_ext") ? jh["tau_ext"] : json(), "hand.tau_ext", n, 0.0);
+  if (jh.contains("tau_ext") && jh["tau_ext"].is_array())
+    for (size_t j = 0; j < jh["tau_ext"].size(); ++j)
+      if (jh["tau_ext"][j].is_null()) throw ProblemError("hand.tau_ext[" + std::to_string(j) + "]", "must be a finite number, got null");
+  return tau_ext;
+}
+
+Hand read_jacobian_hand(Reader& rd, const json& jh, Eigen::Index m) {
+  rd.known_fields(jh, "hand", {"jacobian", "tau_min", "tau_max", "tau_ext"});
+  if (!jh.contains("jacobian")) throw ProblemError("hand.jacobian", "is required (or give hand.urdf)");
+  Hand h;
+  h.jacobian = rd.matrix(jh["jacobian"], "hand.jacobian", m, "m = " + std::to_string(m));
+  const Eigen::Index n = h.jacobian.cols();
+  h.tau_min = rd.scalar_or_vector(jh.contains("tau_min") ? jh["tau_min"] : json(), "hand.tau_min", n, -kInf);
+  h.tau_max = rd.scalar_or_vector(jh.contains("tau_max") ? jh["tau_max"] : json(), "hand.tau_max", n, kInf);
+  h.tau_ext = read_tau_ext(rd, jh, n);
+  return h;
+}
+
+/// A hand given by its URDF: `J_h`, limits and gravity torques are computed
+/// here, once, so that everything downstream sees an ordinary hand.
+Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& contacts, const std::string& base_dir) {
+  rd.known_fields(jh, "hand", {"urdf", "base_pose", "joint_positions", "gravity", "tau_min", "tau_max", "tau_ext"});
+  if (jh.contains("jacobian")) throw ProblemError("hand", "give either jacobian or urdf, not both");
+  if (!jh["urdf"].is_string() || jh["urdf"].get<std::string>().empty())
+    throw ProblemError("hand.urdf", "must be a file path (a non-empty string), got " + describe(jh["urdf"]));
+  std::filesystem::path file(jh["urdf"].get<std::string>());
+  if (file.is_relative() && !base_dir.empty()) file = std::filesystem::path(base_dir) / file;
+  std::optional<HandModel> model;
+  try {
+    model = HandModel::from_urdf_file(file.string());
+  } catch (const HandModelError& e) {
+    throw ProblemError("hand.urdf", e.what());
+  }
+
+  HandPlacement place;
+  if (jh.contains("base_pose")) {
+    const json& bp = rd.object(jh["base_pose"], "hand.base_pose");
+    rd.known_fields(bp, "hand.base_pose", {"position", "rpy"});
+    const Vec3 xyz = bp.contains("position") ? rd.vec3(bp["position"], "hand.base_pose.position") : Vec3::Zero();
+    const Vec3 rpy = bp.contains("rpy") ? rd.vec3(bp["rpy"], "hand.base_pose.rpy") : Vec3::Zero();
+    place.base_pose = Pose::from_xyz_rpy(xyz, rpy);
+  }
+  const int n = model->joints();
+  place.joint_positions = VecX::Zero(n);
+  if (jh.contains("joint_positions")) {
+    const json& jq = rd.object(jh["joint_positions"], "hand.joint_positions");
+    for (auto it = jq.begin(); it != jq.end(); ++it) {
+      const std::string path = "hand.joint_positions." + it.key();
+      const int j = model->joint_index(it.key());
+      if (j < 0) {
+        std::string names;
+        for (const auto& name : model->joint_names()) names += (names.empty() ? "" : ", ") + name;
+        throw ProblemError(path, "no moving joint of that name in the URDF (its joints: " + names + ")");
+      }
+      const double q = rd.number(it.value(), path);
+      if (q < model->lower_limits()[j] || q > model->upper_limits()[j])
+        rd.warn(path + ": " + number_text(q) + " is outside the URDF's limits [" + number_text(model->lower_limits()[j]) +
+                ", " + number_text(model->upper_limits()[j]) + "]");
+      place.joint_positions[j] = q;
+    }
+  }
+  if (jh.contains("gravity")) place.gravity = rd.vec3(jh["gravity"], "hand.gravity");
+
+  std::vector<std::string> links;
+  bool any_link = false;
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    links.push_back(contacts[i].link);
+    if (contacts[i].link.empty()) continue;
+    any_link = true;
+    if (!model->has_link(contacts[i].link))
+      throw ProblemError("contacts[" + std::to_string(i) + "].link", "no link \"" + contacts[i].link + "\" in " + file.string());
+  }
+  if (!any_link) rd.warn("hand: no contact names a link, so the hand carries no contact force (J_h = 0)");
+
+  Hand h = hand_from_model(*model, place, contacts, links);
+  if (jh.contains("tau_min")) h.tau_min = rd.scalar_or_vector(jh["tau_min"], "hand.tau_min", n, -kInf);
+  if (jh.contains("tau_max")) h.tau_max = rd.scalar_or_vector(jh["tau_max"], "hand.tau_max", n, kInf);
+  h.tau_ext += read_tau_ext(rd, jh, n);
+  return h;
+}
+
 }  // namespace
 
-GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warnings) {
+GraspProblem load_problem(const std::string& path, std::vector<std::string>* warnings) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ProblemError("", "cannot read problem file " + path);
+  std::ostringstream text;
+  text << f.rdbuf();
+  return parse_problem(text.str(), warnings, std::filesystem::path(path).parent_path().string());
+}
+
+GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warnings, const std::string& base_dir) {
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());
@@ -260,23 +361,16 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
 
   if (doc.contains("hand")) {
     const json& jh = rd.object(doc["hand"], "hand");
-    rd.known_fields(jh, "hand", {"jacobian", "tau_min", "tau_max", "tau_ext"});
-    if (!jh.contains("jacobian")) throw ProblemError("hand.jacobian", "is required");
-    Hand h;
-    h.jacobian = rd.matrix(jh["jacobian"], "hand.jacobian", m, "m = " + std::to_string(m));
-    const Eigen::Index n = h.jacobian.cols();
-    h.tau_min = rd.scalar_or_vector(jh.contains("tau_min") ? jh["tau_min"] : json(), "hand.tau_min", n, -kInf);
-    h.tau_max = rd.scalar_or_vector(jh.contains("tau_max") ? jh["tau_max"] : json(), "hand.tau_max", n, kInf);
-    h.tau_ext = rd.scalar_or_vector(jh.contains("tau_ext") ? jh["tau_ext"] : json(), "hand.tau_ext", n, 0.0);
-    if (jh.contains("tau_ext") && jh["tau_ext"].is_array())
-      for (size_t j = 0; j < jh["tau_ext"].size(); ++j)
-        if (jh["tau_ext"][j].is_null()) throw ProblemError("hand.tau_ext[" + std::to_string(j) + "]", "must be a finite number, got null");
-    for (Eigen::Index j = 0; j < n; ++j)
+    p.hand = jh.contains("urdf") ? read_urdf_hand(rd, jh, p.contacts, base_dir) : read_jacobian_hand(rd, jh, m);
+    const Hand& h = *p.hand;
+    for (Eigen::Index j = 0; j < h.joints(); ++j)
       if (h.tau_min[j] > h.tau_max[j])
         rd.warn("hand: tau_min " + number_text(h.tau_min[j]) + " > tau_max " + number_text(h.tau_max[j]) + " for joint " +
-                std::to_string(j) + "; no force satisfies them");
-    p.hand = h;
+                (h.joint_names.empty() ? std::to_string(j) : h.joint_names[j]) + "; no force satisfies them");
   }
+  if (!p.hand || p.hand->joint_names.empty())
+    for (size_t i = 0; i < p.contacts.size(); ++i)
+      if (!p.contacts[i].link.empty()) rd.warn("contacts[" + std::to_string(i) + "].link: ignored without hand.urdf");
 
   const std::string m_rows = "m = " + std::to_string(m);
   if (doc.contains("admissible_basis")) p.admissible_basis = rd.matrix(doc["admissible_basis"], "admissible_basis", m, m_rows);

@@ -96,10 +96,22 @@ std::string inspect_json(const GraspProblem& p, int indent) {
     jc["offset"] = off[i];
     if (c.model != ContactModel::frictionless) jc["mu"] = c.mu;
     if (has_torsion(c.model)) jc["mu_torsion"] = c.mu_torsion;
+    if (!c.link.empty()) jc["link"] = c.link;
     contacts.push_back(jc);
   }
   out["contacts"] = contacts;
   out["wrench"] = vec_json(p.wrench);
+  if (p.hand) {
+    const Hand& h = *p.hand;
+    json names = json::array();
+    for (int j = 0; j < h.joints(); ++j)
+      names.push_back(h.joint_names.empty() ? std::to_string(j).insert(0, 1, 'q') : h.joint_names[j]);
+    out["joint_names"] = names;
+    out["hand_jacobian"] = rows_json(h.jacobian);
+    out["tau_min"] = vec_json(h.tau_min);
+    out["tau_max"] = vec_json(h.tau_max);
+    out["tau_ext"] = vec_json(h.tau_ext);
+  }
   const LinearSlacks s = p.slacks();
   out["effort_rows"] = s.size();
   int lmi = s.size();

@@ -73,6 +73,9 @@ struct Contact {
   /// Sphere coordinates `(radius, u, v)` when the contact was placed by them
   /// (kept so that motions like the paper's trajectory can move it).
   std::optional<Vec3> sphere;
+  /// The hand link that touches the object here (URDF hands); empty when
+  /// the contact is not on the hand.
+  std::string link;
 
   int size() const { return wrench_size(model); }
 };

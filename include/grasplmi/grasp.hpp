@@ -7,6 +7,7 @@
 /// Plain data and free functions; nothing here knows of any solver.
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "grasplmi/contact.hpp"
@@ -45,6 +46,7 @@ struct Hand {
   VecX tau_min;   ///< n
   VecX tau_max;   ///< n
   VecX tau_ext;   ///< n
+  std::vector<std::string> joint_names;  ///< n names when the hand came from a URDF, else empty
   int joints() const { return static_cast<int>(jacobian.cols()); }
   /// `J_h' x + tau_ext`.
   VecX joint_efforts(const Eigen::Ref<const VecX>& x) const { return jacobian.transpose() * x + tau_ext; }

@@ -74,10 +74,19 @@ class ProblemError : public std::invalid_argument {
 
 /// Reads a problem from JSON text. Throws ProblemError on any bad input;
 /// fields the spec does not know are appended to `warnings` (if given).
-GraspProblem parse_problem(std::string_view json_text, std::vector<std::string>* warnings = nullptr);
+/// A relative `hand.urdf` path is taken relative to `base_dir` (the problem
+/// file's folder; empty: the working directory). A URDF hand is resolved
+/// here into `J_h`, limits and `tau_ext` (gravity torques included).
+GraspProblem parse_problem(std::string_view json_text, std::vector<std::string>* warnings = nullptr,
+                           const std::string& base_dir = "");
+
+/// Reads a problem file; relative URDF paths are taken from its folder.
+GraspProblem load_problem(const std::string& path, std::vector<std::string>* warnings = nullptr);
 
 /// Writes a problem as JSON in the spec's format (contacts as position,
-/// normal and tangent, so that the frame is kept exactly).
+/// normal and tangent, so that the frame is kept exactly). A URDF hand is
+/// written as what it resolved to (`jacobian`, limits, `tau_ext`), so the
+/// output stands alone.
 std::string problem_to_json(const GraspProblem& problem, int indent = 2);
 
 /// Parses per-contact weights from a command-line value: one number, or a

@@ -1,0 +1,316 @@
+// A hand from a URDF: urdfdom parses the file, the tree is rebuilt as a KDL
+// tree (the mapping kdl_parser does in ROS, which Debian does not ship), and
+// KDL's solvers give forward kinematics, Jacobians and inverse dynamics.
+#include "grasplmi/hand_model.hpp"
+
+#include <console_bridge/console.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <kdl/jntarray.hpp>
+#include <kdl/tree.hpp>
+#include <kdl/treefksolverpos_recursive.hpp>
+#include <kdl/treeidsolver_recursive_newton_euler.hpp>
+#include <kdl/treejnttojacsolver.hpp>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+namespace grasplmi {
+
+Pose Pose::from_xyz_rpy(const Vec3& xyz, const Vec3& rpy) {
+  Pose p;
+  p.position = xyz;
+  p.rotation = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+                Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+                   .toRotationMatrix();
+  return p;
+}
+
+Pose Pose::inverse() const {
+  Pose p;
+  p.rotation = rotation.transpose();
+  p.position = -(p.rotation * position);
+  return p;
+}
+
+namespace {
+
+const double kInf = std::numeric_limits<double>::infinity();
+
+/// urdfdom reports why a file is bad only through console_bridge's log; this
+/// collects those lines while one parse runs so that the error can say why.
+class LogCapture : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) lines_ += (lines_.empty() ? "" : "; ") + text;
+  }
+  const std::string& lines() const { return lines_; }
+
+ private:
+  std::string lines_;
+};
+
+std::mutex parse_mutex;  // console_bridge's handler is process-wide
+
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, std::string* why) {
+  std::lock_guard<std::mutex> lock(parse_mutex);
+  LogCapture capture;
+  console_bridge::useOutputHandler(&capture);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    model.reset();
+    *why = e.what();
+  }
+  console_bridge::restorePreviousOutputHandler();
+  if (why->empty()) *why = capture.lines();
+  return model;
+}
+
+KDL::Vector to_kdl(const urdf::Vector3& v) { return KDL::Vector(v.x, v.y, v.z); }
+
+KDL::Frame to_kdl(const urdf::Pose& p) {
+  return KDL::Frame(KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w), to_kdl(p.position));
+}
+
+KDL::RigidBodyInertia to_kdl(const urdf::InertialSharedPtr& in) {
+  if (!in) return KDL::RigidBodyInertia::Zero();
+  const KDL::Frame link_to_com = to_kdl(in->origin);
+  // The URDF inertia is about the centre of mass, in the inertial frame's axes.
+  const KDL::RigidBodyInertia at_com(in->mass, KDL::Vector::Zero(),
+                                     KDL::RotationalInertia(in->ixx, in->iyy, in->izz, in->ixy, in->ixz, in->iyz));
+  return link_to_com * at_com;
+}
+
+Vec3 to_eigen(const KDL::Vector& v) { return Vec3(v.x(), v.y(), v.z()); }
+
+}  // namespace
+
+struct HandModel::Impl {
+  std::string name;
+  std::string root;
+  std::vector<std::string> joints;
+  std::map<std::string, int> joint_index;
+  VecX effort, lower, upper;
+  KDL::Tree tree;
+
+  void add_children(const urdf::ModelInterface& model, const urdf::LinkConstSharedPtr& link,
+                    std::vector<double>& effort_v, std::vector<double>& lower_v, std::vector<double>& upper_v) {
+    for (const urdf::JointSharedPtr& j : link->child_joints) {
+      const KDL::Frame parent_to_joint = to_kdl(j->parent_to_joint_origin_transform);
+      const KDL::Vector axis = parent_to_joint.M * to_kdl(j->axis);
+      KDL::Joint kj;
+      switch (j->type) {
+        case urdf::Joint::FIXED: kj = KDL::Joint(j->name, KDL::Joint::Fixed); break;
+        case urdf::Joint::REVOLUTE:
+        case urdf::Joint::CONTINUOUS: kj = KDL::Joint(j->name, parent_to_joint.p, axis, KDL::Joint::RotAxis); break;
+        case urdf::Joint::PRISMATIC: kj = KDL::Joint(j->name, parent_to_joint.p, axis, KDL::Joint::TransAxis); break;
+        default:
+          throw HandModelError("joint \"" + j->name +
+                               "\": floating and planar joints are not supported (a hand's joints are fixed, revolute, "
+                               "continuous or prismatic)");
+      }
+      const urdf::LinkConstSharedPtr child = model.getLink(j->child_link_name);
+      if (!child) throw HandModelError("joint \"" + j->name + "\": child link \"" + j->child_link_name + "\" not found");
+      tree.addSegment(KDL::Segment(child->name, kj, parent_to_joint, to_kdl(child->inertial)), link->name);
+      if (j->type != urdf::Joint::FIXED) {
+        joint_index[j->name] = static_cast<int>(joints.size());
+        joints.push_back(j->name);
+        const bool limited = j->limits && j->type != urdf::Joint::CONTINUOUS;
+        effort_v.push_back(j->limits && j->limits->effort > 0 ? j->limits->effort : kInf);
+        lower_v.push_back(limited && j->limits->lower < j->limits->upper ? j->limits->lower : -kInf);
+        upper_v.push_back(limited && j->limits->lower < j->limits->upper ? j->limits->upper : kInf);
+      }
+      add_children(model, child, effort_v, lower_v, upper_v);
+    }
+  }
+
+  /// urdfdom hands children over sorted by name (joint_12 before joint_4);
+  /// users expect the joints in the order the file declares them.
+  void sort_joints_as_in_file(const std::string& xml, std::vector<double>& effort_v, std::vector<double>& lower_v,
+                              std::vector<double>& upper_v) {
+    std::map<std::string, size_t> file_rank;
+    const std::regex joint_tag(R"(<joint\b[^>]*?\bname\s*=\s*["']([^"']+)["'])");
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), joint_tag); it != std::sregex_iterator(); ++it)
+      file_rank.emplace((*it)[1].str(), file_rank.size());
+    std::vector<size_t> order(joints.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    const auto rank = [&](size_t i) {
+      const auto r = file_rank.find(joints[i]);
+      return r == file_rank.end() ? file_rank.size() + i : r->second;  // unmatched: keep the tree's order, last
+    };
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return rank(a) < rank(b); });
+    std::vector<std::string> names;
+    std::vector<double> e, lo, up;
+    for (size_t i : order) {
+      names.push_back(joints[i]);
+      e.push_back(effort_v[i]);
+      lo.push_back(lower_v[i]);
+      up.push_back(upper_v[i]);
+    }
+    joints = names;
+    effort_v = e;
+    lower_v = lo;
+    upper_v = up;
+    for (size_t i = 0; i < joints.size(); ++i) joint_index[joints[i]] = static_cast<int>(i);
+  }
+
+  /// KDL numbers joints by its own walk of the tree; ours follow the file.
+  KDL::JntArray to_kdl_joints(const VecX& q) const {
+    if (q.size() != static_cast<Eigen::Index>(joints.size()))
+      throw HandModelError("expected " + std::to_string(joints.size()) + " joint positions, got " + std::to_string(q.size()));
+    KDL::JntArray out(tree.getNrOfJoints());
+    for (const auto& [segment_name, element] : tree.getSegments()) {
+      const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
+      if (j.getType() == KDL::Joint::Fixed) continue;
+      out(GetTreeElementQNr(element)) = q[joint_index.at(j.getName())];
+    }
+    return out;
+  }
+
+  /// Column `kdl` of a KDL joint-space quantity is our column `order[kdl]`.
+  std::vector<int> kdl_to_ours() const {
+    std::vector<int> order(tree.getNrOfJoints(), 0);
+    for (const auto& [segment_name, element] : tree.getSegments()) {
+      const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
+      if (j.getType() != KDL::Joint::Fixed) order[GetTreeElementQNr(element)] = joint_index.at(j.getName());
+    }
+    return order;
+  }
+
+  void require_link(const std::string& link) const {
+    if (!tree.getSegments().count(link)) throw HandModelError("unknown link \"" + link + "\"");
+  }
+};
+
+HandModel HandModel::from_urdf_string(const std::string& xml) {
+  std::string why;
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, &why);
+  if (!model) throw HandModelError("not a valid URDF" + (why.empty() ? std::string() : ": " + why));
+  const urdf::LinkConstSharedPtr root = model->getRoot();
+  if (!root) throw HandModelError("the URDF has no root link");
+  auto impl = std::make_shared<Impl>();
+  impl->name = model->getName();
+  impl->root = root->name;
+  impl->tree = KDL::Tree(root->name);
+  std::vector<double> effort, lower, upper;
+  impl->add_children(*model, root, effort, lower, upper);
+  impl->sort_joints_as_in_file(xml, effort, lower, upper);
+  impl->effort = Eigen::Map<VecX>(effort.data(), static_cast<Eigen::Index>(effort.size()));
+  impl->lower = Eigen::Map<VecX>(lower.data(), static_cast<Eigen::Index>(lower.size()));
+  impl->upper = Eigen::Map<VecX>(upper.data(), static_cast<Eigen::Index>(upper.size()));
+  HandModel out;
+  out.impl_ = std::move(impl);
+  return out;
+}
+
+HandModel HandModel::from_urdf_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw HandModelError("no such file: " + path);
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw HandModelError("cannot read " + path);
+  std::ostringstream s;
+  s << f.rdbuf();
+  try {
+    return from_urdf_string(s.str());
+  } catch (const HandModelError& e) {
+    throw HandModelError(path + ": " + e.what());
+  }
+}
+
+const std::string& HandModel::name() const { return impl_->name; }
+const std::string& HandModel::root_link() const { return impl_->root; }
+const std::vector<std::string>& HandModel::joint_names() const { return impl_->joints; }
+const VecX& HandModel::effort_limits() const { return impl_->effort; }
+const VecX& HandModel::lower_limits() const { return impl_->lower; }
+const VecX& HandModel::upper_limits() const { return impl_->upper; }
+
+int HandModel::joint_index(const std::string& joint) const {
+  const auto it = impl_->joint_index.find(joint);
+  return it == impl_->joint_index.end() ? -1 : it->second;
+}
+
+bool HandModel::has_link(const std::string& link) const { return impl_->tree.getSegments().count(link) > 0; }
+
+Pose HandModel::link_pose(const std::string& link, const VecX& q) const {
+  impl_->require_link(link);
+  Pose out;
+  if (link == impl_->root) return out;
+  KDL::TreeFkSolverPos_recursive fk(impl_->tree);
+  KDL::Frame f;
+  if (fk.JntToCart(impl_->to_kdl_joints(q), f, link) < 0) throw HandModelError("forward kinematics failed for \"" + link + "\"");
+  out.position = to_eigen(f.p);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.rotation(r, c) = f.M(r, c);
+  return out;
+}
+
+MatX HandModel::point_jacobian(const std::string& link, const Vec3& point, const VecX& q) const {
+  impl_->require_link(link);
+  const int n = joints();
+  MatX J = MatX::Zero(6, n);
+  if (link == impl_->root) return J;
+  KDL::TreeJntToJacSolver solver(impl_->tree);
+  KDL::Jacobian jac(impl_->tree.getNrOfJoints());
+  if (solver.JntToJac(impl_->to_kdl_joints(q), jac, link) < 0) throw HandModelError("Jacobian failed for \"" + link + "\"");
+  // KDL's reference point is the link frame's origin; move it to the point.
+  const Pose pose = link_pose(link, q);
+  jac.changeRefPoint(KDL::Vector(point.x() - pose.position.x(), point.y() - pose.position.y(), point.z() - pose.position.z()));
+  const std::vector<int> order = impl_->kdl_to_ours();
+  for (unsigned c = 0; c < jac.columns(); ++c)
+    for (int r = 0; r < 6; ++r) J(r, order[c]) = jac(r, c);
+  return J;
+}
+
+VecX HandModel::gravity_torques(const VecX& q, const Vec3& gravity) const {
+  const unsigned nj = impl_->tree.getNrOfJoints();
+  KDL::TreeIdSolver_RNE rne(impl_->tree, KDL::Vector(gravity.x(), gravity.y(), gravity.z()));
+  KDL::JntArray zero(nj), torques(nj);
+  const KDL::WrenchMap no_wrenches;
+  if (rne.CartToJnt(impl_->to_kdl_joints(q), zero, zero, no_wrenches, torques) < 0)
+    throw HandModelError("inverse dynamics failed");
+  const std::vector<int> order = impl_->kdl_to_ours();
+  VecX out = VecX::Zero(joints());
+  for (unsigned c = 0; c < nj; ++c) out[order[c]] = torques(c);
+  return out;
+}
+
+Hand hand_from_model(const HandModel& model, const HandPlacement& placement, const std::vector<Contact>& contacts,
+                     const std::vector<std::string>& contact_links) {
+  const int n = model.joints();
+  const int m = total_wrench_size(contacts);
+  Hand hand;
+  hand.joint_names = model.joint_names();
+  hand.jacobian = MatX::Zero(m, n);
+  const Pose object_to_root = placement.base_pose.inverse();
+  int row = 0;
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    const Contact& c = contacts[i];
+    const int mi = c.size();
+    if (i < contact_links.size() && !contact_links[i].empty()) {
+      if (!model.has_link(contact_links[i])) throw HandModelError("unknown link \"" + contact_links[i] + "\"");
+      const MatX J_root = model.point_jacobian(contact_links[i], object_to_root * c.position, placement.joint_positions);
+      // Root-frame velocities to the contact frame: R_i' R_base (object frame to contact frame).
+      const Mat3 to_contact = c.frame.rotation().transpose() * placement.base_pose.rotation;
+      MatX J_contact(6, n);
+      J_contact.topRows<3>() = to_contact * J_root.topRows<3>();
+      J_contact.bottomRows<3>() = to_contact * J_root.bottomRows<3>();
+      hand.jacobian.middleRows(row, mi) = wrench_basis(c.model).transpose() * J_contact;
+    }
+    row += mi;
+  }
+  hand.tau_min = -model.effort_limits();
+  hand.tau_max = model.effort_limits();
+  hand.tau_ext = VecX::Zero(n);
+  if (placement.gravity)
+    hand.tau_ext = model.gravity_torques(placement.joint_positions, placement.base_pose.rotation.transpose() * *placement.gravity);
+  return hand;
+}
+
+}  // namespace grasplmi
