@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev                      # linear algebra
   nlohmann-json3-dev                 # problem files and results (JSON)
   libcli11-dev                       # command-line parsing
+  liburdfdom-dev liborocos-kdl-dev   # hands from URDF: parsing, kinematics and dynamics
   libgtest-dev                       # unit tests
   libbenchmark-dev                   # benchmarks
   libsdp-dev                         # CSDP: reference SDP solver for cross-checks

@@ -399,7 +399,10 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
       for (const auto& c : r.contacts) witness = std::min(witness, c.cone_margin);
       const VecX slack = f.slacks.evaluate(r.x);
       if (slack.size()) witness = std::min(witness, slack.minCoeff());
-      const bool in_equilibrium = p.internal_basis || r.equilibrium_residual <= 1e-8 * (1 + p.wrench.norm());
+      // Relative to the forces' size too: a huge but valid witness carries
+      // rounding in proportion.
+      const bool in_equilibrium =
+          p.internal_basis || r.equilibrium_residual <= 1e-8 * (1 + p.wrench.norm() + f.G.norm() * r.x.norm());
       r.feasible = in_equilibrium && witness >= -tol;
       r.margin = r.feasible ? std::optional<double>(witness) : std::optional<double>(sr.info.margin);
     }

@@ -20,6 +20,11 @@ target_link_libraries(grasp_tests PRIVATE grasplmi GTest::gtest_main sdp lapack 
 target_compile_definitions(grasp_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(hand_tests test_hand_model.cpp)
+target_link_libraries(hand_tests PRIVATE grasplmi GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(hand_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(hand_tests DISCOVERY_TIMEOUT 60)
+
 set(GRASPLMI_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python with NumPy, for the command-line tests")
 add_test(NAME cli COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:grasplmi_cli>)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "GRASPLMI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -94,6 +94,19 @@ class BadInput(unittest.TestCase):
         rc, out, err = run([])
         self.assertEqual((rc, out), (2, ""))
 
+    def test_bad_urdf_hands(self):
+        hands = os.path.join(SRC, "..", "shared", "data", "hands", "allegro_hand_right.urdf")
+        tip = contact(link="link_3_tip")
+        self.refused(json.dumps(problem(hand={"urdf": "/no/such/hand.urdf"})), "hand.urdf: no such file")
+        bad = os.path.join(os.environ.get("TMPDIR", "/tmp"), "grasplmi_bad_hand.urdf")
+        with open(bad, "w") as f:
+            f.write("<robot name='x'><link name='a'></robot")
+        self.refused(json.dumps(problem(hand={"urdf": bad})), "hand.urdf")
+        self.refused(json.dumps(problem(contacts=[tip, contact(link="no_link")], hand={"urdf": hands})),
+                     "contacts[1].link")
+        self.refused(json.dumps(problem(contacts=[tip], hand={"urdf": hands, "joint_positions": {"joint_x": 0}})),
+                     "hand.joint_positions.joint_x")
+
     def test_unknown_fields_warn_but_work(self):
         rc, out, err = run(["inspect", "-"], stdin=json.dumps(problem(colour="red")))
         self.assertEqual(rc, 0, err)
@@ -123,6 +136,17 @@ class Inspect(unittest.TestCase):
             t1, t2, n = c["t1"], c["t2"], c["n"]
             cross = [t1[1] * t2[2] - t1[2] * t2[1], t1[2] * t2[0] - t1[0] * t2[2], t1[0] * t2[1] - t1[1] * t2[0]]
             self.assertLess(max(abs(a - b) for a, b in zip(cross, n)), 1e-12)
+
+    def test_urdf_hand_inspect(self):
+        rc, out, err = run(["inspect", os.path.join(EXAMPLES, "allegro_sphere_0.2kg.json")])
+        self.assertEqual(rc, 0, err)
+        d = json.loads(out)
+        self.assertEqual(d["joint_names"], ["joint_%d" % j for j in range(16)])
+        self.assertEqual(len(d["hand_jacobian"]), d["m"])
+        self.assertTrue(all(len(row) == 16 for row in d["hand_jacobian"]))
+        self.assertEqual(d["tau_max"], [0.7] * 16)
+        self.assertEqual(d["tau_min"], [-0.7] * 16)
+        self.assertGreater(max(abs(t) for t in d["tau_ext"]), 1e-3)  # gravity on the hand's links
 
     def test_antipodal_rank(self):
         rc, out, err = run(["inspect", "-"], stdin=json.dumps(problem()))
@@ -163,6 +187,16 @@ class Analyses(unittest.TestCase):
         self.assertEqual(r["status"], "infeasible")
         self.assertAlmostEqual(r["margin"], -2.2038664, places=5)
         self.assertGreater(r["certificate"]["value"], 0)
+
+    def test_allegro_limits(self):
+        light = self.analyse("feasibility", "allegro_sphere_0.2kg.json")
+        self.assertTrue(light["feasible"])
+        self.assertLessEqual(max(abs(t) for t in light["tau"]), 0.7 + 1e-9)
+        heavy = self.analyse("feasibility", "allegro_sphere_2kg.json")
+        self.assertFalse(heavy["feasible"])
+        self.assertIn("certificate", heavy)
+        opt = self.analyse("optimize", "allegro_sphere_0.2kg.json")
+        self.assertEqual(opt["status"], "optimal")
 
     def test_paper_closure(self):
         r = self.analyse("closure", "paper_ball_closure.json")

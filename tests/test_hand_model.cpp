@@ -1,0 +1,280 @@
+// Hands from URDF: a two-link planar finger worked out by hand, the Allegro
+// hand against finite differences of its own forward kinematics, the
+// example's contacts at the fingertips, and bad URDFs refused by field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "grasplmi/analysis.hpp"
+#include "grasplmi/hand_model.hpp"
+#include "grasplmi/problem.hpp"
+
+using namespace grasplmi;
+
+namespace {
+
+const std::string kAllegro = std::string(GRASPLMI_SOURCE_DIR) + "/../shared/data/hands/allegro_hand_right.urdf";
+
+// Two links of lengths 0.3 and 0.2 along x, revolute about z, masses 2 and 1
+// with centres of mass at the links' middles, and a fixed tip at the end.
+const double l1 = 0.3, l2 = 0.2, m1 = 2.0, m2 = 1.0;
+const char* const kPlanarFinger = R"(<?xml version="1.0"?>
+<robot name="planar_finger">
+  <link name="base"/>
+  <link name="link1">
+    <inertial><origin xyz="0.15 0 0"/><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial>
+  </link>
+  <link name="link2">
+    <inertial><origin xyz="0.1 0 0"/><mass value="1.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <link name="tip"/>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/><child link="link1"/><origin xyz="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="5" velocity="1"/>
+  </joint>
+  <joint name="elbow" type="continuous">
+    <parent link="link1"/><child link="link2"/><origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="tip_joint" type="fixed">
+    <parent link="link2"/><child link="tip"/><origin xyz="0.2 0 0"/>
+  </joint>
+</robot>)";
+
+Mat3 skew_part(const Mat3& M) { return 0.5 * (M - M.transpose()); }
+
+/// Finite differences of a point fixed on `link`: its velocity, and the
+/// link's angular velocity from the rotation's derivative.
+MatX numeric_point_jacobian(const HandModel& hand, const std::string& link, const Vec3& point, const VecX& q) {
+  const double h = 1e-6;
+  const Pose at = hand.link_pose(link, q);
+  const Vec3 local = at.inverse() * point;
+  MatX J(6, hand.joints());
+  for (int j = 0; j < hand.joints(); ++j) {
+    VecX qp = q, qm = q;
+    qp[j] += h;
+    qm[j] -= h;
+    const Pose P = hand.link_pose(link, qp), M = hand.link_pose(link, qm);
+    J.block<3, 1>(0, j) = (P * local - M * local) / (2 * h);
+    const Mat3 W = skew_part((P.rotation - M.rotation) / (2 * h) * at.rotation.transpose());
+    J.block<3, 1>(3, j) = Vec3(W(2, 1), W(0, 2), W(1, 0));
+  }
+  return J;
+}
+
+}  // namespace
+
+TEST(HandModel, PlanarFingerKinematicsAndGravityByHand) {
+  const HandModel hand = HandModel::from_urdf_string(kPlanarFinger);
+  ASSERT_EQ(hand.joint_names(), (std::vector<std::string>{"shoulder", "elbow"}));
+  EXPECT_EQ(hand.effort_limits()[0], 5.0);
+  EXPECT_TRUE(std::isinf(hand.effort_limits()[1]));  // continuous, no <limit>
+  const double q1 = 0.4, q2 = -0.7;
+  const VecX q = (VecX(2) << q1, q2).finished();
+  const double c1 = std::cos(q1), s1 = std::sin(q1), c12 = std::cos(q1 + q2), s12 = std::sin(q1 + q2);
+
+  const Vec3 tip(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12, 0);
+  EXPECT_LT((hand.link_pose("tip", q).position - tip).norm(), 1e-12);
+
+  MatX J_expected = MatX::Zero(6, 2);
+  J_expected.block<2, 2>(0, 0) << -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12;
+  J_expected.row(5) << 1, 1;
+  EXPECT_LT((hand.point_jacobian("tip", tip, q) - J_expected).norm(), 1e-12);
+  // The same point seen from link2: same velocity, the link's rotation.
+  EXPECT_LT((hand.point_jacobian("link2", tip, q) - J_expected).norm(), 1e-12);
+
+  // Holding still under gravity -y: each joint carries the weight beyond it.
+  const double g = 9.81;
+  const VecX tau = hand.gravity_torques(q, Vec3(0, -g, 0));
+  const double tau1 = m1 * g * (l1 / 2) * c1 + m2 * g * (l1 * c1 + (l2 / 2) * c12);
+  const double tau2 = m2 * g * (l2 / 2) * c12;
+  EXPECT_NEAR(tau[0], tau1, 1e-10);
+  EXPECT_NEAR(tau[1], tau2, 1e-10);
+}
+
+TEST(HandModel, PlanarFingerHandJacobianInTheContactFrame) {
+  const HandModel hand = HandModel::from_urdf_string(kPlanarFinger);
+  const VecX q = (VecX(2) << 0.4, -0.7).finished();
+  // The object frame is the finger base moved by (1, 2, 3) and turned 90
+  // degrees about z; the tip pushes along the object's -x.
+  HandPlacement place;
+  place.base_pose = Pose::from_xyz_rpy(Vec3(1, 2, 3), Vec3(0, 0, M_PI / 2));
+  place.joint_positions = q;
+  place.gravity = Vec3(0, 0, -9.81);  // along the joint axes: no torque
+  Contact c;
+  c.model = ContactModel::point_friction;
+  c.mu = 0.5;
+  c.position = place.base_pose * hand.link_pose("tip", q).position;
+  c.frame = frame_from_normal(Vec3(-1, 0, 0));
+  Contact off_hand = c;  // a contact on something else than the hand
+  off_hand.model = ContactModel::frictionless;
+  const Hand h = hand_from_model(hand, place, {c, off_hand}, {"tip", ""});
+  ASSERT_EQ(h.jacobian.rows(), 4);
+  ASSERT_EQ(h.jacobian.cols(), 2);
+  const MatX Jv_root = hand.point_jacobian("tip", hand.link_pose("tip", q).position, q).topRows<3>();
+  const MatX expected = c.frame.rotation().transpose() * place.base_pose.rotation * Jv_root;
+  EXPECT_LT((h.jacobian.topRows<3>() - expected).norm(), 1e-12);
+  EXPECT_EQ(h.jacobian.row(3).norm(), 0.0);
+  EXPECT_LT(h.tau_ext.norm(), 1e-12);
+  EXPECT_EQ(h.tau_max[0], 5.0);
+  EXPECT_EQ(h.tau_min[0], -5.0);
+  // Virtual work: a force f at the tip needs joint torques J' f.
+  const Vec3 f_object(0.3, -1.2, 0.0);
+  const VecX x = c.frame.rotation().transpose() * f_object;
+  const VecX tau = h.jacobian.topRows<3>().transpose() * x;
+  const VecX tau_direct = Jv_root.transpose() * (place.base_pose.rotation.transpose() * f_object);
+  EXPECT_LT((tau - tau_direct).norm(), 1e-12);
+}
+
+TEST(HandModel, AllegroJacobiansMatchFiniteDifferences) {
+  const HandModel hand = HandModel::from_urdf_file(kAllegro);
+  ASSERT_EQ(hand.joints(), 16);
+  EXPECT_EQ(hand.joint_names().front(), "joint_0");
+  EXPECT_EQ(hand.joint_names().back(), "joint_15");
+  for (int j = 0; j < 16; ++j) EXPECT_EQ(hand.effort_limits()[j], 0.7);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 5; ++trial) {
+    VecX q(16);
+    for (int j = 0; j < 16; ++j)
+      q[j] = std::uniform_real_distribution<double>(hand.lower_limits()[j], hand.upper_limits()[j])(rng);
+    for (const char* link : {"link_3_tip", "link_7_tip", "link_11_tip", "link_15_tip", "link_13", "palm_link"}) {
+      const Vec3 point = hand.link_pose(link, q) * Vec3(0.004, -0.006, 0.01);
+      const MatX J = hand.point_jacobian(link, point, q);
+      const MatX J_fd = numeric_point_jacobian(hand, link, point, q);
+      EXPECT_LT((J - J_fd).cwiseAbs().maxCoeff(), 1e-7) << link << " trial " << trial;
+      // Each fingertip moves with its own finger's four joints only.
+      if (std::string(link) == "link_7_tip") {
+        EXPECT_EQ(J.leftCols(4).norm(), 0.0);
+        EXPECT_GT(J.middleCols(4, 4).norm(), 0.01);
+        EXPECT_EQ(J.rightCols(8).norm(), 0.0);
+      }
+    }
+  }
+}
+
+TEST(HandModel, AllegroGravityTorquesAreTheGradientOfPotentialEnergy) {
+  // Gravity torques are the gradient of the links' potential energy, so
+  // their derivative (the potential's Hessian) must be symmetric; a wrong
+  // frame, sign or reference point in the inertias breaks that.
+  const HandModel hand = HandModel::from_urdf_file(kAllegro);
+  VecX q = VecX::Zero(16);
+  q << 0.1, 0.5, 0.4, 0.3, 0, 0.6, 0.2, 0.1, -0.1, 0.3, 0.9, 0.4, 1.0, 0.4, 0.5, 0.3;
+  const Vec3 g(0.3, -2.0, -9.5);
+  const VecX tau = hand.gravity_torques(q, g);
+  const double h = 1e-6;
+  MatX H(16, 16);
+  for (int j = 0; j < 16; ++j) {
+    VecX qp = q, qm = q;
+    qp[j] += h;
+    qm[j] -= h;
+    H.col(j) = (hand.gravity_torques(qp, g) - hand.gravity_torques(qm, g)) / (2 * h);
+  }
+  EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_GT(tau.norm(), 1e-3);
+  // A finger's joints carry only the links beyond them: the thumb's torques
+  // do not change when another finger moves.
+  VecX q2 = q;
+  q2.segment(4, 4).setConstant(0.8);
+  EXPECT_LT((hand.gravity_torques(q2, g).tail(4) - tau.tail(4)).norm(), 1e-14);
+  EXPECT_LT((hand.gravity_torques(q, Vec3::Zero())).norm(), 1e-15);
+}
+
+TEST(HandModel, AllegroExampleContactsSitOnTheFingertips) {
+  const HandModel hand = HandModel::from_urdf_file(kAllegro);
+  for (const char* name : {"allegro_sphere_0.2kg.json", "allegro_sphere_2kg.json"}) {
+    const std::string path = std::string(GRASPLMI_SOURCE_DIR) + "/examples/" + name;
+    const GraspProblem p = load_problem(path);
+    std::ifstream f(path);
+    const nlohmann::json doc = nlohmann::json::parse(f);
+    const auto& jh = doc["hand"];
+    VecX q = VecX::Zero(16);
+    for (auto it = jh["joint_positions"].begin(); it != jh["joint_positions"].end(); ++it)
+      q[hand.joint_index(it.key())] = it.value().get<double>();
+    const auto v3 = [](const nlohmann::json& a) { return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); };
+    const Pose base = Pose::from_xyz_rpy(v3(jh["base_pose"]["position"]), v3(jh["base_pose"]["rpy"]));
+    // Each contact lies on its tip's 12 mm collision sphere, the normal
+    // pointing from the tip's centre into the object.
+    for (const Contact& c : p.contacts) {
+      const Vec3 tip = base * hand.link_pose(c.link, q).position;
+      EXPECT_LT((tip - (c.position - 0.012 * c.frame.n)).norm(), 1e-9) << name << " " << c.link;
+    }
+    EXPECT_EQ(p.hand->joint_names, hand.joint_names());
+  }
+}
+
+TEST(HandModel, AllegroExampleLimitsDecideFeasibility) {
+  const std::string dir = std::string(GRASPLMI_SOURCE_DIR) + "/examples/";
+  const GraspProblem light = load_problem(dir + "allegro_sphere_0.2kg.json");
+  const GraspResult yes = force_feasibility(light);
+  ASSERT_TRUE(yes.feasible);
+  ASSERT_TRUE(yes.tau);
+  // The found forces keep every joint within its 0.7 Nm.
+  EXPECT_LE(yes.tau->cwiseAbs().maxCoeff(), 0.7 + 1e-9);
+  EXPECT_LT((light.hand->joint_efforts(yes.x) - *yes.tau).norm(), 1e-12);
+
+  GraspProblem heavy = load_problem(dir + "allegro_sphere_2kg.json");
+  const GraspResult no = force_feasibility(heavy);
+  EXPECT_FALSE(no.feasible);
+  EXPECT_TRUE(no.certificate);
+  // The limits, not the cones, make it infeasible: without them it holds.
+  heavy.hand->tau_min.setConstant(-std::numeric_limits<double>::infinity());
+  heavy.hand->tau_max.setConstant(std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(force_feasibility(heavy).feasible);
+
+  // Optimization with the real limits succeeds on the light load.
+  const GraspResult opt = force_optimization(light, light.objective_or_default());
+  EXPECT_EQ(opt.status, solver::Status::optimal);
+  EXPECT_LE(opt.tau->cwiseAbs().maxCoeff(), 0.7);
+  EXPECT_LT(opt.equilibrium_residual, 1e-8);
+}
+
+TEST(HandModel, BadUrdfsAreRefusedByField) {
+  const auto field_of = [](const std::string& json_text, const std::string& base = "") {
+    try {
+      parse_problem(json_text, nullptr, base);
+    } catch (const ProblemError& e) {
+      return e.field() + " | " + e.what();
+    }
+    return std::string("accepted");
+  };
+  const std::string contact = R"({"model": "point_friction", "position": [0,0,0], "normal": [0,0,1], "mu": 0.5, "link": "link_3_tip"})";
+  const auto problem = [&](const std::string& hand, const std::string& c) {
+    return R"({"contacts": [)" + c + R"(], "hand": )" + hand + "}";
+  };
+  EXPECT_EQ(field_of(problem(R"({"urdf": "no/such/hand.urdf"})", contact)).rfind("hand.urdf | hand.urdf: no such file", 0), 0u);
+  const std::string bad_xml = ::testing::TempDir() + "/bad.urdf";
+  std::ofstream(bad_xml) << "<robot name=\"x\"><link name=\"a\"></robot>";
+  EXPECT_EQ(field_of(problem(R"({"urdf": ")" + bad_xml + R"("})", contact)).rfind("hand.urdf |", 0), 0u);
+  EXPECT_EQ(field_of(problem(R"({"urdf": ")" + kAllegro + R"(", "joint_positions": {"joint_99": 0.1}})", contact))
+                .rfind("hand.joint_positions.joint_99 |", 0),
+            0u);
+  const std::string unknown_link = R"({"model": "point_friction", "position": [0,0,0], "normal": [0,0,1], "mu": 0.5, "link": "thumb"})";
+  EXPECT_EQ(field_of(problem(R"({"urdf": ")" + kAllegro + R"("})", unknown_link)).rfind("contacts[0].link |", 0), 0u);
+  EXPECT_EQ(field_of(problem(R"({"urdf": ")" + kAllegro + R"(", "jacobian": [[1]]})", contact)).rfind("hand |", 0), 0u);
+  EXPECT_EQ(field_of(problem(R"({"urdf": ")" + kAllegro + R"(", "gravity": [0, 0]})", contact)).rfind("hand.gravity |", 0), 0u);
+  EXPECT_EQ(field_of(problem(R"({"urdf": ")" + kAllegro + R"(", "base_pose": {"rpy": "up"}})", contact))
+                .rfind("hand.base_pose.rpy |", 0),
+            0u);
+  // A relative path is read from the problem's folder.
+  EXPECT_EQ(field_of(problem(R"({"urdf": "allegro_hand_right.urdf"})", contact),
+                     std::string(GRASPLMI_SOURCE_DIR) + "/../shared/data/hands"),
+            "accepted");
+}
+
+TEST(HandModel, FileOverridesLimitsAndAddsItsOwnLoad) {
+  const std::string text = R"({"contacts": [{"model": "point_friction", "position": [0,0,0], "normal": [0,0,1], "mu": 0.5,
+      "link": "link_3_tip"}], "hand": {"urdf": ")" + kAllegro + R"(", "tau_max": 2.0, "tau_ext": 0.5, "gravity": [0, 0, -9.81],
+      "joint_positions": {"joint_1": 0.5}}})";
+  const GraspProblem p = parse_problem(text);
+  const HandModel hand = HandModel::from_urdf_file(kAllegro);
+  VecX q = VecX::Zero(16);
+  q[1] = 0.5;
+  EXPECT_EQ(p.hand->tau_max, VecX::Constant(16, 2.0));
+  EXPECT_EQ(p.hand->tau_min, VecX::Constant(16, -0.7));
+  EXPECT_LT((p.hand->tau_ext - (hand.gravity_torques(q, Vec3(0, 0, -9.81)).array() + 0.5).matrix()).norm(), 1e-14);
+  EXPECT_EQ(p.hand->joint_names, hand.joint_names());
+}
