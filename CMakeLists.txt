@@ -13,6 +13,8 @@ endif()
 option(GRASPLMI_BUILD_TESTS "Build the tests" ON)
 option(GRASPLMI_BUILD_BENCH "Build the benchmarks" ON)
 option(GRASPLMI_BUILD_EXAMPLES "Build the example generators" ON)
+option(GRASPLMI_BUILD_PYTHON "Build the Python module (pybind11)" ON)
+set(GRASPLMI_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python 3 with NumPy: the Python module and the tests")
 option(GRASPLMI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(GRASPLMI_SANITIZE)
@@ -26,6 +28,7 @@ find_package(CLI11 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(console_bridge REQUIRED)
 find_package(orocos_kdl REQUIRED)
+find_package(Threads REQUIRED)
 
 include(GNUInstallDirs)
 
@@ -37,6 +40,7 @@ add_library(grasplmi
   src/problem_io.cpp
   src/report.cpp
   src/analysis.cpp
+  src/batch.cpp
   src/trajectory.cpp
   src/solver/cones.cpp
   src/solver/engine.cpp
@@ -47,7 +51,7 @@ target_include_directories(grasplmi PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grasplmi
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
           urdfdom::urdfdom_model console_bridge::console_bridge ${orocos_kdl_LIBRARIES})
 target_include_directories(grasplmi PRIVATE ${orocos_kdl_INCLUDE_DIRS})
@@ -76,6 +80,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/grasplmiConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/grasplmiConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/grasplmiConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplmi)
+
+if(GRASPLMI_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(GRASPLMI_BUILD_TESTS)
   enable_testing()

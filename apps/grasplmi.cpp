@@ -2,6 +2,7 @@
 // library, print its JSON. Bad input exits 2 with one message on stderr and
 // nothing on stdout.
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "grasplmi/analysis.hpp"
+#include "grasplmi/batch.hpp"
 #include "grasplmi/problem.hpp"
 #include "grasplmi/report.hpp"
 #include "grasplmi/trajectory.hpp"
@@ -68,17 +70,8 @@ class TraceWriter {
 
 grasplmi::Objective chosen_objective(const grasplmi::GraspProblem& problem, const std::string& objective,
                                      const std::string& weights) {
-  grasplmi::Objective obj = problem.objective_or_default();
-  if (!objective.empty()) {
-    const auto t = grasplmi::objective_type_from_string(objective);
-    if (!t)
-      throw grasplmi::ProblemError("--objective", "unknown objective \"" + objective +
-                                                      "\"; expected min_normal, maxdet_cones, maxdet_all, "
-                                                      "min_max_force or max_margin");
-    obj.type = *t;
-  }
-  if (!weights.empty()) obj.weights = grasplmi::parse_weights(weights, problem.contacts.size());
-  return obj;
+  return grasplmi::choose_objective(problem, objective,
+                                    weights.empty() ? std::vector<double>() : grasplmi::parse_weights(weights, problem.contacts.size()));
 }
 
 int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::string& objective,
@@ -122,18 +115,55 @@ int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::str
     for (const auto& c : s.result.contacts) out << "," << c.normal << "," << c.tangential << "," << c.torsion;
     out << "," << s.result.objective << "," << s.result.iterations << "," << s.result.solve_time_us << "\n";
   }
-  std::ostringstream js;
-  js.precision(10);
-  js << "{\n  \"steps\": " << steps << ",\n  \"failed_steps\": " << rep.failed_steps
-     << ",\n  \"total_solve_time_us\": " << rep.total_solve_time_us << ",\n  \"paper_total_solve_time_us\": 945300"
-     << ",\n  \"total_iterations\": " << rep.total_iterations
-     << ",\n  \"max_force_change\": " << rep.max_force_change << ",\n  \"friction_turn_deg\": [";
-  for (size_t i = 0; i < k; ++i) js << (i ? ", " : "") << rep.friction_turn_deg[i];
-  js << "],\n  \"friction_net_turn_deg\": [";
-  for (size_t i = 0; i < k; ++i) js << (i ? ", " : "") << rep.friction_net_deg[i];
-  js << "],\n  \"paper_friction_turn_deg\": {\"contact_3\": 129.04, \"contact_4\": 305.47},\n  \"csv\": \"" << csv
-     << "\"\n}";
-  std::cout << js.str() << "\n";
+  std::cout << grasplmi::trajectory_json(rep, csv) << "\n";
+  return 0;
+}
+
+/// A progress line on stderr, redrawn in place (only on a terminal).
+class ProgressBar {
+ public:
+  void operator()(size_t done, double fraction) {
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - start_).count();
+    std::cerr << "\rbatch: " << done << " problems";
+    if (fraction >= 0) {
+      const int width = 30, filled = static_cast<int>(fraction * width + 0.5);
+      std::cerr << " [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] "
+                << static_cast<int>(fraction * 100 + 0.5) << "%";
+    }
+    if (seconds > 0) std::cerr << ", " << static_cast<long>(done / seconds) << "/s" << std::flush;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+int run_batch_command(const std::string& path, grasplmi::Analysis analysis, int threads) {
+  std::ifstream file_in;
+  std::istream* in = &std::cin;
+  std::optional<size_t> size;
+  std::string base_dir;
+  if (path != "-") {
+    file_in.open(path, std::ios::binary);
+    if (!file_in) {
+      std::cerr << "error: cannot read problem file '" << path << "'\n";
+      return kBadInput;
+    }
+    in = &file_in;
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(path, ec);
+    if (!ec) size = static_cast<size_t>(bytes);
+    base_dir = std::filesystem::path(path).parent_path().string();
+  }
+  std::ios::sync_with_stdio(false);
+  const bool tty = isatty(2);
+  ProgressBar bar;
+  const grasplmi::BatchSummary s = grasplmi::run_batch(*in, std::cout, analysis, threads, base_dir, size,
+                                                       [&](size_t done, double fraction) {
+                                                         if (tty) bar(done, fraction);
+                                                       });
+  if (tty) std::cerr << "\n";
+  if (s.errors) std::cerr << "batch: " << s.errors << " of " << s.lines << " lines refused\n";
   return 0;
 }
 
@@ -207,6 +237,20 @@ int main(int argc, char** argv) {
   trajectory->add_option("--objective", objective, "objective (overrides the file)");
   trajectory->add_option("--weights", weights, "weights d_i: one number or one per contact");
 
+  auto* batch = app.add_subcommand(
+      "batch",
+      "Many problems, one per line (JSON Lines), solved on every core. Prints one result per line, in input\n"
+      "order: the single command's JSON on one line, or {\"line\": N, \"error\": \"...\"} for a bad line (the\n"
+      "rest go on). Memory stays flat however long the input. Progress on stderr when it is a terminal.");
+  batch->add_option("FILE", file, "problems, one JSON object per line, or - for standard input")->required();
+  std::string batch_analysis = "optimize";
+  int threads = 0;
+  batch->add_option("--analysis", batch_analysis,
+                    "closure | feasibility | optimize (optimize: each problem's own objective, else maxdet_all)")
+      ->check(CLI::IsMember({"closure", "feasibility", "optimize"}))
+      ->capture_default_str();
+  batch->add_option("--threads", threads, "workers (0: one per core)")->check(CLI::NonNegativeNumber)->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -219,6 +263,8 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kBadInput;
   }
+
+  if (batch->parsed()) return run_batch_command(file, *grasplmi::analysis_from_string(batch_analysis), threads);
 
   try {
     const grasplmi::GraspProblem problem = load(file);

@@ -459,6 +459,29 @@ std::string problem_to_json(const GraspProblem& p, int indent) {
   return doc.dump(indent);
 }
 
+Objective choose_objective(const GraspProblem& problem, std::string_view type, const std::vector<double>& weights,
+                           const std::string& type_field, const std::string& weights_field) {
+  Objective obj = problem.objective_or_default();
+  if (!type.empty()) {
+    const auto t = objective_type_from_string(type);
+    if (!t)
+      throw ProblemError(type_field, "unknown objective \"" + std::string(type) +
+                                         "\"; expected min_normal, maxdet_cones, maxdet_all, min_max_force or max_margin");
+    obj.type = *t;
+  }
+  if (!weights.empty()) {
+    const size_t k = problem.contacts.size();
+    if (weights.size() != 1 && weights.size() != k)
+      throw ProblemError(weights_field, "expected 1 or " + std::to_string(k) + " numbers, got " + std::to_string(weights.size()));
+    for (double w : weights) {
+      if (!std::isfinite(w)) throw ProblemError(weights_field, "must be finite numbers, got " + number_text(w));
+      if (w < 0) throw ProblemError(weights_field, "must be >= 0, got " + number_text(w));
+    }
+    obj.weights = weights.size() == 1 ? std::vector<double>(k, weights[0]) : weights;
+  }
+  return obj;
+}
+
 std::vector<double> parse_weights(std::string_view text, size_t contacts) {
   std::vector<double> out;
   std::string s(text);

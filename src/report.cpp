@@ -123,4 +123,19 @@ std::string inspect_json(const GraspProblem& p, int indent) {
   return out.dump(indent);
 }
 
+std::string trajectory_json(const TrajectoryReport& r, const std::string& csv, int indent) {
+  json out;
+  out["steps"] = r.steps.empty() ? 0 : static_cast<int>(r.steps.size()) - 1;
+  out["failed_steps"] = r.failed_steps;
+  out["total_solve_time_us"] = number(r.total_solve_time_us);
+  out["paper_total_solve_time_us"] = 945300;  // section V.C: 0.9453 s for the 100 solves
+  out["total_iterations"] = r.total_iterations;
+  out["max_force_change"] = number(r.max_force_change);
+  out["friction_turn_deg"] = r.friction_turn_deg;
+  out["friction_net_turn_deg"] = r.friction_net_deg;
+  out["paper_friction_turn_deg"] = {{"contact_3", 129.04}, {"contact_4", 305.47}};
+  if (!csv.empty()) out["csv"] = csv;
+  return out.dump(indent);
+}
+
 }  // namespace grasplmi

@@ -25,7 +25,6 @@ target_link_libraries(hand_tests PRIVATE grasplmi GTest::gtest_main nlohmann_jso
 target_compile_definitions(hand_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(hand_tests DISCOVERY_TIMEOUT 60)
 
-set(GRASPLMI_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python with NumPy, for the command-line tests")
 add_test(NAME cli COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:grasplmi_cli>)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "GRASPLMI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
@@ -45,4 +44,10 @@ if(NOT GRASPLMI_SANITIZE)
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+endif()
+
+if(GRASPLMI_BUILD_PYTHON)
+  add_test(NAME python COMMAND ${GRASPLMI_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRASPLMI_SOURCE_DIR=${PROJECT_SOURCE_DIR};GRASPLMI_CLI=$<TARGET_FILE:grasplmi_cli>;MPLBACKEND=Agg")
 endif()

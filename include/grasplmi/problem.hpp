@@ -89,6 +89,13 @@ GraspProblem load_problem(const std::string& path, std::vector<std::string>* war
 /// output stands alone.
 std::string problem_to_json(const GraspProblem& problem, int indent = 2);
 
+/// The objective a front end asks for: `type` by name (empty: the
+/// problem's, else maxdet_all) and `weights` (empty: the problem's; one
+/// number for every contact, or one per contact). Errors name `type_field`
+/// and `weights_field` (the command line's `--objective`, `--weights`).
+Objective choose_objective(const GraspProblem& problem, std::string_view type, const std::vector<double>& weights,
+                           const std::string& type_field = "--objective", const std::string& weights_field = "--weights");
+
 /// Parses per-contact weights from a command-line value: one number, or a
 /// comma-separated list of one number per contact.
 std::vector<double> parse_weights(std::string_view text, size_t contacts);

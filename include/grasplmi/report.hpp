@@ -7,6 +7,7 @@
 
 #include "grasplmi/analysis.hpp"
 #include "grasplmi/problem.hpp"
+#include "grasplmi/trajectory.hpp"
 
 namespace grasplmi {
 
@@ -18,5 +19,10 @@ std::string inspect_json(const GraspProblem& problem, int indent = 2);
 /// The spec's output JSON for a result of closure, feasibility or
 /// optimize. `indent < 0` prints one line.
 std::string result_json(const GraspResult& result, int indent = 2);
+
+/// `grasplmi trajectory`'s summary: steps, failed steps, total solve time
+/// (and the paper's), iterations, the largest step-to-step force change,
+/// each contact's friction turn; `csv` names the per-step file if written.
+std::string trajectory_json(const TrajectoryReport& report, const std::string& csv = "", int indent = 2);
 
 }  // namespace grasplmi

@@ -351,6 +351,11 @@ struct Solver::Impl {
     for (auto& sj : result.certificate.s) sj.setZero();
     result.certificate.y_eq.setZero();
     result.ray.setZero();
+    // A verdict reached before any iterate (inconsistent A y = b) reports
+    // zeros, never what an earlier solve left.
+    result.y.setZero();
+    for (auto& sj : result.s) sj.setZero();
+    result.y_eq.setZero();
     auto finish = [&](Status st) -> const Result& {
       info.status = st;
       info.solve_time_us = micros_since(t0);

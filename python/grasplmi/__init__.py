@@ -1,0 +1,328 @@
+"""grasplmi: grasp analysis as linear matrix inequality problems.
+
+Han, Trinkle and Li, IEEE T-RO 2000: force closure, force feasibility and force
+optimization with exact friction cones, solved by grasplmi's C++ interior-point
+solver. A problem is the spec's JSON (a file, a dict or JSON text) or is built from
+:class:`Contact` objects with :func:`make_problem`; every analysis returns a
+:class:`Result` whose :meth:`Result.to_dict` is exactly the command line's JSON.
+
+>>> import grasplmi
+>>> p = grasplmi.load("examples/paper_ball.json")
+>>> r = grasplmi.optimize(p)
+>>> r.status, r.x.shape
+"""
+from __future__ import annotations
+
+import copy
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+
+__all__ = [
+    "ProblemError", "Contact", "Problem", "Result", "ContactForce", "Trajectory",
+    "load", "make_problem", "inspect", "closure", "feasibility", "optimize", "trajectory", "batch",
+    "OBJECTIVES", "MODELS",
+]
+
+OBJECTIVES = ("min_normal", "maxdet_cones", "maxdet_all", "min_max_force", "max_margin")
+MODELS = ("frictionless", "point_friction", "soft_elliptic", "soft_linear")
+
+
+class ProblemError(ValueError):
+    """A bad problem or argument. ``field`` is the spec's path to it
+    (``contacts[2].mu``); the message is the command line's."""
+
+    def __init__(self, message: str, field: str = ""):
+        super().__init__(message)
+        self.field = field
+
+
+def _call(fn, *args):
+    try:
+        return fn(*args)
+    except _core._ProblemError as e:
+        message, field_ = e.args[0] if len(e.args) == 1 and isinstance(e.args[0], tuple) else (e.args + ("",))[:2]
+        raise ProblemError(message, field_) from None
+
+
+def _plain(value):
+    """NumPy arrays and scalars to JSON-ready Python values."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, Contact):
+        return value.to_dict()
+    return value
+
+
+@dataclass
+class Contact:
+    """One contact, as the spec's ``contacts[i]``: a model, then either
+    ``position`` + ``normal`` (+ ``tangent``) or ``sphere = (radius, u, v)``."""
+
+    model: str = "point_friction"
+    position: Optional[Sequence[float]] = None
+    normal: Optional[Sequence[float]] = None
+    tangent: Optional[Sequence[float]] = None
+    sphere: Optional[Sequence[float]] = None
+    mu: Optional[float] = None
+    mu_torsion: Optional[float] = None
+    link: Optional[str] = None
+
+    def to_dict(self) -> dict:
+        d: dict = {"model": self.model}
+        for key in ("position", "normal", "tangent", "mu", "mu_torsion", "link"):
+            value = getattr(self, key)
+            if value is not None:
+                d[key] = _plain(value)
+        if self.sphere is not None:
+            r, u, v = _plain(self.sphere)
+            d["sphere"] = {"radius": r, "u": u, "v": v}
+        return d
+
+
+class Problem:
+    """A validated grasp problem. Read-only NumPy views of the model:
+    ``grasp_map`` (6 x m), ``wrench``, ``positions`` (k x 3), ``frames``
+    (k rotations ``[t1 t2 n]``), ``hand_jacobian``, ``tau_min``, ``tau_max``,
+    ``tau_ext`` (None without a hand), ``joint_names``; ``warnings`` lists
+    the fields the spec does not know."""
+
+    def __init__(self, core: "_core.GraspProblem", warnings: Sequence[str] = ()):
+        self._core = core
+        self.warnings = list(warnings)
+
+    @classmethod
+    def from_json(cls, text: str, base_dir: str = "") -> "Problem":
+        core, warnings = _call(_core.parse, text, base_dir)
+        return cls(core, warnings)
+
+    @classmethod
+    def from_dict(cls, data: dict, base_dir: str = "") -> "Problem":
+        return cls.from_json(json.dumps(_plain(data)), base_dir)
+
+    def to_dict(self) -> dict:
+        """The problem in the spec's format (a URDF hand resolved into its
+        Jacobian, limits and load)."""
+        return json.loads(_core.to_json(self._core))
+
+    name = property(lambda self: self._core.name)
+    num_contacts = property(lambda self: self._core.num_contacts)
+    m = property(lambda self: self._core.m, doc="number of contact wrench intensities")
+    contact_sizes = property(lambda self: list(self._core.contact_sizes))
+    contact_models = property(lambda self: list(self._core.contact_models))
+    mu = property(lambda self: np.array(self._core.mu))
+    positions = property(lambda self: self._core.positions)
+    frames = property(lambda self: np.array(self._core.frames))
+    sphere_radius = property(lambda self: self._core.sphere_radius)
+    wrench = property(lambda self: self._core.wrench)
+    grasp_map = property(lambda self: self._core.grasp_map)
+    has_hand = property(lambda self: self._core.has_hand)
+    hand_jacobian = property(lambda self: self._core.hand_jacobian)
+    tau_min = property(lambda self: self._core.tau_min)
+    tau_max = property(lambda self: self._core.tau_max)
+    tau_ext = property(lambda self: self._core.tau_ext)
+    joint_names = property(lambda self: list(self._core.joint_names))
+
+    def split(self, x) -> list:
+        """Per-contact pieces of a contact wrench vector ``x``."""
+        x = np.asarray(x, dtype=float)
+        out, at = [], 0
+        for size in self.contact_sizes:
+            out.append(x[at:at + size])
+            at += size
+        return out
+
+    def __repr__(self) -> str:
+        return f"Problem(name={self.name!r}, contacts={self.num_contacts}, m={self.m})"
+
+
+ProblemLike = Union[Problem, dict, str, "os.PathLike[str]"]
+
+
+def load(source: ProblemLike, base_dir: Optional[str] = None) -> Problem:
+    """A problem from a file path, a dict in the spec's format, JSON text, or
+    a Problem (returned as is). Relative URDF paths are taken from the file's
+    folder (else ``base_dir``, else the working directory). Raises
+    :class:`ProblemError` (a ``ValueError``) naming the bad field."""
+    if isinstance(source, Problem):
+        return source
+    if isinstance(source, dict):
+        return Problem.from_dict(source, base_dir or "")
+    if isinstance(source, (str, os.PathLike)):
+        text = os.fspath(source)
+        if text.lstrip().startswith("{"):
+            return Problem.from_json(text, base_dir or "")
+        try:
+            with open(text, "rb") as f:
+                data = f.read().decode("utf-8")
+        except OSError as e:
+            raise ProblemError(f"cannot read problem file '{text}': {e.strerror}") from None
+        return Problem.from_json(data, base_dir if base_dir is not None else os.path.dirname(text))
+    raise ProblemError(f"expected a path, a dict or JSON text, got {type(source).__name__}", "problem")
+
+
+def make_problem(contacts: Iterable[Union[Contact, dict]], wrench=None, *, name: Optional[str] = None,
+                 force_bounds: Optional[dict] = None, hand: Optional[dict] = None, admissible_basis=None,
+                 internal_basis=None, objective: Optional[dict] = None, solver: Optional[dict] = None,
+                 base_dir: str = "") -> Problem:
+    """A problem from Python objects: contacts as :class:`Contact` or dicts,
+    arrays as NumPy arrays or lists, the other fields as in the spec."""
+    data: dict = {"contacts": [c.to_dict() if isinstance(c, Contact) else c for c in contacts]}
+    for key, value in (("name", name), ("wrench", wrench), ("force_bounds", force_bounds), ("hand", hand),
+                       ("admissible_basis", admissible_basis), ("internal_basis", internal_basis),
+                       ("objective", objective), ("solver", solver)):
+        if value is not None:
+            data[key] = value
+    return Problem.from_dict(data, base_dir)
+
+
+@dataclass(frozen=True)
+class ContactForce:
+    """One contact's share of a result (the spec's ``contacts[i]``)."""
+
+    normal: float
+    tangential: float
+    torsion: float
+    weighted_tangential: float
+    cone_margin: float
+    force: np.ndarray  # x_i, the contact's wrench intensities
+
+
+class Result:
+    """What an analysis found. Attributes follow the spec's result keys
+    (``status``, ``feasible``, ``force_closure``, ``rank``, ``margin``, ``x``,
+    ``objective``, ``duality_gap``, ``equilibrium_residual``, ``tau``,
+    ``certificate``, ``iterations``, ``solve_time_us``; None where the
+    analysis has no such key), NumPy arrays for vectors; ``contacts`` holds a
+    :class:`ContactForce` per contact, ``forces`` the pieces of ``x``."""
+
+    def __init__(self, data: dict, problem: Problem):
+        self._data = data
+        self.analysis_keys = tuple(data.keys())
+        self.status: str = data["status"]
+        self.feasible: Optional[bool] = data.get("feasible")
+        self.force_closure: Optional[bool] = data.get("force_closure")
+        self.rank: Optional[int] = data.get("rank")
+        self.margin: Optional[float] = data.get("margin")
+        self.x = np.array([np.nan if v is None else v for v in data["x"]], dtype=float)
+        self.objective: Optional[float] = data.get("objective")
+        self.objective_type: Optional[str] = data.get("objective_type")
+        self.duality_gap: Optional[float] = data.get("duality_gap")
+        self.equilibrium_residual: Optional[float] = data.get("equilibrium_residual")
+        self.tau = np.array(data["tau"], dtype=float) if "tau" in data else None
+        self.certificate: Optional[dict] = data.get("certificate")
+        self.iterations: int = data["iterations"]
+        self.solve_time_us: float = data["solve_time_us"]
+        self.forces = problem.split(self.x)
+        self.contacts = [
+            ContactForce(c["normal"], c["tangential"], c["torsion"], c["weighted_tangential"], c["cone_margin"], f)
+            for c, f in zip(data["contacts"], self.forces)
+        ]
+
+    @property
+    def ok(self) -> bool:
+        """The answer is yes: closure holds, or a feasible force was found."""
+        return bool(self.force_closure if self.force_closure is not None else self.feasible)
+
+    def to_dict(self) -> dict:
+        """Exactly the command line's JSON for the same problem and analysis."""
+        return copy.deepcopy(self._data)
+
+    def __repr__(self) -> str:
+        shown = {k: self._data[k] for k in ("status", "force_closure", "feasible", "margin", "objective") if k in self._data}
+        return "Result(" + ", ".join(f"{k}={v!r}" for k, v in shown.items()) + ")"
+
+
+TraceFn = Callable[[int, bool, np.ndarray, float, float], Any]
+
+
+def inspect(problem: ProblemLike) -> dict:
+    """``grasplmi inspect``: G, rank, singular values, null space, frames."""
+    return json.loads(_core.inspect(load(problem)._core))
+
+
+def closure(problem: ProblemLike, trace: Optional[TraceFn] = None) -> Result:
+    """Problem 1, force closure. ``trace(iteration, phase1, x, objective,
+    gap)`` sees every interior-point iterate."""
+    p = load(problem)
+    return Result(json.loads(_call(_core.closure, p._core, trace)), p)
+
+
+def feasibility(problem: ProblemLike, trace: Optional[TraceFn] = None) -> Result:
+    """Problem 2, force feasibility (cones, effort limits, force bounds)."""
+    p = load(problem)
+    return Result(json.loads(_call(_core.feasibility, p._core, trace)), p)
+
+
+def _weights(weights) -> list:
+    if weights is None:
+        return []
+    if np.isscalar(weights):
+        return [float(weights)]
+    return [float(w) for w in np.asarray(weights, dtype=float).ravel()]
+
+
+def optimize(problem: ProblemLike, objective: Optional[str] = None, weights=None,
+             trace: Optional[TraceFn] = None) -> Result:
+    """Problem 3, force optimization. ``objective``: one of
+    :data:`OBJECTIVES` (default: the problem's, else ``maxdet_all``);
+    ``weights``: the d_i, one number or one per contact."""
+    p = load(problem)
+    return Result(json.loads(_call(_core.optimize, p._core, objective or "", _weights(weights), trace)), p)
+
+
+@dataclass
+class Trajectory:
+    """The section V.C motion: ``summary`` is the command line's JSON
+    report; per step (the start first) ``angle_deg``, ``status``, ``x``
+    (steps x m), ``normal``, ``tangential``, ``torsion`` (steps x k),
+    ``objective`` and ``iterations``."""
+
+    summary: dict
+    angle_deg: np.ndarray
+    status: list
+    x: np.ndarray
+    normal: np.ndarray
+    tangential: np.ndarray
+    torsion: np.ndarray
+    objective: np.ndarray
+    iterations: np.ndarray
+    problem: Problem = field(repr=False)
+
+    def to_dict(self) -> dict:
+        return copy.deepcopy(self.summary)
+
+
+def trajectory(problem: ProblemLike, steps: int = 100, step_deg: float = 1.8, increments=None,
+               wrench_frame: str = "world", objective: Optional[str] = None, weights=None) -> Trajectory:
+    """``grasplmi trajectory``: the object turns about z, the contacts slide
+    by ``increments`` of their sphere coordinates per step (default: the
+    paper's), and the force optimization is re-solved warm-started."""
+    if wrench_frame not in ("world", "object"):
+        raise ProblemError(f"expected world or object, got {wrench_frame!r}", "wrench_frame")
+    p = load(problem)
+    inc = None if increments is None else [float(v) for v in np.asarray(increments, dtype=float).ravel()]
+    summary, s = _call(_core.trajectory, p._core, objective or "", _weights(weights), int(steps), float(step_deg), inc,
+                       wrench_frame == "world")
+    return Trajectory(json.loads(summary), s["angle_deg"], list(s["status"]), s["x"], s["normal"], s["tangential"],
+                      s["torsion"], s["objective"], s["iterations"].astype(int), p)
+
+
+def batch(problems: Iterable[ProblemLike], analysis: str = "optimize", threads: int = 0) -> list:
+    """Solves many problems on ``threads`` workers (0: every core), the GIL
+    released; results in input order. ``optimize`` uses each problem's own
+    objective."""
+    loaded = [load(p) for p in problems]
+    texts = _call(_core.batch, [p._core for p in loaded], analysis, int(threads))
+    return [Result(json.loads(t), p) for t, p in zip(texts, loaded)]
