@@ -83,9 +83,11 @@ int main(int argc, char** argv) {
                           {"mu", 0.8},
                           {"link", kTips[i]}});
     }
+    char name[160];
+    std::snprintf(name, sizeof name, "Allegro right hand, four fingertips on a sphere of radius %.1f mm, mass %g kg",
+                  radius * 1000, mass);
     json problem = {
-        {"name", "Allegro right hand, four fingertips on a sphere of radius " + std::to_string(radius) + " m, mass " +
-                     std::to_string(mass) + " kg"},
+        {"name", name},
         {"contacts", contacts},
         // The contacts must hold the object's weight: G x = -m g.
         {"wrench", {0.0, 0.0, mass * kGravity, 0.0, 0.0, 0.0}},

@@ -15,6 +15,8 @@ packages=(
   libbenchmark-dev                   # benchmarks
   libsdp-dev                         # CSDP: reference SDP solver for cross-checks
   python3 python3-numpy              # spec checker and scripts
+  python3-dev pybind11-dev           # the Python module
+  python3-pytest python3-matplotlib  # its tests, and the pictures
 )
 
 missing=()
@@ -30,3 +32,15 @@ fi
 build_dir=${GRASPLMI_BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release ${GRASPLMI_CMAKE_ARGS:-}
 cmake --build "$build_dir" -j "$(nproc)"
+
+# Make the module importable by Debian's Python from anywhere: a .pth file in
+# its site directory naming build/python (the module stays in the build).
+python=/usr/bin/python3
+site_dir=$("$python" -c 'import site; print(site.getsitepackages()[0])')
+pth_line="$(cd "$build_dir" && pwd)/python"
+if [ "$(cat "$site_dir/grasplmi.pth" 2>/dev/null)" != "$pth_line" ]; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && [ ! -w "$site_dir" ] && SUDO="sudo"
+  $SUDO mkdir -p "$site_dir"
+  echo "$pth_line" | $SUDO tee "$site_dir/grasplmi.pth" > /dev/null
+  echo "Python: $site_dir/grasplmi.pth -> $pth_line"
+fi

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the whole test suite: the Release build (scripts/setup.sh makes it)
-# and a build with AddressSanitizer + UndefinedBehaviorSanitizer.
+# and a build with AddressSanitizer + UndefinedBehaviorSanitizer (C++ only:
+# an instrumented extension cannot load into an uninstrumented Python).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -10,7 +11,8 @@ echo "== tests: Release build"
 ctest --test-dir build --output-on-failure -j "$jobs"
 
 echo "== tests: AddressSanitizer + UndefinedBehaviorSanitizer build"
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPLMI_SANITIZE=ON -DGRASPLMI_BUILD_BENCH=OFF > /dev/null
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPLMI_SANITIZE=ON -DGRASPLMI_BUILD_BENCH=OFF \
+  -DGRASPLMI_BUILD_PYTHON=OFF -DGRASPLMI_BUILD_EXAMPLES=OFF > /dev/null
 cmake --build build-sanitize -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
