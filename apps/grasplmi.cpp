@@ -138,7 +138,7 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-int run_batch_command(const std::string& path, grasplmi::Analysis analysis, int threads) {
+int run_batch_command(const std::string& path, grasplmi::Analysis analysis, int threads, int linearize) {
   std::ifstream file_in;
   std::istream* in = &std::cin;
   std::optional<size_t> size;
@@ -158,10 +158,22 @@ int run_batch_command(const std::string& path, grasplmi::Analysis analysis, int 
   std::ios::sync_with_stdio(false);
   const bool tty = isatty(2);
   ProgressBar bar;
-  const grasplmi::BatchSummary s = grasplmi::run_batch(*in, std::cout, analysis, threads, base_dir, size,
-                                                       [&](size_t done, double fraction) {
-                                                         if (tty) bar(done, fraction);
-                                                       });
+  grasplmi::BatchOptions options;
+  options.analysis = analysis;
+  options.threads = threads;
+  options.base_dir = base_dir;
+  options.linearize = linearize;
+  options.input_size = size;
+  // Redraw at most ~20 times a second: a terminal is slower than the solver.
+  auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  options.progress = [&](size_t done, double fraction) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!tty || now - last < std::chrono::milliseconds(50)) return;
+    last = now;
+    bar(done, fraction);
+  };
+  const grasplmi::BatchSummary s = grasplmi::run_batch(*in, std::cout, options);
+  if (tty) bar(s.lines, size ? 1.0 : -1.0);
   if (tty) std::cerr << "\n";
   if (s.errors) std::cerr << "batch: " << s.errors << " of " << s.lines << " lines refused\n";
   return 0;
@@ -190,10 +202,18 @@ int main(int argc, char** argv) {
   inspect->add_option("FILE", file, file_help)->required();
 
   // The three analyses share FILE and --trace.
+  int linearize = 0;
+  const std::string linearize_help =
+      "replace every friction cone by its inscribed pyramid of N facets (N >= 3) and solve the LP: the\n"
+      "linearization the paper argues against, as a baseline (soft contacts: 2N facets, see README)";
+  auto add_linearize = [&](CLI::App* sub) {
+    sub->add_option("--linearize", linearize, linearize_help)->check(CLI::Range(3, 100000));
+  };
   auto analysis = [&](const char* name, const char* help) {
     auto* sub = app.add_subcommand(name, help);
     sub->add_option("FILE", file, file_help)->required();
     sub->add_option("--trace", trace, trace_help);
+    add_linearize(sub);
     return sub;
   };
   auto* closure = analysis(
@@ -236,6 +256,7 @@ int main(int argc, char** argv) {
   trajectory->add_option("--csv", csv, "where to write the forces along the motion")->capture_default_str();
   trajectory->add_option("--objective", objective, "objective (overrides the file)");
   trajectory->add_option("--weights", weights, "weights d_i: one number or one per contact");
+  add_linearize(trajectory);
 
   auto* batch = app.add_subcommand(
       "batch",
@@ -250,6 +271,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"closure", "feasibility", "optimize"}))
       ->capture_default_str();
   batch->add_option("--threads", threads, "workers (0: one per core)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  add_linearize(batch);
 
   try {
     app.parse(argc, argv);
@@ -264,10 +286,11 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
 
-  if (batch->parsed()) return run_batch_command(file, *grasplmi::analysis_from_string(batch_analysis), threads);
+  if (batch->parsed()) return run_batch_command(file, *grasplmi::analysis_from_string(batch_analysis), threads, linearize);
 
   try {
-    const grasplmi::GraspProblem problem = load(file);
+    grasplmi::GraspProblem problem = load(file);
+    if (linearize > 0) problem.linearize = linearize;
     if (inspect->parsed()) {
       std::cout << grasplmi::inspect_json(problem) << "\n";
       return 0;

@@ -150,6 +150,13 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
   const bool limits_in_L = objective && objective->type == ObjectiveType::maxdet_all;
 
   for (int i = 0; i < k; ++i) {
+    if (p.linearize > 0) {
+      const MatX facets = linearized_cone(p.contacts[i], p.linearize);
+      for (Eigen::Index row = 0; row < facets.rows(); ++row)
+        add_x_block(f, solver::ConeKind::nonnegative, 1, facets.row(row), f.offsets[i], cones_in_L,
+                    {BlockTag::cone_piece, i, -1});
+      continue;
+    }
     const FrictionCone cone(p.contacts[i]);
     for (const ConePiece& piece : cone.pieces()) {
       const auto kind = piece.kind == ConePiece::Kind::scalar ? solver::ConeKind::nonnegative : solver::ConeKind::arrow;
@@ -229,11 +236,19 @@ double objective_value(const GraspProblem& p, const Objective& obj, const VecX& 
   for (int i = 0; i < k; ++i) lin += obj.weights[i] * x[off[i] + normal_index(p.contacts[i].model)];
   double logdet_p = 0, margin = kInf, max_norm = 0;
   for (int i = 0; i < k; ++i) {
-    const FrictionCone c(p.contacts[i]);
     const auto xi = x.segment(off[i], p.contacts[i].size());
+    max_norm = std::max(max_norm, xi.norm());
+    if (p.linearize > 0) {  // the pyramid's facets are the cone's LMI rows now
+      const VecX facet_slacks = linearized_cone(p.contacts[i], p.linearize) * xi;
+      for (Eigen::Index j = 0; j < facet_slacks.size(); ++j) {
+        logdet_p += facet_slacks[j] > 0 ? std::log(facet_slacks[j]) : -kInf;
+        margin = std::min(margin, facet_slacks[j]);
+      }
+      continue;
+    }
+    const FrictionCone c(p.contacts[i]);
     logdet_p += c.log_det(xi);
     margin = std::min(margin, c.margin(xi));
-    max_norm = std::max(max_norm, xi.norm());
   }
   const VecX sl = slacks.evaluate(x);
   double logdet_t = 0;

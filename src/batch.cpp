@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <istream>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -71,55 +74,107 @@ std::vector<GraspResult> analyze_all(const std::vector<GraspProblem>& problems, 
   return out;
 }
 
-BatchSummary run_batch(std::istream& in, std::ostream& out, Analysis analysis, int threads, const std::string& base_dir,
-                       std::optional<size_t> input_size, const BatchProgress& progress) {
-  const int workers = threads > 0 ? threads : default_threads();
-  // Enough lines per chunk to keep every worker busy, few enough that a
-  // chunk's text and results stay small.
-  const size_t chunk = 64 * static_cast<size_t>(workers);
-  BatchSummary summary;
-  std::vector<std::string> lines, results;
-  std::vector<char> bad;
-  size_t line_number = 0, bytes_read = 0;
-  std::string line;
-  while (in) {
-    lines.clear();
-    while (lines.size() < chunk && std::getline(in, line)) {
-      bytes_read += line.size() + 1;
-      lines.push_back(std::move(line));
-    }
-    if (lines.empty()) break;
-    results.assign(lines.size(), std::string());
-    bad.assign(lines.size(), 0);
-    parallel_for(lines.size(), workers, [&](size_t i) {
-      const size_t number = line_number + i + 1;
-      const std::string& text = lines[i];
-      if (text.find_first_not_of(" \t\r") == std::string::npos) {
-        results[i] = error_line(number, "empty line; expected one problem (a JSON object)");
-        bad[i] = 1;
-        return;
+BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& o) {
+  const int workers = o.threads > 0 ? o.threads : default_threads();
+  const size_t window = o.window > 0 ? o.window : 64 * static_cast<size_t>(workers);
+
+  struct Slot {
+    std::string text;
+    std::string result;
+    bool claimed = false, done = false, bad = false;
+  };
+  // Lines in flight, oldest first; `first` is the input index of the front.
+  std::deque<Slot> slots;
+  size_t first = 0, next_claim = 0, bytes_read = 0;
+  bool eof = false;
+  std::mutex mu;
+  std::condition_variable work_ready, result_ready, space_free;
+
+  std::thread reader([&] {
+    std::string line;
+    while (true) {
+      const bool got = static_cast<bool>(std::getline(in, line));
+      std::unique_lock<std::mutex> lock(mu);
+      if (!got) {
+        eof = true;
+        break;
       }
-      try {
-        const GraspProblem p = parse_problem(text, nullptr, base_dir);
-        results[i] = result_json(analyze(p, analysis), -1);
-      } catch (const ProblemError& e) {
-        results[i] = error_line(number, e.what());
-        bad[i] = 1;
-      } catch (const std::exception& e) {
-        results[i] = error_line(number, std::string("internal error: ") + e.what());
-        bad[i] = 1;
+      space_free.wait(lock, [&] { return slots.size() < window; });
+      bytes_read += line.size() + 1;
+      slots.emplace_back();
+      slots.back().text = std::move(line);
+      work_ready.notify_one();
+    }
+    work_ready.notify_all();
+    result_ready.notify_all();
+  });
+
+  const auto solve_line = [&](const std::string& text, size_t number, std::string& result) {
+    if (text.find_first_not_of(" \t\r") == std::string::npos) {
+      result = error_line(number, "empty line; expected one problem (a JSON object)");
+      return true;
+    }
+    try {
+      GraspProblem p = parse_problem(text, nullptr, o.base_dir);
+      if (o.linearize > 0) p.linearize = o.linearize;
+      result = result_json(analyze(p, o.analysis), -1);
+      return false;
+    } catch (const ProblemError& e) {
+      result = error_line(number, e.what());
+    } catch (const std::exception& e) {
+      result = error_line(number, std::string("internal error: ") + e.what());
+    }
+    return true;
+  };
+
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w)
+    pool.emplace_back([&] {
+      std::unique_lock<std::mutex> lock(mu);
+      while (true) {
+        work_ready.wait(lock, [&] { return next_claim < first + slots.size() || eof; });
+        if (next_claim >= first + slots.size()) return;  // eof and nothing left
+        const size_t index = next_claim++;
+        Slot& slot = slots[index - first];  // deque references stay valid under push_back/pop_front of others
+        slot.claimed = true;
+        const std::string text = std::move(slot.text);
+        lock.unlock();
+        std::string result;
+        const bool bad = solve_line(text, index + 1, result);
+        lock.lock();
+        Slot& s2 = slots[index - first];
+        s2.result = std::move(result);
+        s2.bad = bad;
+        s2.done = true;
+        if (index == first) result_ready.notify_one();
       }
     });
-    for (size_t i = 0; i < results.size(); ++i) {
-      out << results[i] << '\n';
-      summary.errors += bad[i];
+
+  BatchSummary summary;
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    while (true) {
+      result_ready.wait(lock, [&] { return (!slots.empty() && slots.front().done) || (eof && slots.empty()); });
+      if (slots.empty()) break;
+      std::string result = std::move(slots.front().result);
+      summary.errors += slots.front().bad;
+      slots.pop_front();
+      ++first;
+      space_free.notify_one();
+      const bool more_ready = !slots.empty() && slots.front().done;
+      const double fraction =
+          o.input_size && *o.input_size > 0 ? std::min(1.0, double(bytes_read) / double(*o.input_size)) : -1.0;
+      lock.unlock();
+      out << result << '\n';
+      if (!more_ready) out.flush();  // an interactive caller waits for this line
+      ++summary.lines;
+      if (o.progress) o.progress(summary.lines, fraction);
+      lock.lock();
     }
-    out.flush();
-    line_number += lines.size();
-    summary.lines += lines.size();
-    if (progress)
-      progress(summary.lines, input_size && *input_size > 0 ? std::min(1.0, double(bytes_read) / double(*input_size)) : -1.0);
   }
+  reader.join();
+  for (auto& t : pool) t.join();
+  out.flush();
   return summary;
 }
 

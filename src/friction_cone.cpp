@@ -1,6 +1,8 @@
 #include "grasplmi/friction_cone.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <limits>
 
 namespace grasplmi {
@@ -122,6 +124,34 @@ MatX FrictionCone::lmi_block(const Eigen::Ref<const VecX>& x) const {
     at += p.size();
   }
   return out;
+}
+
+MatX linearized_cone(const Contact& contact, int facets) {
+  if (facets < 3) throw std::invalid_argument("linearized_cone: need at least 3 facets, got " + std::to_string(facets));
+  if (contact.model == ContactModel::frictionless) return MatX::Ones(1, 1);
+  const bool soft = has_torsion(contact.model);
+  const bool linear = contact.model == ContactModel::soft_linear;
+  const double mu = contact.mu;
+  const double apothem = std::cos(M_PI / facets);  // the polygon's inner radius on the unit circle
+  // Scale of the tangential part: soft_elliptic's eigenvalue is n - ||(t/mu, tau/mu_t)||,
+  // point_friction's and soft_linear's mu n - ||t||.
+  const double t_scale = contact.model == ContactModel::soft_elliptic ? 1.0 / (mu * apothem) : 1.0 / apothem;
+  const double n_coef = contact.model == ContactModel::soft_elliptic ? 1.0 : mu;
+  const double tau_coef = linear ? mu / contact.mu_torsion : 1.0 / contact.mu_torsion;
+  const int rows = soft ? 2 * facets : facets;
+  MatX L = MatX::Zero(rows + (linear ? 1 : 0), contact.size());
+  for (int k = 0; k < facets; ++k) {
+    const double phi = 2.0 * M_PI * (k + 0.5) / facets;  // facet k's outward normal in (t1, t2)
+    for (int side = 0; side < (soft ? 2 : 1); ++side) {
+      auto row = L.row(soft ? 2 * k + side : k);
+      row[0] = -std::cos(phi) * t_scale;
+      row[1] = -std::sin(phi) * t_scale;
+      row[2] = n_coef;
+      if (soft) row[3] = side == 0 ? -tau_coef : tau_coef;
+    }
+  }
+  if (linear) L(rows, 2) = 1.0;  // the block's [n], as in the exact LMI
+  return L;
 }
 
 }  // namespace grasplmi

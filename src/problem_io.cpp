@@ -312,6 +312,12 @@ Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& cont
 
 }  // namespace
 
+int read_facets(const nlohmann::json& j, const std::string& field) {
+  if (!j.is_number_integer() || j.get<long long>() < 3 || j.get<long long>() > 100000)
+    throw ProblemError(field, "must be a whole number of facets, 3 or more, got " + j.dump());
+  return static_cast<int>(j.get<long long>());
+}
+
 GraspProblem load_problem(const std::string& path, std::vector<std::string>* warnings) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ProblemError("", "cannot read problem file " + path);
@@ -330,7 +336,7 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
   Reader rd(warnings);
   rd.object(doc, "problem");
   rd.known_fields(doc, "", {"name", "contacts", "wrench", "force_bounds", "hand", "admissible_basis", "internal_basis",
-                            "objective", "solver"});
+                            "objective", "solver", "linearize"});
   GraspProblem p;
   if (doc.contains("name")) {
     if (!doc["name"].is_string()) throw ProblemError("name", "must be a string, got " + describe(doc["name"]));
@@ -402,6 +408,8 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
     p.objective = o;
   }
 
+  if (doc.contains("linearize")) p.linearize = read_facets(doc["linearize"], "linearize");
+
   if (doc.contains("solver")) {
     const json& js = rd.object(doc["solver"], "solver");
     rd.known_fields(js, "solver", {"abstol", "reltol", "max_iterations"});
@@ -455,6 +463,7 @@ std::string problem_to_json(const GraspProblem& p, int indent) {
   if (p.admissible_basis) doc["admissible_basis"] = rows_to_json(*p.admissible_basis);
   if (p.internal_basis) doc["internal_basis"] = rows_to_json(*p.internal_basis);
   if (p.objective) doc["objective"] = {{"type", std::string(to_string(p.objective->type))}, {"weights", p.objective->weights}};
+  if (p.linearize > 0) doc["linearize"] = p.linearize;
   doc["solver"] = {{"abstol", p.solver.abstol}, {"reltol", p.solver.reltol}, {"max_iterations", p.solver.max_iterations}};
   return doc.dump(indent);
 }

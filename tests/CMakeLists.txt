@@ -20,6 +20,10 @@ target_link_libraries(grasp_tests PRIVATE grasplmi GTest::gtest_main sdp lapack 
 target_compile_definitions(grasp_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(linearized_tests test_linearized.cpp)
+target_link_libraries(linearized_tests PRIVATE grasplmi GTest::gtest_main glpk)
+gtest_discover_tests(linearized_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(hand_tests test_hand_model.cpp)
 target_link_libraries(hand_tests PRIVATE grasplmi GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(hand_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

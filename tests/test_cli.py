@@ -229,6 +229,62 @@ class Analyses(unittest.TestCase):
             self.assertEqual((rc, out), (2, ""), err)
             self.assertIn(args[0], err)
 
+    def test_linearize(self):
+        exact = self.analyse("feasibility", "paper_ball.json")
+        margins = [self.analyse("feasibility", "paper_ball.json", "--linearize", str(n))["margin"] for n in (4, 8, 32)]
+        # Inscribed pyramids: never a larger margin than the exact cones, tighter with more facets.
+        self.assertLess(margins[0], margins[1])
+        self.assertLess(margins[1], margins[2])
+        self.assertLess(margins[2], exact["margin"])
+        lp = self.analyse("optimize", "paper_ball.json", "--objective", "min_normal", "--linearize", "8")
+        socp = self.analyse("optimize", "paper_ball.json", "--objective", "min_normal")
+        self.assertGreaterEqual(lp["objective"], socp["objective"] - 1e-9)
+        for bad in ("2", "many"):
+            rc, out, err = run(["feasibility", os.path.join(EXAMPLES, "paper_ball.json"), "--linearize", bad])
+            self.assertEqual((rc, out), (2, ""), err)
+            self.assertIn("--linearize", err)
+
+    def test_batch_order_errors_and_agreement(self):
+        with open(os.path.join(EXAMPLES, "paper_ball.json")) as f:
+            paper = json.load(f)
+        lines = [json.dumps(paper), "{not json", json.dumps(problem()), "",
+                 json.dumps(problem(contacts=[contact(mu=-1)])), json.dumps(paper)]
+        rc, out, err = run(["batch", "-", "--analysis", "feasibility", "--threads", "3"], stdin="\n".join(lines) + "\n")
+        self.assertEqual(rc, 0, err)
+        results = [json.loads(l) for l in out.splitlines()]
+        self.assertEqual(len(results), len(lines))
+        rc, single, _ = run(["feasibility", "-"], stdin=lines[0])
+        strip = lambda d: {k: v for k, v in d.items() if k != "solve_time_us"}
+        self.assertEqual(strip(results[0]), strip(json.loads(single)))
+        self.assertEqual(strip(results[5]), strip(json.loads(single)))
+        self.assertEqual(results[1]["line"], 2)
+        self.assertIn("malformed JSON", results[1]["error"])
+        self.assertIn("feasible", results[2])
+        self.assertEqual(results[3]["line"], 4)
+        self.assertEqual(results[4]["line"], 5)
+        self.assertIn("contacts[0].mu", results[4]["error"])
+        self.assertIn("3 of 6 lines refused", err)
+        # Each problem's own objective by default.
+        rc, out, _ = run(["batch", "-"], stdin=lines[0] + "\n")
+        self.assertEqual(json.loads(out)["objective_type"], "maxdet_all")
+
+    def test_batch_answers_each_line_as_it_comes(self):
+        # A planner that writes one problem and waits must get its answer
+        # before it closes the input.
+        with open(os.path.join(EXAMPLES, "paper_ball.json")) as f:
+            line = json.dumps(json.load(f)) + "\n"
+        p = subprocess.Popen([EXE, "batch", "-", "--analysis", "closure"], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            for _ in range(3):
+                p.stdin.write(line)
+                p.stdin.flush()
+                self.assertIn("force_closure", json.loads(p.stdout.readline()))
+        finally:
+            p.stdin.close()
+            p.wait(timeout=30)
+        self.assertEqual(p.returncode, 0)
+
     def test_trace_has_every_iterate(self):
         trace = os.path.join(os.environ.get("TMPDIR", "/tmp"), "grasplmi_trace_%d.csv" % os.getpid())
         r = self.analyse("optimize", "paper_ball.json", "--objective", "maxdet_cones", "--trace", trace)

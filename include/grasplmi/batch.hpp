@@ -28,9 +28,19 @@ GraspResult analyze(const GraspProblem& problem, Analysis analysis);
 /// Solves every problem with `threads` workers (0: one per core).
 std::vector<GraspResult> analyze_all(const std::vector<GraspProblem>& problems, Analysis analysis, int threads = 0);
 
-/// Progress of a stream: lines done, and the fraction of the input read
-/// when its size is known (else negative).
+/// Progress of a stream: results written, and the fraction of the input
+/// read when its size is known (else negative).
 using BatchProgress = std::function<void(size_t lines_done, double fraction_read)>;
+
+struct BatchOptions {
+  Analysis analysis = Analysis::optimize;
+  int threads = 0;                     ///< workers; 0: one per core
+  std::string base_dir;                ///< for relative URDF paths
+  int linearize = 0;                   ///< > 0: every problem with N-facet pyramids
+  std::optional<size_t> input_size;    ///< bytes, when known, for the progress fraction
+  BatchProgress progress;              ///< called after each result written
+  size_t window = 0;                   ///< lines in flight at most; 0: 64 per worker
+};
 
 struct BatchSummary {
   size_t lines = 0;   ///< results written
@@ -40,11 +50,11 @@ struct BatchSummary {
 /// JSON Lines in, JSON Lines out: one problem per line, one result per line
 /// (the single command's JSON on one line), in input order. A bad line
 /// gives `{"line": N, "error": "..."}` (N counted from 1) and the rest go on.
-/// Relative URDF paths are taken from `base_dir`. `input_size` (bytes, if
-/// known) lets `progress` report the fraction read.
-BatchSummary run_batch(std::istream& in, std::ostream& out, Analysis analysis, int threads = 0,
-                       const std::string& base_dir = "", std::optional<size_t> input_size = std::nullopt,
-                       const BatchProgress& progress = {});
+/// One thread reads, the workers solve, this thread writes each result as
+/// soon as those before it are written (so a planner feeding one line at a
+/// time gets its answer at once); at most `window` lines are held, so
+/// memory stays flat however long the input.
+BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& options);
 
 /// The number of workers `threads = 0` means: the hardware's threads.
 int default_threads();

@@ -56,6 +56,20 @@ struct FrictionCone {
   double weighted_tangential(const Eigen::Ref<const VecX>& x) const;
 };
 
+/// The linearized friction cone most grasp tools use, which the paper
+/// argues against: rows `L` (facets x m_i) with `L x_i >= 0` the inscribed
+/// pyramid, so every force it admits is in the exact cone. The tangential
+/// disc `||t|| <= mu n` becomes the regular `facets`-gon with vertices on
+/// the circle at angles `2 pi k / facets` from `t1`. Soft contacts (both
+/// models) get `2 facets` rows, the soft_linear cone with its disc made a
+/// polygon, which lies inside the elliptic cone too. Rows are scaled like
+/// the LMI blocks' eigenvalues (spec table), so a facet's slack is never
+/// above the exact `lambda_min(P_i)`: with `c = cos(pi / facets)` and `d_k`
+/// the facet normals, point_friction `mu n - d_k' t / c`; soft_elliptic
+/// `n - d_k' t / (mu c) -+ tau / mu_torsion`; soft_linear `mu n -+ mu tau /
+/// mu_torsion - d_k' t / c` and the row `n`; frictionless the row `n`.
+MatX linearized_cone(const Contact& contact, int facets);
+
 /// `lambda_min` and `log det` of an arrow block `A(w_0, w_{1:})` of size q.
 double arrow_margin(const Eigen::Ref<const VecX>& w);
 double arrow_log_det(const Eigen::Ref<const VecX>& w);

@@ -49,6 +49,10 @@ struct GraspProblem {
   std::optional<MatX> internal_basis;    ///< m x r; replaces admissible_basis
   std::optional<Objective> objective;    ///< as given in the file
   SolverOptions solver;
+  /// When > 0, every friction cone is replaced by its inscribed pyramid of
+  /// this many facets (`linearized_cone`): the LP baseline the paper
+  /// compares against. `--linearize N`, or `"linearize": N` in the file.
+  int linearize = 0;
 
   int wrench_size() const { return total_wrench_size(contacts); }
   /// The objective to optimize when none is named elsewhere: the file's, else

@@ -134,6 +134,16 @@ class Problem:
     tau_ext = property(lambda self: self._core.tau_ext)
     joint_names = property(lambda self: list(self._core.joint_names))
 
+    @property
+    def linearize(self) -> int:
+        """Facets of the pyramids replacing the friction cones (0: exact)."""
+        return self.to_dict().get("linearize", 0)
+
+    def linearized(self, facets: int) -> "Problem":
+        """This problem with every friction cone replaced by its inscribed
+        pyramid of ``facets`` facets (``--linearize N``); 0 for the exact cones."""
+        return Problem(_call(_core.linearized, self._core, int(facets)), self.warnings)
+
     def split(self, x) -> list:
         """Per-contact pieces of a contact wrench vector ``x``."""
         x = np.asarray(x, dtype=float)
@@ -252,16 +262,22 @@ def inspect(problem: ProblemLike) -> dict:
     return json.loads(_core.inspect(load(problem)._core))
 
 
-def closure(problem: ProblemLike, trace: Optional[TraceFn] = None) -> Result:
-    """Problem 1, force closure. ``trace(iteration, phase1, x, objective,
-    gap)`` sees every interior-point iterate."""
+def _load(problem: ProblemLike, linearize: Optional[int]) -> Problem:
     p = load(problem)
+    return p.linearized(linearize) if linearize is not None else p
+
+
+def closure(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None) -> Result:
+    """Problem 1, force closure. ``trace(iteration, phase1, x, objective,
+    gap)`` sees every interior-point iterate; ``linearize=N`` solves the
+    N-facet pyramid LP instead (the command line's ``--linearize N``)."""
+    p = _load(problem, linearize)
     return Result(json.loads(_call(_core.closure, p._core, trace)), p)
 
 
-def feasibility(problem: ProblemLike, trace: Optional[TraceFn] = None) -> Result:
+def feasibility(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None) -> Result:
     """Problem 2, force feasibility (cones, effort limits, force bounds)."""
-    p = load(problem)
+    p = _load(problem, linearize)
     return Result(json.loads(_call(_core.feasibility, p._core, trace)), p)
 
 
@@ -274,11 +290,11 @@ def _weights(weights) -> list:
 
 
 def optimize(problem: ProblemLike, objective: Optional[str] = None, weights=None,
-             trace: Optional[TraceFn] = None) -> Result:
+             trace: Optional[TraceFn] = None, linearize: Optional[int] = None) -> Result:
     """Problem 3, force optimization. ``objective``: one of
     :data:`OBJECTIVES` (default: the problem's, else ``maxdet_all``);
     ``weights``: the d_i, one number or one per contact."""
-    p = load(problem)
+    p = _load(problem, linearize)
     return Result(json.loads(_call(_core.optimize, p._core, objective or "", _weights(weights), trace)), p)
 
 
@@ -305,13 +321,14 @@ class Trajectory:
 
 
 def trajectory(problem: ProblemLike, steps: int = 100, step_deg: float = 1.8, increments=None,
-               wrench_frame: str = "world", objective: Optional[str] = None, weights=None) -> Trajectory:
+               wrench_frame: str = "world", objective: Optional[str] = None, weights=None,
+               linearize: Optional[int] = None) -> Trajectory:
     """``grasplmi trajectory``: the object turns about z, the contacts slide
     by ``increments`` of their sphere coordinates per step (default: the
     paper's), and the force optimization is re-solved warm-started."""
     if wrench_frame not in ("world", "object"):
         raise ProblemError(f"expected world or object, got {wrench_frame!r}", "wrench_frame")
-    p = load(problem)
+    p = _load(problem, linearize)
     inc = None if increments is None else [float(v) for v in np.asarray(increments, dtype=float).ravel()]
     summary, s = _call(_core.trajectory, p._core, objective or "", _weights(weights), int(steps), float(step_deg), inc,
                        wrench_frame == "world")
@@ -319,10 +336,11 @@ def trajectory(problem: ProblemLike, steps: int = 100, step_deg: float = 1.8, in
                       s["torsion"], s["objective"], s["iterations"].astype(int), p)
 
 
-def batch(problems: Iterable[ProblemLike], analysis: str = "optimize", threads: int = 0) -> list:
+def batch(problems: Iterable[ProblemLike], analysis: str = "optimize", threads: int = 0,
+          linearize: Optional[int] = None) -> list:
     """Solves many problems on ``threads`` workers (0: every core), the GIL
     released; results in input order. ``optimize`` uses each problem's own
     objective."""
-    loaded = [load(p) for p in problems]
+    loaded = [_load(p, linearize) for p in problems]
     texts = _call(_core.batch, [p._core for p in loaded], analysis, int(threads))
     return [Result(json.loads(t), p) for t, p in zip(texts, loaded)]

@@ -149,6 +149,12 @@ PYBIND11_MODULE(_core, m) {
         return py::make_tuple(normal, tangential, torsion, weighted, margin);
       },
       py::arg("problem"), py::arg("x"));
+  m.def("linearized", [](const GraspProblem& p, int facets) {
+    if (facets != 0 && facets < 3) throw ProblemError("linearize", "must be 3 or more facets (0: exact cones), got " + std::to_string(facets));
+    GraspProblem q = p;
+    q.linearize = facets;
+    return q;
+  });
   m.def("to_json", [](const GraspProblem& p) { return problem_to_json(p); });
   m.def("inspect", [](const GraspProblem& p) { return inspect_json(p); });
 
