@@ -14,6 +14,8 @@ packages=(
   libgtest-dev                       # unit tests
   libbenchmark-dev                   # benchmarks
   libsdp-dev                         # CSDP: reference SDP solver for cross-checks
+  libdsdp-dev                        # DSDP: a second SDP solver for the benchmarks
+  libglpk-dev                        # GLPK: reference LP solver for the linearized cones
   python3 python3-numpy              # spec checker and scripts
   python3-dev pybind11-dev           # the Python module
   python3-pytest python3-matplotlib  # its tests, and the pictures

@@ -224,6 +224,12 @@ struct Solver::Impl {
     int stalls = 0, raises = 0;
     double last_lambda = kInf;
     double polished_gap = kInf;
+    // Rounding can jam the iterates for good (degenerate LPs near the
+    // optimum): when neither the objective moves nor the certified gap
+    // shrinks for this many steps, stop with the best certified point.
+    constexpr int kIdleLimit = 25;
+    int idle = 0;
+    double last_P = P, last_best = kInf;
     for (;;) {
       if (result.info.iterations >= s.max_iterations) return stalled(Outcome::max_iterations);
       ++result.info.iterations;
@@ -239,6 +245,10 @@ struct Solver::Impl {
       }
       primal_out = P;
       notify(result.info.iterations, ph1, yy, ph1 ? yy[p] : 0.0, P, gap, mu);
+      idle = (std::abs(P - last_P) <= 1e-13 * (1.0 + std::abs(P)) && !(best_gap < last_best)) ? idle + 1 : 0;
+      last_P = P;
+      last_best = best_gap;
+      if (idle >= kIdleLimit) return stalled(Outcome::numerical_error);
       if (ph1 && stop_at_interior && yy[p] < 0) return Outcome::found_interior;
       if (ph1 && stop_at_infeasible && std::isfinite(gap) && P - gap > infeasibility_tolerance(P)) {
         gap_out = gap;
