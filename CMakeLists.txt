@@ -93,7 +93,7 @@ endif()
 if(GRASPLMI_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bench_solver bench/bench_solver.cpp)
-  target_link_libraries(bench_solver PRIVATE grasplmi benchmark::benchmark sdp lapack blas m)
+  target_link_libraries(bench_solver PRIVATE grasplmi benchmark::benchmark sdp dsdp glpk lapack blas m)
   target_compile_definitions(bench_solver PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 

@@ -1,6 +1,7 @@
-// Solver speed on the paper's example (every objective, internal-basis and
-// x-space forms) and on random grasps of 4 to 1000 contacts, against CSDP on
-// the same SDP form, in one run on one machine. Prints medians and ratios.
+// Solver speed on the paper's example (every objective) and on random grasps
+// of 4 to 1000 contacts, in one run on one machine, against CSDP and DSDP on
+// the same SDP form and GLPK on the 8-facet linearized LP; and the paper's
+// 100-step trajectory. bench/report.py prints medians and ratios.
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -8,8 +9,11 @@
 #include <sstream>
 
 #include "../tests/csdp_reference.hpp"
+#include "../tests/dsdp_reference.hpp"
 #include "../tests/example_files.hpp"
+#include "../tests/glpk_reference.hpp"
 #include "grasplmi/analysis.hpp"
+#include "grasplmi/trajectory.hpp"
 
 using namespace grasplmi;
 
@@ -61,6 +65,36 @@ void run_csdp(benchmark::State& state, const ConicForm& form) {
   }
 }
 
+void run_dsdp(benchmark::State& state, const ConicForm& form) {
+  dsdp_reference::Solver dsdp(form.problem);
+  for (auto _ : state) {
+    int status = 0;
+    benchmark::DoNotOptimize(dsdp.solve(&status));
+    if (status != 1) state.SkipWithError("DSDP did not converge");
+  }
+}
+
+/// GLPK's simplex from its standard basis each time (no warm start), the
+/// way a tool would solve a fresh grasp.
+void run_glpk(benchmark::State& state, const GraspProblem& p, int facets) {
+  glp_prob* lp = glpk_reference::build(p, facets);
+  glp_scale_prob(lp, GLP_SF_AUTO);
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  parm.tm_lim = 5000;  // ms: its simplex cycles on some large degenerate grasps
+  for (auto _ : state) {
+    glp_std_basis(lp);
+    if (glp_simplex(lp, &parm) != 0) {
+      state.SkipWithError("GLPK: simplex failed or ran out of time (5 s)");
+      break;
+    }
+    benchmark::DoNotOptimize(glp_get_obj_val(lp));
+  }
+  if (glp_get_status(lp) != GLP_OPT) state.SkipWithError("GLPK: not optimal");
+  glp_delete_prob(lp);
+}
+
 void register_paper() {
   static std::vector<std::pair<std::string, ConicForm>> forms;
   const GraspProblem paper = example_files::load("paper_ball.json");
@@ -74,14 +108,43 @@ void register_paper() {
     benchmark::RegisterBenchmark(("grasplmi/" + name).c_str(), [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
     // CSDP has no log-det objective: it is a peer for the linear objectives.
     const bool linear = name.find("maxdet") == std::string::npos;
-    if (form.problem.A.rows() == 0 && !form.margin_only && linear)
+    if (form.problem.A.rows() == 0 && !form.margin_only && linear) {
       benchmark::RegisterBenchmark(("csdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
+      benchmark::RegisterBenchmark(("dsdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_dsdp(s, form); });
+    }
   }
+  // The 8-facet LP of the paper's example (x-space, min_normal): GLPK and ours.
+  static GraspProblem paper_lp = paper;
+  paper_lp.internal_basis.reset();
+  paper_lp.objective = Objective{ObjectiveType::min_normal, std::vector<double>(4, 0.6)};
+  paper_lp.linearize = 8;
+  static ConicForm paper_lp_form = conic_form(paper_lp, Analysis::optimize);
+  benchmark::RegisterBenchmark("grasplmi/paper_lp8/min_normal", [](benchmark::State& s) { run_grasplmi(s, paper_lp_form); });
+  benchmark::RegisterBenchmark("glpk/paper_lp8/min_normal", [](benchmark::State& s) { run_glpk(s, paper_lp, 8); });
+  // The paper's trajectory: 100 warm-started maxdet2 solves (plus the start).
+  benchmark::RegisterBenchmark("grasplmi/trajectory/100_steps", [paper](benchmark::State& s) {
+    const Objective o = paper.objective_or_default();
+    for (auto _ : s) benchmark::DoNotOptimize(run_trajectory(paper, o, TrajectorySetup{}).total_iterations);
+  });
   static std::vector<std::pair<int, ConicForm>> grasps;
   for (int k : {4, 16, 64, 256, 1000}) grasps.emplace_back(k, conic_form(random_grasp(k, 7), Analysis::optimize));
   for (auto& [k, form] : grasps)
     benchmark::RegisterBenchmark(("grasplmi/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                  [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+  // The same grasps as 8-facet LPs: GLPK, and grasplmi's own solver.
+  static std::vector<std::pair<int, GraspProblem>> lps;
+  static std::vector<std::pair<int, ConicForm>> lp_forms;
+  for (int k : {4, 16, 64, 256, 1000}) {
+    GraspProblem p = random_grasp(k, 7);
+    p.linearize = 8;
+    lps.emplace_back(k, p);
+    lp_forms.emplace_back(k, conic_form(p, Analysis::optimize));
+  }
+  for (size_t i = 0; i < lps.size(); ++i) {
+    const std::string suffix = "random_lp8/contacts:" + std::to_string(lps[i].first);
+    benchmark::RegisterBenchmark(("glpk/" + suffix).c_str(), [i](benchmark::State& s) { run_glpk(s, lps[i].second, 8); });
+    benchmark::RegisterBenchmark(("grasplmi/" + suffix).c_str(), [i](benchmark::State& s) { run_grasplmi(s, lp_forms[i].second); });
+  }
   // The same grasps in the paper's form x = G# F + V z (no equality rows),
   // which CSDP takes; dense in z (cost ~ k^3 for both), so only small ones.
   static std::vector<std::pair<int, ConicForm>> reduced;
@@ -94,6 +157,7 @@ void register_paper() {
     const std::string suffix = "random_min_normal_z/contacts:" + std::to_string(k);
     benchmark::RegisterBenchmark(("grasplmi/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
     benchmark::RegisterBenchmark(("csdp/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
+    benchmark::RegisterBenchmark(("dsdp/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_dsdp(s, form); });
   }
 }
 }  // namespace

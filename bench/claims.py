@@ -13,7 +13,9 @@ Prints, as Markdown tables:
     LP against exact;
  4. time: the solver's median time per problem, LP against exact.
 
-    /usr/bin/python3 bench/claims.py [--problems 1000] [--seed 1]
+    /usr/bin/python3 bench/claims.py [--problems 1000] [--seed 1] [--write-readme]
+
+--write-readme puts the tables into the README (between its claims markers).
 
 Needs the module (scripts/setup.sh). Takes a minute or so on two cores.
 """
@@ -117,7 +119,16 @@ def main():
     ap.add_argument("--problems", type=int, default=1000, help="random feasible problems and closure grasps (each)")
     ap.add_argument("--frames", type=int, default=200, help="problems whose frames are turned (claim 2)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--write-readme", action="store_true", help="write the tables into README.md")
     args = ap.parse_args()
+    lines = []
+    real_print = print
+
+    def print(*a, **kw):  # noqa: A001 - every table line is also kept for the README
+        text = " ".join(str(x) for x in a)
+        lines.append(text)
+        real_print(text, **kw)
+
     rng = np.random.default_rng(args.seed)
     t0 = time.time()
 
@@ -180,7 +191,16 @@ def main():
     for n in FACETS:
         rf, rc = lp_times[n]
         print(f"| LP, N = {n} | {median_us(rf):.1f} | {median_us(rc):.1f} |")
-    print(f"\n({time.time() - t0:.0f} s in all.)")
+    print(f"\n({time.time() - t0:.0f} s in all, on {os.cpu_count()} cores, {time.strftime('%Y-%m-%d')}.)")
+    if args.write_readme:
+        path = os.path.join(ROOT, "README.md")
+        with open(path) as f:
+            readme = f.read()
+        begin, end = "<!-- claims:begin -->", "<!-- claims:end -->"
+        a, b = readme.index(begin) + len(begin), readme.index(end)
+        body = "\n".join(l for l in lines[1:]).strip()  # the title line is the README's own
+        with open(path, "w") as f:
+            f.write(readme[:a] + "\n" + body.replace("\n## ", "\n### ") + "\n" + readme[b:])
 
 
 if __name__ == "__main__":

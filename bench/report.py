@@ -1,55 +1,179 @@
-#!/usr/bin/env python3
-"""Runs build/bench_solver and prints its medians as a table, with the ratio
-of CSDP's time to grasplmi's on the same problem (same run, same machine) and
-the time per contact of the random grasps relative to 16 contacts.
+#!/usr/bin/python3
+"""Runs the benchmarks and prints their tables (Markdown): build/bench_solver
+(Google Benchmark: grasplmi against CSDP and DSDP on the SDP form and GLPK on
+the 8-facet LP, same run, same machine), force-closure checks per second
+through `grasplmi batch` on one core and on all, and the batch's memory on a
+short and a long input. With --write-readme the tables replace the README's
+benchmark section (between its bench markers), with the machine they came from.
 
-usage: /usr/bin/python3 bench/report.py [BUILD_DIR] [--min-time SECONDS]
+usage: /usr/bin/python3 bench/report.py [BUILD_DIR] [--min-time SECONDS] [--write-readme]
 """
 import json
 import os
 import platform
 import subprocess
 import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
 
 
-def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    build = args[0] if args else "build"
-    min_time = "0.3"
-    if "--min-time" in sys.argv:
-        min_time = sys.argv[sys.argv.index("--min-time") + 1]
+def bench_medians(build, min_time):
     exe = os.path.join(build, "bench_solver")
     out = subprocess.run([exe, "--benchmark_format=json", "--benchmark_min_time=" + min_time,
                           "--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true"],
                          capture_output=True, text=True, check=True).stdout
     data = json.loads(out)
-    med = {}
+    med, errors = {}, {}
     for b in data["benchmarks"]:
-        if b.get("aggregate_name") == "median":
-            med[b["run_name"]] = b["real_time"] * {"ns": 1e-3, "us": 1.0, "ms": 1e3}[b["time_unit"]]
-    ctx = data["context"]
-    print(f"machine: {platform.node()}, {ctx.get('num_cpus')} CPUs at {ctx.get('mhz_per_cpu')} MHz, "
-          f"{platform.machine()}; medians of 5 repetitions")
-    print()
-    print("| problem | grasplmi (us) | CSDP (us) | CSDP / grasplmi |")
-    print("|---|---:|---:|---:|")
-    for name, t in med.items():
-        if not (name.startswith("grasplmi/paper/") or name.startswith("grasplmi/random_min_normal_z")):
-            continue
-        key = name[len("grasplmi/"):]
-        peer = med.get("csdp/" + key)
-        if peer:
-            print(f"| {key} | {t:.1f} | {peer:.1f} | {peer / t:.1f}x |")
-        else:
-            print(f"| {key} | {t:.1f} | - | - |")
-    print()
-    print("| random grasp, x-space (min_normal) | grasplmi (us) | us per contact | per contact / per contact at 16 |")
-    print("|---|---:|---:|---:|")
-    rows = sorted((int(n.split(":")[-1]), t) for n, t in med.items() if n.startswith("grasplmi/random_min_normal/"))
-    base = next((t / k for k, t in rows if k == 16), None)
-    for k, t in rows:
-        rel = f"{(t / k) / base:.2f}" if base else "-"
-        print(f"| {k} contacts | {t:.1f} | {t / k:.2f} | {rel} |")
+        if b.get("error_occurred"):
+            errors[b["run_name"]] = b.get("error_message", "failed")
+        elif b.get("aggregate_name") == "median":
+            med[b["run_name"]] = b["real_time"] * {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}[b["time_unit"]]
+    return med, errors, data["context"]
+
+
+def cell(med, errors, name, fmt="{:.1f}"):
+    if name in med:
+        return fmt.format(med[name])
+    return "failed: " + errors[name] if name in errors else "-"
+
+
+def ratio(med, a, b):
+    return f"{med[a] / med[b]:.1f}x" if a in med and b in med else "-"
+
+
+def random_closure_lines(count, seed=3):
+    """Random 4-contact grasps (point contacts with friction on a sphere)."""
+    rng = np.random.default_rng(seed)
+    lines = []
+    for _ in range(count):
+        contacts = []
+        for _ in range(4):
+            p = rng.normal(size=3)
+            p /= np.linalg.norm(p)
+            contacts.append({"model": "point_friction", "position": p.tolist(), "normal": (-p).tolist(), "mu": 0.5})
+        lines.append(json.dumps({"contacts": contacts}))
+    return "\n".join(lines) + "\n"
+
+
+def run_batch(exe, text, threads):
+    """Wall time, peak memory (kB) and result count of one batch, fed from a
+    file, output to a file. The peak is the child's own VmHWM, polled from
+    /proc while it runs: getrusage would also count the copy of this Python
+    process that the fork made before exec."""
+    import tempfile
+    with tempfile.NamedTemporaryFile("w", suffix=".jsonl") as f, tempfile.TemporaryFile("w+") as out:
+        f.write(text)
+        f.flush()
+        t0 = time.perf_counter()
+        p = subprocess.Popen([exe, "batch", f.name, "--analysis", "closure", "--threads", str(threads)], stdout=out,
+                             stderr=subprocess.DEVNULL)
+        peak = 0
+        while p.poll() is None:
+            try:
+                with open(f"/proc/{p.pid}/status") as st:
+                    for line in st:
+                        if line.startswith("VmHWM:"):
+                            peak = max(peak, int(line.split()[1]))
+            except OSError:
+                pass
+            time.sleep(0.002)
+        wall = time.perf_counter() - t0
+        if p.returncode != 0:
+            sys.exit(f"grasplmi batch failed ({p.returncode})")
+        out.seek(0)
+        return wall, peak, sum(1 for _ in out)
+
+
+def main():
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    build = args[0] if args else os.path.join(ROOT, "build")
+    min_time = sys.argv[sys.argv.index("--min-time") + 1] if "--min-time" in sys.argv else "0.3"
+    if "--min-time" in sys.argv:
+        args = [a for a in args if a != min_time]
+        build = args[0] if args else os.path.join(ROOT, "build")
+    med, errors, ctx = bench_medians(build, min_time)
+    out = []
+    w = out.append
+    cpu = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    w(f"Measured on {platform.node()}: {cpu or platform.processor()}, {ctx.get('num_cpus')} CPUs, "
+      f"{time.strftime('%Y-%m-%d')}; medians of 5 repetitions; solver time only (set-up excluded); "
+      f"`/usr/bin/python3 bench/report.py --write-readme` regenerates this section.")
+    w("")
+    w("The paper's example (internal basis, 2 variables), every objective; CSDP and DSDP take the same SDP "
+      "form (arrow blocks as dense LMI blocks; they have no log-det objective); the 8-facet LP in x-space:")
+    w("")
+    w("| problem | grasplmi (us) | CSDP (us) | DSDP (us) | CSDP / grasplmi | DSDP / grasplmi |")
+    w("|---|---:|---:|---:|---:|---:|")
+    for name in ["feasibility_margin", "min_normal", "maxdet_cones", "maxdet_all", "min_max_force", "max_margin"]:
+        g, c, d = "grasplmi/paper/" + name, "csdp/paper/" + name, "dsdp/paper/" + name
+        w(f"| {name} | {cell(med, errors, g)} | {cell(med, errors, c)} | {cell(med, errors, d)} | "
+          f"{ratio(med, c, g)} | {ratio(med, d, g)} |")
+    w(f"| min_normal, 8-facet LP: GLPK simplex {cell(med, errors, 'glpk/paper_lp8/min_normal')} us, "
+      f"grasplmi on that LP {cell(med, errors, 'grasplmi/paper_lp8/min_normal')} us | | | | "
+      f"GLPK LP / grasplmi exact: {ratio(med, 'glpk/paper_lp8/min_normal', 'grasplmi/paper/min_normal')} | |")
+    traj = med.get("grasplmi/trajectory/100_steps")
+    if traj:
+        w("")
+        w(f"The trajectory (section V.C), 100 warm-started maxdet2 solves with each step's set-up: "
+          f"{traj / 1000:.2f} ms in all; the paper's `maxdet` took 945.3 ms in 1999 ({945300 / traj:.0f}x).")
+    w("")
+    w("Random grasps of k point contacts with friction (force bounds, min_normal), x-space form "
+      "(G x = F as equality rows); GLPK's simplex on the 8-facet LP of the same grasp, from its standard basis:")
+    w("")
+    w("| contacts | grasplmi exact (us) | us per contact | per contact / at 16 | GLPK 8-facet LP (us) | "
+      "grasplmi 8-facet LP (us) | GLPK LP / grasplmi exact |")
+    w("|---:|---:|---:|---:|---:|---:|---:|")
+    base = med.get("grasplmi/random_min_normal/contacts:16")
+    for k in (4, 16, 64, 256, 1000):
+        g = f"grasplmi/random_min_normal/contacts:{k}"
+        rel = f"{(med[g] / k) / (base / 16):.2f}" if g in med and base else "-"
+        per = f"{med[g] / k:.1f}" if g in med else "-"
+        w(f"| {k} | {cell(med, errors, g)} | {per} | {rel} | {cell(med, errors, f'glpk/random_lp8/contacts:{k}')} | "
+          f"{cell(med, errors, f'grasplmi/random_lp8/contacts:{k}')} | {ratio(med, f'glpk/random_lp8/contacts:{k}', g)} |")
+    w("")
+    w("The same grasps in the paper's form x = G# F + V z (dense in z, no equality rows), which CSDP and DSDP take:")
+    w("")
+    w("| contacts | grasplmi (us) | CSDP (us) | DSDP (us) | CSDP / grasplmi | DSDP / grasplmi |")
+    w("|---:|---:|---:|---:|---:|---:|")
+    for k in (4, 16):
+        g, c, d = (f"{s}/random_min_normal_z/contacts:{k}" for s in ("grasplmi", "csdp", "dsdp"))
+        w(f"| {k} | {cell(med, errors, g)} | {cell(med, errors, c)} | {cell(med, errors, d)} | {ratio(med, c, g)} | "
+          f"{ratio(med, d, g)} |")
+
+    exe = os.path.join(build, "grasplmi")
+    lines = random_closure_lines(20000)
+    one, _, n = run_batch(exe, lines, 1)
+    cores = os.cpu_count() or 1
+    every, _, _ = run_batch(exe, lines, 0)
+    _, rss_short, _ = run_batch(exe, random_closure_lines(2000), 0)
+    _, rss_long_all, _ = run_batch(exe, lines, 0)
+    w("")
+    w(f"Force-closure checks through `grasplmi batch - --analysis closure` on {n} random 4-contact grasps "
+      f"(parsing, solving and printing included): {n / one:,.0f} per second on one core (`--threads 1`), "
+      f"{n / every:,.0f} per second on all {cores} cores ({one / every:.2f}x). Peak memory (max RSS): "
+      f"{rss_short / 1024:.1f} MB for 2,000 lines, {rss_long_all / 1024:.1f} MB for 20,000.")
+    text = "\n".join(out)
+    print(text)
+    if "--write-readme" in sys.argv:
+        path = os.path.join(ROOT, "README.md")
+        with open(path) as f:
+            readme = f.read()
+        if BEGIN not in readme or END not in readme:
+            sys.exit(f"README.md has no {BEGIN} ... {END} section")
+        a, b = readme.index(BEGIN) + len(BEGIN), readme.index(END)
+        with open(path, "w") as f:
+            f.write(readme[:a] + "\n" + text + "\n" + readme[b:])
+        print(f"\nwrote the tables into {path}", file=sys.stderr)
 
 
 if __name__ == "__main__":

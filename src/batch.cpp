@@ -90,6 +90,10 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
   std::mutex mu;
   std::condition_variable work_ready, result_ready, space_free;
 
+  // std::cin is tied to std::cout: every read would flush the output from
+  // the reader thread while this one writes. Untie for the batch.
+  std::ostream* const tied = in.tie(nullptr);
+
   std::thread reader([&] {
     std::string line;
     while (true) {
@@ -175,6 +179,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
   reader.join();
   for (auto& t : pool) t.join();
   out.flush();
+  in.tie(tied);
   return summary;
 }
 

@@ -268,6 +268,18 @@ class Analyses(unittest.TestCase):
         rc, out, _ = run(["batch", "-"], stdin=lines[0] + "\n")
         self.assertEqual(json.loads(out)["objective_type"], "maxdet_all")
 
+    def test_long_batch_output_is_whole(self):
+        # Reading std::cin flushes a tied std::cout: from the reader thread,
+        # that once shredded the output. Every line must be one whole result.
+        text = "".join(json.dumps(problem(wrench=[0, 0, 0.01 * (i % 7), 0, 0, 0])) + "\n" for i in range(3000))
+        rc, out, err = run(["batch", "-", "--analysis", "feasibility", "--threads", "2"], stdin=text)
+        self.assertEqual(rc, 0, err)
+        lines = out.split("\n")
+        self.assertEqual(lines[-1], "")
+        self.assertEqual(len(lines) - 1, 3000)
+        for i, l in enumerate(lines[:-1]):
+            self.assertIn("feasible", json.loads(l), i)
+
     def test_batch_answers_each_line_as_it_comes(self):
         # A planner that writes one problem and waits must get its answer
         # before it closes the input.
