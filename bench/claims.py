@@ -20,6 +20,7 @@ Prints, as Markdown tables:
 Needs the module (scripts/setup.sh). Takes a minute or so on two cores.
 """
 import argparse
+import builtins
 import math
 import os
 import statistics
@@ -122,7 +123,7 @@ def main():
     ap.add_argument("--write-readme", action="store_true", help="write the tables into README.md")
     args = ap.parse_args()
     lines = []
-    real_print = print
+    real_print = builtins.print
 
     def print(*a, **kw):  # noqa: A001 - every table line is also kept for the README
         text = " ".join(str(x) for x in a)
@@ -143,16 +144,18 @@ def main():
           f"proves feasible (of {feas_tried} drawn) and {len(clos)} grasps it proves force closure (of {clos_tried}).\n")
 
     print("## 1. False negatives: the LP says no where a force exists\n")
-    print("| facets N | feasibility: LP says infeasible | closure: LP says no closure |")
-    print("|---:|---:|---:|")
+    print("| facets N | feasibility: LP says infeasible | of which unproven (solver stalled) | closure: LP says no closure |")
+    print("|---:|---:|---:|---:|")
     lp_times = {}
     for n in FACETS:
         rf = grasplmi.batch(feas, "feasibility", linearize=n)
         rc = grasplmi.batch(clos, "closure", linearize=n)
         lp_times[n] = (rf, rc)
         nf = sum(1 for r in rf if not r.feasible)
+        unproven = sum(1 for r in rf if not r.feasible and r.status not in ("optimal", "infeasible"))
         nc = sum(1 for r in rc if not r.force_closure)
-        print(f"| {n} | {nf} of {len(rf)} ({100 * nf / len(rf):.1f}%) | {nc} of {len(rc)} ({100 * nc / len(rc):.1f}%) |")
+        print(f"| {n} | {nf} of {len(rf)} ({100 * nf / len(rf):.1f}%) | {unproven} | "
+              f"{nc} of {len(rc)} ({100 * nc / len(rc):.1f}%) |")
 
     print("\n## 2. Frame dependence: tangent frames turned about the normals\n")
     sub = feas[:args.frames]

@@ -309,8 +309,9 @@ struct Solver::Impl {
         last_lambda = lam;
         if (stalls >= 3 && lam > 0.5) alpha = std::min(alpha, 1.0 / (1.0 + lam));
         // Still far from the center after many steps: the center of a larger
-        // mu is nearer; back off once or twice.
-        if (!ph1 && stalls >= 12 && mu > 0 && raises < 4) {
+        // mu is nearer; back off a few times. Also in a Phase I run to its
+        // optimum (the margin is the answer), where degenerate LPs jam.
+        if ((!ph1 || !stop_at_interior) && stalls >= 8 && mu > 0 && raises < 4) {
           mu *= s.mu_factor;
           ++raises;
           stalls = 0;
