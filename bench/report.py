@@ -158,7 +158,7 @@ def main():
     _, rss_short, _ = run_batch(exe, random_closure_lines(2000), 0)
     _, rss_long_all, _ = run_batch(exe, lines, 0)
     w("")
-    w(f"Force-closure checks through `grasplmi batch - --analysis closure` on {n} random 4-contact grasps "
+    w(f"Force-closure checks through `grasplmi batch FILE --analysis closure` on {n} random 4-contact grasps "
       f"(parsing, solving and printing included): {n / one:,.0f} per second on one core (`--threads 1`), "
       f"{n / every:,.0f} per second on all {cores} cores ({one / every:.2f}x). Peak memory (max RSS): "
       f"{rss_short / 1024:.1f} MB for 2,000 lines, {rss_long_all / 1024:.1f} MB for 20,000.")
