@@ -6,6 +6,7 @@
 #include <console_bridge/console.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <kdl/jntarray.hpp>
@@ -16,7 +17,6 @@
 #include <limits>
 #include <map>
 #include <mutex>
-#include <regex>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
@@ -56,6 +56,31 @@ class LogCapture : public console_bridge::OutputHandler {
 };
 
 std::mutex parse_mutex;  // console_bridge's handler is process-wide
+
+/// The `name` attributes of the `<joint ...>` tags, in the file's order.
+std::vector<std::string> joint_tag_names(const std::string& xml) {
+  std::vector<std::string> names;
+  for (size_t at = xml.find("<joint"); at != std::string::npos; at = xml.find("<joint", at + 6)) {
+    const size_t end = xml.find('>', at);
+    const char next = at + 6 < xml.size() ? xml[at + 6] : '>';
+    if (end == std::string::npos || !(std::isspace(static_cast<unsigned char>(next)) || next == '/' || next == '>')) continue;
+    const std::string tag = xml.substr(at, end - at);
+    for (size_t n = tag.find("name"); n != std::string::npos; n = tag.find("name", n + 4)) {
+      if (!std::isspace(static_cast<unsigned char>(tag[n - 1]))) continue;
+      size_t q = n + 4;
+      while (q < tag.size() && std::isspace(static_cast<unsigned char>(tag[q]))) ++q;
+      if (q >= tag.size() || tag[q] != '=') continue;
+      ++q;
+      while (q < tag.size() && std::isspace(static_cast<unsigned char>(tag[q]))) ++q;
+      if (q >= tag.size() || (tag[q] != '"' && tag[q] != '\'')) continue;
+      const size_t close = tag.find(tag[q], q + 1);
+      if (close == std::string::npos) break;
+      names.push_back(tag.substr(q + 1, close - q - 1));
+      break;
+    }
+  }
+  return names;
+}
 
 urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, std::string* why) {
   std::lock_guard<std::mutex> lock(parse_mutex);
@@ -136,9 +161,7 @@ struct HandModel::Impl {
   void sort_joints_as_in_file(const std::string& xml, std::vector<double>& effort_v, std::vector<double>& lower_v,
                               std::vector<double>& upper_v) {
     std::map<std::string, size_t> file_rank;
-    const std::regex joint_tag(R"(<joint\b[^>]*?\bname\s*=\s*["']([^"']+)["'])");
-    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), joint_tag); it != std::sregex_iterator(); ++it)
-      file_rank.emplace((*it)[1].str(), file_rank.size());
+    for (const std::string& name : joint_tag_names(xml)) file_rank.emplace(name, file_rank.size());
     std::vector<size_t> order(joints.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     const auto rank = [&](size_t i) {
