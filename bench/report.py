@@ -89,6 +89,40 @@ def run_batch(exe, text, threads):
         return wall, peak, sum(1 for _ in out)
 
 
+def python_threads(count=40):
+    """Seconds for `count` optimizations of a 32-contact grasp from one
+    Python thread, then split over one Python thread per core: the GIL is
+    released during solves."""
+    import threading
+    sys.path.insert(0, os.path.join(ROOT, "build", "python"))
+    import grasplmi
+    rng = np.random.default_rng(4)
+    contacts = []
+    for _ in range(32):
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        contacts.append(grasplmi.Contact("point_friction", position=d, normal=-d, mu=0.5))
+    p = grasplmi.make_problem(contacts, wrench=[0, 0, 0.8, 0, 0, 0], force_bounds={"lower": -10, "upper": 10})
+    grasplmi.optimize(p, objective="min_normal")
+    t0 = time.perf_counter()
+    for _ in range(count):
+        grasplmi.optimize(p, objective="min_normal")
+    one = time.perf_counter() - t0
+    cores = os.cpu_count() or 1
+
+    def work():
+        for _ in range(count // cores):
+            grasplmi.optimize(p, objective="min_normal")
+
+    threads = [threading.Thread(target=work) for _ in range(cores)]
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return one, time.perf_counter() - t0, cores
+
+
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     build = args[0] if args else os.path.join(ROOT, "build")
@@ -162,6 +196,10 @@ def main():
       f"(parsing, solving and printing included): {n / one:,.0f} per second on one core (`--threads 1`), "
       f"{n / every:,.0f} per second on all {cores} cores ({one / every:.2f}x). Peak memory (max RSS): "
       f"{rss_short / 1024:.1f} MB for 2,000 lines, {rss_long_all / 1024:.1f} MB for 20,000.")
+    one, many, cores = python_threads()
+    w("")
+    w(f"Python threads (the GIL is released during solves): 40 min_normal solves of a random 32-contact grasp "
+      f"from one thread take {one * 1000:.0f} ms, split over {cores} threads {many * 1000:.0f} ms ({one / many:.2f}x).")
     text = "\n".join(out)
     print(text)
     if "--write-readme" in sys.argv:

@@ -4,7 +4,9 @@ set(PYTHON_EXECUTABLE ${GRASPLMI_PYTHON})  # Debian's python3, whatever comes fi
 find_package(pybind11 2.6 CONFIG REQUIRED)
 
 set(GRASPLMI_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/grasplmi)
-pybind11_add_module(grasplmi_python src/module.cpp)
+# NO_EXTRAS: no link-time optimization, which costs CI minutes and buys nothing
+# measurable for a layer this thin.
+pybind11_add_module(grasplmi_python NO_EXTRAS src/module.cpp)
 set_target_properties(grasplmi_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${GRASPLMI_PYTHON_DIR})
 target_link_libraries(grasplmi_python PRIVATE grasplmi)
 
