@@ -124,13 +124,14 @@ def python_threads(count=40):
 
 
 def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    build = args[0] if args else os.path.join(ROOT, "build")
-    min_time = sys.argv[sys.argv.index("--min-time") + 1] if "--min-time" in sys.argv else "0.3"
-    if "--min-time" in sys.argv:
-        args = [a for a in args if a != min_time]
-        build = args[0] if args else os.path.join(ROOT, "build")
-    med, errors, ctx = bench_medians(build, min_time)
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("build", nargs="?", default=os.path.join(ROOT, "build"), help="build folder (default: build)")
+    ap.add_argument("--min-time", default="0.3", help="Google Benchmark's minimum seconds per benchmark")
+    ap.add_argument("--write-readme", action="store_true", help="put the tables into README.md")
+    opts = ap.parse_args()
+    build = opts.build
+    med, errors, ctx = bench_medians(build, opts.min_time)
     out = []
     w = out.append
     cpu = ""
@@ -202,7 +203,7 @@ def main():
       f"from one thread take {one * 1000:.0f} ms, split over {cores} threads {many * 1000:.0f} ms ({one / many:.2f}x).")
     text = "\n".join(out)
     print(text)
-    if "--write-readme" in sys.argv:
+    if opts.write_readme:
         path = os.path.join(ROOT, "README.md")
         with open(path) as f:
             readme = f.read()
