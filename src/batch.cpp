@@ -1,6 +1,6 @@
-// Batches: a pool of workers over chunks of input, each worker with its own
-// problems and solver workspaces (nothing is shared but the chunk's slots),
-// output written in input order after each chunk.
+// Batches: a reader, a pool of workers, each with its own problems and solver
+// workspaces, and a writer that prints results in input order; they share
+// only a bounded window of lines in flight.
 #include "grasplmi/batch.hpp"
 
 #include <algorithm>
@@ -81,7 +81,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
   struct Slot {
     std::string text;
     std::string result;
-    bool claimed = false, done = false, bad = false;
+    bool done = false, bad = false;
   };
   // Lines in flight, oldest first; `first` is the input index of the front.
   std::deque<Slot> slots;
@@ -139,9 +139,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
         work_ready.wait(lock, [&] { return next_claim < first + slots.size() || eof; });
         if (next_claim >= first + slots.size()) return;  // eof and nothing left
         const size_t index = next_claim++;
-        Slot& slot = slots[index - first];  // deque references stay valid under push_back/pop_front of others
-        slot.claimed = true;
-        const std::string text = std::move(slot.text);
+        const std::string text = std::move(slots[index - first].text);
         lock.unlock();
         std::string result;
         const bool bad = solve_line(text, index + 1, result);

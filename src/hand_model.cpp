@@ -118,15 +118,22 @@ Vec3 to_eigen(const KDL::Vector& v) { return Vec3(v.x(), v.y(), v.z()); }
 }  // namespace
 
 struct HandModel::Impl {
+  /// A moving joint and its URDF limits.
+  struct JointInfo {
+    std::string name;
+    double effort, lower, upper;
+  };
+
   std::string name;
   std::string root;
   std::vector<std::string> joints;
   std::map<std::string, int> joint_index;
   VecX effort, lower, upper;
   KDL::Tree tree;
+  std::vector<int> ours_of_kdl;  // KDL numbers joints by its own walk: KDL index -> ours
 
   void add_children(const urdf::ModelInterface& model, const urdf::LinkConstSharedPtr& link,
-                    std::vector<double>& effort_v, std::vector<double>& lower_v, std::vector<double>& upper_v) {
+                    std::vector<JointInfo>& moving) {
     for (const urdf::JointSharedPtr& j : link->child_joints) {
       const KDL::Frame parent_to_joint = to_kdl(j->parent_to_joint_origin_transform);
       const KDL::Vector axis = parent_to_joint.M * to_kdl(j->axis);
@@ -145,66 +152,48 @@ struct HandModel::Impl {
       if (!child) throw HandModelError("joint \"" + j->name + "\": child link \"" + j->child_link_name + "\" not found");
       tree.addSegment(KDL::Segment(child->name, kj, parent_to_joint, to_kdl(child->inertial)), link->name);
       if (j->type != urdf::Joint::FIXED) {
-        joint_index[j->name] = static_cast<int>(joints.size());
-        joints.push_back(j->name);
-        const bool limited = j->limits && j->type != urdf::Joint::CONTINUOUS;
-        effort_v.push_back(j->limits && j->limits->effort > 0 ? j->limits->effort : kInf);
-        lower_v.push_back(limited && j->limits->lower < j->limits->upper ? j->limits->lower : -kInf);
-        upper_v.push_back(limited && j->limits->lower < j->limits->upper ? j->limits->upper : kInf);
+        const bool limited = j->limits && j->type != urdf::Joint::CONTINUOUS && j->limits->lower < j->limits->upper;
+        moving.push_back({j->name, j->limits && j->limits->effort > 0 ? j->limits->effort : kInf,
+                          limited ? j->limits->lower : -kInf, limited ? j->limits->upper : kInf});
       }
-      add_children(model, child, effort_v, lower_v, upper_v);
+      add_children(model, child, moving);
     }
   }
 
-  /// urdfdom hands children over sorted by name (joint_12 before joint_4);
-  /// users expect the joints in the order the file declares them.
-  void sort_joints_as_in_file(const std::string& xml, std::vector<double>& effort_v, std::vector<double>& lower_v,
-                              std::vector<double>& upper_v) {
+  /// Joints in the order the file declares them (urdfdom hands children
+  /// over sorted by name, joint_12 before joint_4), then the KDL mapping.
+  void index_joints(const std::string& xml, std::vector<JointInfo> moving) {
     std::map<std::string, size_t> file_rank;
-    for (const std::string& name : joint_tag_names(xml)) file_rank.emplace(name, file_rank.size());
-    std::vector<size_t> order(joints.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    const auto rank = [&](size_t i) {
-      const auto r = file_rank.find(joints[i]);
-      return r == file_rank.end() ? file_rank.size() + i : r->second;  // unmatched: keep the tree's order, last
+    for (const std::string& n : joint_tag_names(xml)) file_rank.emplace(n, file_rank.size());
+    const auto rank = [&](const JointInfo& j) {
+      const auto r = file_rank.find(j.name);
+      return r == file_rank.end() ? file_rank.size() : r->second;  // unmatched: last, in the tree's order
     };
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return rank(a) < rank(b); });
-    std::vector<std::string> names;
-    std::vector<double> e, lo, up;
-    for (size_t i : order) {
-      names.push_back(joints[i]);
-      e.push_back(effort_v[i]);
-      lo.push_back(lower_v[i]);
-      up.push_back(upper_v[i]);
+    std::stable_sort(moving.begin(), moving.end(), [&](const JointInfo& a, const JointInfo& b) { return rank(a) < rank(b); });
+    const Eigen::Index n = static_cast<Eigen::Index>(moving.size());
+    effort.resize(n);
+    lower.resize(n);
+    upper.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      joints.push_back(moving[i].name);
+      joint_index[moving[i].name] = static_cast<int>(i);
+      effort[i] = moving[i].effort;
+      lower[i] = moving[i].lower;
+      upper[i] = moving[i].upper;
     }
-    joints = names;
-    effort_v = e;
-    lower_v = lo;
-    upper_v = up;
-    for (size_t i = 0; i < joints.size(); ++i) joint_index[joints[i]] = static_cast<int>(i);
+    ours_of_kdl.assign(tree.getNrOfJoints(), 0);
+    for (const auto& [segment_name, element] : tree.getSegments()) {
+      const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
+      if (j.getType() != KDL::Joint::Fixed) ours_of_kdl[GetTreeElementQNr(element)] = joint_index.at(j.getName());
+    }
   }
 
-  /// KDL numbers joints by its own walk of the tree; ours follow the file.
   KDL::JntArray to_kdl_joints(const VecX& q) const {
     if (q.size() != static_cast<Eigen::Index>(joints.size()))
       throw HandModelError("expected " + std::to_string(joints.size()) + " joint positions, got " + std::to_string(q.size()));
     KDL::JntArray out(tree.getNrOfJoints());
-    for (const auto& [segment_name, element] : tree.getSegments()) {
-      const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
-      if (j.getType() == KDL::Joint::Fixed) continue;
-      out(GetTreeElementQNr(element)) = q[joint_index.at(j.getName())];
-    }
+    for (size_t c = 0; c < ours_of_kdl.size(); ++c) out(c) = q[ours_of_kdl[c]];
     return out;
-  }
-
-  /// Column `kdl` of a KDL joint-space quantity is our column `order[kdl]`.
-  std::vector<int> kdl_to_ours() const {
-    std::vector<int> order(tree.getNrOfJoints(), 0);
-    for (const auto& [segment_name, element] : tree.getSegments()) {
-      const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
-      if (j.getType() != KDL::Joint::Fixed) order[GetTreeElementQNr(element)] = joint_index.at(j.getName());
-    }
-    return order;
   }
 
   void require_link(const std::string& link) const {
@@ -222,12 +211,9 @@ HandModel HandModel::from_urdf_string(const std::string& xml) {
   impl->name = model->getName();
   impl->root = root->name;
   impl->tree = KDL::Tree(root->name);
-  std::vector<double> effort, lower, upper;
-  impl->add_children(*model, root, effort, lower, upper);
-  impl->sort_joints_as_in_file(xml, effort, lower, upper);
-  impl->effort = Eigen::Map<VecX>(effort.data(), static_cast<Eigen::Index>(effort.size()));
-  impl->lower = Eigen::Map<VecX>(lower.data(), static_cast<Eigen::Index>(lower.size()));
-  impl->upper = Eigen::Map<VecX>(upper.data(), static_cast<Eigen::Index>(upper.size()));
+  std::vector<Impl::JointInfo> moving;
+  impl->add_children(*model, root, moving);
+  impl->index_joints(xml, std::move(moving));
   HandModel out;
   out.impl_ = std::move(impl);
   return out;
@@ -285,9 +271,8 @@ MatX HandModel::point_jacobian(const std::string& link, const Vec3& point, const
   // KDL's reference point is the link frame's origin; move it to the point.
   const Pose pose = link_pose(link, q);
   jac.changeRefPoint(KDL::Vector(point.x() - pose.position.x(), point.y() - pose.position.y(), point.z() - pose.position.z()));
-  const std::vector<int> order = impl_->kdl_to_ours();
   for (unsigned c = 0; c < jac.columns(); ++c)
-    for (int r = 0; r < 6; ++r) J(r, order[c]) = jac(r, c);
+    for (int r = 0; r < 6; ++r) J(r, impl_->ours_of_kdl[c]) = jac(r, c);
   return J;
 }
 
@@ -298,14 +283,12 @@ VecX HandModel::gravity_torques(const VecX& q, const Vec3& gravity) const {
   const KDL::WrenchMap no_wrenches;
   if (rne.CartToJnt(impl_->to_kdl_joints(q), zero, zero, no_wrenches, torques) < 0)
     throw HandModelError("inverse dynamics failed");
-  const std::vector<int> order = impl_->kdl_to_ours();
   VecX out = VecX::Zero(joints());
-  for (unsigned c = 0; c < nj; ++c) out[order[c]] = torques(c);
+  for (unsigned c = 0; c < nj; ++c) out[impl_->ours_of_kdl[c]] = torques(c);
   return out;
 }
 
-Hand hand_from_model(const HandModel& model, const HandPlacement& placement, const std::vector<Contact>& contacts,
-                     const std::vector<std::string>& contact_links) {
+Hand hand_from_model(const HandModel& model, const HandPlacement& placement, const std::vector<Contact>& contacts) {
   const int n = model.joints();
   const int m = total_wrench_size(contacts);
   Hand hand;
@@ -313,12 +296,10 @@ Hand hand_from_model(const HandModel& model, const HandPlacement& placement, con
   hand.jacobian = MatX::Zero(m, n);
   const Pose object_to_root = placement.base_pose.inverse();
   int row = 0;
-  for (size_t i = 0; i < contacts.size(); ++i) {
-    const Contact& c = contacts[i];
+  for (const Contact& c : contacts) {
     const int mi = c.size();
-    if (i < contact_links.size() && !contact_links[i].empty()) {
-      if (!model.has_link(contact_links[i])) throw HandModelError("unknown link \"" + contact_links[i] + "\"");
-      const MatX J_root = model.point_jacobian(contact_links[i], object_to_root * c.position, placement.joint_positions);
+    if (!c.link.empty()) {  // point_jacobian refuses an unknown link
+      const MatX J_root = model.point_jacobian(c.link, object_to_root * c.position, placement.joint_positions);
       // Root-frame velocities to the contact frame: R_i' R_base (object frame to contact frame).
       const Mat3 to_contact = c.frame.rotation().transpose() * placement.base_pose.rotation;
       MatX J_contact(6, n);

@@ -292,10 +292,8 @@ Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& cont
   }
   if (jh.contains("gravity")) place.gravity = rd.vec3(jh["gravity"], "hand.gravity");
 
-  std::vector<std::string> links;
   bool any_link = false;
   for (size_t i = 0; i < contacts.size(); ++i) {
-    links.push_back(contacts[i].link);
     if (contacts[i].link.empty()) continue;
     any_link = true;
     if (!model->has_link(contacts[i].link))
@@ -303,7 +301,7 @@ Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& cont
   }
   if (!any_link) rd.warn("hand: no contact names a link, so the hand carries no contact force (J_h = 0)");
 
-  Hand h = hand_from_model(*model, place, contacts, links);
+  Hand h = hand_from_model(*model, place, contacts);
   if (jh.contains("tau_min")) h.tau_min = rd.scalar_or_vector(jh["tau_min"], "hand.tau_min", n, -kInf);
   if (jh.contains("tau_max")) h.tau_max = rd.scalar_or_vector(jh["tau_max"], "hand.tau_max", n, kInf);
   h.tau_ext += read_tau_ext(rd, jh, n);

@@ -110,9 +110,11 @@ TEST(HandModel, PlanarFingerHandJacobianInTheContactFrame) {
   c.mu = 0.5;
   c.position = place.base_pose * hand.link_pose("tip", q).position;
   c.frame = frame_from_normal(Vec3(-1, 0, 0));
+  c.link = "tip";
   Contact off_hand = c;  // a contact on something else than the hand
   off_hand.model = ContactModel::frictionless;
-  const Hand h = hand_from_model(hand, place, {c, off_hand}, {"tip", ""});
+  off_hand.link.clear();
+  const Hand h = hand_from_model(hand, place, {c, off_hand});
   ASSERT_EQ(h.jacobian.rows(), 4);
   ASSERT_EQ(h.jacobian.cols(), 2);
   const MatX Jv_root = hand.point_jacobian("tip", hand.link_pose("tip", q).position, q).topRows<3>();
