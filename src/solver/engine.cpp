@@ -33,6 +33,7 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
   blocks_.clear();
   blocks_.resize(blocks.size());
   nu_ = 0;
+  flat_size_ = 0;
   for (size_t j = 0; j < blocks.size(); ++j) {
     const Block& in = blocks[j];
     BlockWork& bw = blocks_[j];
@@ -55,6 +56,8 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
     bw.Hinv.resize(bw.dim, bw.dim);
     bw.llt.compute(MatX::Identity(bw.dim, bw.dim));  // sizes it (and sets its state)
     if (!in.in_log_det) nu_ += in.size;
+    bw.flat = flat_size_;
+    flat_size_ += bw.dim;
   }
   classify();
   grad_.resize(p_);
@@ -232,12 +235,6 @@ double Engine::merit(double alpha, double mu) {
 
 bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
   grad_ = c_;
-  for (auto& g : groups_) {
-    g.H.setZero();
-    g.B.setZero();
-  }
-  C_.setZero();
-
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
     const int nv = static_cast<int>(bw.vars.size());
@@ -251,6 +248,42 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
       bw.cone.derivatives(bw.w, bw.g, bw.H);
       for (int a = 0; a < nv; ++a) grad_[bw.vars[a]] += rho * bw.coef.col(a).dot(bw.g);
     }
+  }
+  if (!factor(mu)) return false;
+  resid_.noalias() = b_ - A_ * y;
+  rhs_v_ = -grad_;
+  if (!solve(rhs_v_, resid_, dy_, y_eq_, mu)) return false;
+  y_eq_ = -y_eq_;
+
+  lambda2_ = 0;
+  for (auto& bw : blocks_) {
+    const double rho = bw.in_log_det ? bw.weight : mu;
+    if (bw.dim == 1) {
+      double d = 0;
+      const double* c = bw.coef.data();
+      for (size_t a = 0; a < bw.vars.size(); ++a) d += dy_[bw.vars[a]] * c[a];
+      bw.d[0] = d;
+      lambda2_ += rho * bw.H(0, 0) * d * d;
+      continue;
+    }
+    bw.d.setZero();
+    for (size_t a = 0; a < bw.vars.size(); ++a) bw.d.noalias() += dy_[bw.vars[a]] * bw.coef.col(a);
+    bw.s.noalias() = bw.H.lazyProduct(bw.d);  // scratch: H d
+    lambda2_ += rho * bw.d.dot(bw.s);
+  }
+  return true;
+}
+
+bool Engine::factor(double mu) {
+  for (auto& g : groups_) {
+    g.H.setZero();
+    g.B.setZero();
+  }
+  C_.setZero();
+
+  for (auto& bw : blocks_) {
+    const double rho = bw.in_log_det ? bw.weight : mu;
+    const int nv = static_cast<int>(bw.vars.size());
     if (bw.cls == BlockWork::wide) {
       // Auxiliary rows sigma = rho H U' dy; -(rho H)^-1 on their diagonal.
       bw.llt.compute(bw.H);
@@ -307,7 +340,6 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
       C_.block(nG_, gi, me_, 1) = A_.col(v);
     }
   }
-  resid_.noalias() = b_ - A_ * y;
 
   // A tiny proximal term keeps directions that no block sees (w constant)
   // solvable: along them the step becomes long and the objective decides.
@@ -320,8 +352,8 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
   for (auto& g : groups_) {
     g.llt.compute(g.H);
     // Near the boundary a group's Hessian can lose definiteness to rounding;
-    // a diagonal shift restores it, and the refinement below solves against
-    // the unshifted system.
+    // a diagonal shift restores it, and the refinement in solve() works
+    // against the unshifted system.
     for (double shift = 1e-14; g.llt.info() != Eigen::Success && shift < 1e-4; shift *= 100) {
       g.H.diagonal().array() += shift * g.H.diagonal().cwiseAbs().maxCoeff();
       g.llt.compute(g.H);
@@ -334,42 +366,54 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
     }
   }
   if (nc_ > 0) lu_.compute(S_);
+  return true;
+}
 
-  rhs_v_ = -grad_;
+bool Engine::solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, double mu) {
+  rhs_v_ = rv;
   rhs_c_.setZero();
-  rhs_c_.segment(nG_, me_) = resid_;
-  solve_factored(rhs_v_, rhs_c_, dy_, sol_);
+  rhs_c_.segment(nG_, me_) = r_eq;
+  solve_factored(rhs_v_, rhs_c_, dy, sol_);
   // Iterative refinement: near the boundary H spans many orders of magnitude
   // and one eliminated solve loses digits; two corrections recover them.
   const double rhs_size = inf_norm(rhs_v_) + inf_norm(rhs_c_);
   for (int pass = 0; pass < 2; ++pass) {
-    kkt_residual(dy_, sol_, mu);
+    kkt_residual(dy, sol_, mu);
     if (!(inf_norm(res_v_) + inf_norm(res_c_) > 1e-13 * rhs_size)) break;
     solve_factored(res_v_, res_c_, ddy_, dsol_);
-    dy_ += ddy_;
+    dy += ddy_;
     sol_ += dsol_;
   }
-  if (!sol_.allFinite()) return false;
-  y_eq_ = -sol_.segment(nG_, me_);
-  if (!dy_.allFinite()) return false;
+  sol_eq = sol_.segment(nG_, me_);
+  return sol_.allFinite() && dy.allFinite();
+}
 
-  lambda2_ = 0;
-  for (auto& bw : blocks_) {
-    const double rho = bw.in_log_det ? bw.weight : mu;
+void Engine::map_blocks(const VecX& y, VecX& out) const {
+  for (const auto& bw : blocks_) {
+    auto o = out.segment(bw.flat, bw.dim);
     if (bw.dim == 1) {
-      double d = 0;
+      double v = 0;
       const double* c = bw.coef.data();
-      for (size_t a = 0; a < bw.vars.size(); ++a) d += dy_[bw.vars[a]] * c[a];
-      bw.d[0] = d;
-      lambda2_ += rho * bw.H(0, 0) * d * d;
+      for (size_t a = 0; a < bw.vars.size(); ++a) v += y[bw.vars[a]] * c[a];
+      o[0] = v;
       continue;
     }
-    bw.d.setZero();
-    for (size_t a = 0; a < bw.vars.size(); ++a) bw.d.noalias() += dy_[bw.vars[a]] * bw.coef.col(a);
-    bw.s.noalias() = bw.H.lazyProduct(bw.d);  // scratch: H d
-    lambda2_ += rho * bw.d.dot(bw.s);
+    o.setZero();
+    for (size_t a = 0; a < bw.vars.size(); ++a) o.noalias() += y[bw.vars[a]] * bw.coef.col(a);
   }
-  return true;
+}
+
+void Engine::map_blocks_transpose(const VecX& s, VecX& out) const {
+  out.setZero();
+  for (const auto& bw : blocks_) {
+    const auto sj = s.segment(bw.flat, bw.dim);
+    if (bw.dim == 1) {
+      const double* c = bw.coef.data();
+      for (size_t a = 0; a < bw.vars.size(); ++a) out[bw.vars[a]] += c[a] * sj[0];
+      continue;
+    }
+    for (size_t a = 0; a < bw.vars.size(); ++a) out[bw.vars[a]] += bw.coef.col(a).dot(sj);
+  }
 }
 
 double Engine::max_step() {

@@ -24,6 +24,7 @@ struct BlockWork {
   enum Class { local, wide, global_only } cls = local;
   int group = -1;
   int aux = -1;  // wide: start of its rows in the coupling vector
+  int flat = 0;  // start of its w in the concatenation of all blocks' vectors
   // per-iteration values
   VecX w, d, g, s, wt;
   MatX H, Hc, K, Hinv;
@@ -62,6 +63,19 @@ class Engine {
   /// Newton step at the last evaluated y (w_j must be interior). Returns
   /// false when the KKT system is singular. Fills dy, nu and the d_j.
   bool newton(const Eigen::Ref<const VecX>& y, double mu);
+  /// Assembles and factors K = [sum_j rho_j U_j' H_j U_j, A'; A, 0] from the
+  /// H_j already in the blocks (rho_j: the log-det weight, or mu).
+  bool factor(double mu);
+  /// Solves K [dy; sol_eq] = [rv; r_eq] with the last factorization, refined
+  /// against the unshifted K; false when the result is not finite.
+  bool solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, double mu);
+  /// out (concatenated block vectors) = the blocks' linear parts at y.
+  void map_blocks(const VecX& y, VecX& out) const;
+  /// out (p) = sum_j U_j' s_j, the adjoint of map_blocks.
+  void map_blocks_transpose(const VecX& s, VecX& out) const;
+  /// Length of the concatenated block vectors.
+  int flat_size() const { return flat_size_; }
+  const std::vector<BlockWork>& blocks() const { return blocks_; }
   /// Newton decrement squared of the last step.
   double decrement() const { return lambda2_; }
   /// The largest step keeping every block in its closed cone.
@@ -82,7 +96,7 @@ class Engine {
   void solve_factored(const VecX& rv, const VecX& rc, VecX& dy, VecX& sol);
   /// res_v_, res_c_ = rhs - K [dy; sol].
   void kkt_residual(const VecX& dy, const VecX& sol, double mu);
-  int p_ = 0, me_ = 0, nG_ = 0, nc_ = 0;
+  int p_ = 0, me_ = 0, nG_ = 0, nc_ = 0, flat_size_ = 0;
   double nu_ = 0;
   VecX c_, b_;
   MatX A_;
