@@ -43,6 +43,8 @@ add_library(grasplmi
   src/batch.cpp
   src/trajectory.cpp
   src/solver/cones.cpp
+  src/solver/cone_scaling.cpp
+  src/solver/primal_dual.cpp
   src/solver/engine.cpp
   src/solver/solver.cpp
 )

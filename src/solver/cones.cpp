@@ -29,11 +29,16 @@ void Cone::reset(ConeKind kind, int q) {
   q_ = q;
   dim_ = cone_dim(kind, q);
   sdp_.reset();
+  lambda_ = VecX::Zero(dim_);
+  wbar_ = VecX::Zero(dim_);
   if (kind_ == ConeKind::semidefinite) {
     sdp_ = std::make_unique<Scratch>();
     sdp_->W.resize(q, q);
     sdp_->Winv.resize(q, q);
     sdp_->D.resize(q, q);
+    for (MatX* m : {&sdp_->R, &sdp_->Rinv, &sdp_->P, &sdp_->L, &sdp_->T1, &sdp_->T2}) m->setZero(q, q);
+    sdp_->lam.setZero(q);
+    sdp_->eigv.compute(MatX::Identity(q, q), Eigen::ComputeEigenvectors);
     // Computing once on the identity sizes the decompositions' storage (and
     // initializes their state, which their sizing constructors leave unset).
     sdp_->llt.compute(MatX::Identity(q, q));

@@ -45,6 +45,7 @@ class Engine {
 
   int num_variables() const { return p_; }
   int num_blocks() const { return static_cast<int>(blocks_.size()); }
+  int num_equalities() const { return me_; }
   /// Sum of the matrix sizes of the blocks outside L (barrier parameter).
   double barrier_parameter() const { return nu_; }
   bool has_barrier_blocks() const { return nu_ > 0; }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine.hpp"
+#include "primal_dual.hpp"
 
 namespace grasplmi::solver {
 
@@ -34,6 +35,15 @@ std::string_view to_string(Status status) {
   return "unknown";
 }
 
+std::string_view to_string(Method method) {
+  switch (method) {
+    case Method::automatic: return "automatic";
+    case Method::primal_dual: return "primal_dual";
+    case Method::barrier: return "barrier";
+  }
+  return "unknown";
+}
+
 void Settings::validate() const {
   auto bad = [](const std::string& field, const std::string& what) {
     throw std::invalid_argument("solver settings: " + field + " " + what);
@@ -41,6 +51,7 @@ void Settings::validate() const {
   if (!(abstol >= 0) || !std::isfinite(abstol)) bad("abstol", "must be a finite number >= 0");
   if (!(reltol >= 0) || !std::isfinite(reltol)) bad("reltol", "must be a finite number >= 0");
   if (abstol == 0 && reltol == 0) bad("abstol/reltol", "cannot both be 0");
+  if (!(feastol > 0) || !(feastol < 1)) bad("feastol", "must be a number in (0, 1)");
   if (max_iterations < 1) bad("max_iterations", "must be >= 1");
   if (!(mu_factor > 1) || !std::isfinite(mu_factor)) bad("mu_factor", "must be > 1");
 }
@@ -51,6 +62,8 @@ struct Solver::Impl {
   Result result;
   Callback callback;
   detail::Engine main, phase1;
+  detail::PrimalDual pd_main, pd_phase1;
+  bool has_log_det = false;
   // Equality rows reduced to an orthonormal basis of A's row space:
   // A_r = V_r', b_r = S_r^-1 U_r' b; multipliers map back by U_r S_r^-1.
   MatX eq_map;      // me x r
@@ -114,6 +127,37 @@ struct Solver::Impl {
     MatX A1 = MatX::Zero(Ar.rows(), p + 1);
     A1.leftCols(p) = Ar;
     phase1.setup(p + 1, c1, A1, br, phase1_blocks());
+    pd_main.setup(main);
+    pd_phase1.setup(phase1);
+    // (Impl lives behind a pointer that moves of Solver swap: this stays valid.)
+    pd_main.observe = [this](const VecX& x, double obj, double gap, double mu) {
+      notify(result.info.iterations, false, x, 0.0, obj, gap, mu);
+    };
+    pd_phase1.observe = [this](const VecX& x, double obj, double gap, double mu) {
+      notify(result.info.iterations, true, x, x[p], obj, gap, mu);
+    };
+    has_log_det = false;
+    for (const auto& b : problem.blocks) has_log_det = has_log_det || b.in_log_det;
+  }
+
+  /// Runs the primal-dual method on one engine, reporting each iterate.
+  detail::PrimalDual::Outcome primal_dual(detail::Engine& E, detail::PrimalDual& pd, bool ph1) {
+    const int before = result.info.iterations;
+    const auto o = pd.solve(E, settings, result.info.iterations);
+    if (ph1) result.info.phase1_iterations += result.info.iterations - before;
+    return o;
+  }
+
+  void copy_duals(const detail::Engine& E, const detail::PrimalDual& pd, std::vector<VecX>& s, VecX& y_eq) {
+    for (size_t j = 0; j < s.size(); ++j) {
+      const auto& bw = E.blocks()[j];
+      s[j] = pd.z().segment(bw.flat, bw.dim);
+    }
+    if (eq_map.cols() > 0) {
+      y_eq.noalias() = eq_map * pd.y_eq();
+    } else {
+      y_eq.setZero();
+    }
   }
 
   void validate_problem() const {
@@ -387,6 +431,50 @@ struct Solver::Impl {
     } else {
       y.noalias() = Ar.transpose() * br;
     }
+    using PD = detail::PrimalDual::Outcome;
+    const bool pd_allowed = settings.method != Method::barrier;
+    if (pd_allowed && settings.margin_only) {
+      const PD o = primal_dual(phase1, pd_phase1, true);
+      const VecX& x = pd_phase1.x();
+      if (o == PD::unbounded) {
+        result.ray = x.head(p);
+        if (result.ray.norm() > 0) result.ray /= result.ray.norm();
+        info.margin_unbounded = true;
+        info.margin = kInf;
+        return finish(Status::unbounded);
+      }
+      result.y = x.head(p);
+      info.margin = -x[p];
+      if (o == PD::infeasible) return finish(Status::numerical_error);  // t free: cannot happen
+      info.primal_objective = pd_phase1.primal_objective();
+      info.dual_objective = pd_phase1.dual_objective();
+      info.gap = pd_phase1.gap();
+      copy_duals(phase1, pd_phase1, result.s, result.y_eq);
+      if (o == PD::optimal) {
+        if (info.dual_objective > infeasibility_tolerance(x[p]))
+          copy_duals(phase1, pd_phase1, result.certificate.s, result.certificate.y_eq);
+        return finish(Status::optimal);
+      }
+      return finish(o == PD::max_iterations ? Status::max_iterations : Status::numerical_error);
+    }
+    if (pd_allowed && !has_log_det && (!start || settings.method == Method::primal_dual)) {
+      const PD o = primal_dual(main, pd_main, false);
+      switch (o) {
+        case PD::infeasible:
+          copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
+          return finish(Status::infeasible);
+        case PD::unbounded: result.ray = pd_main.x(); return finish(Status::unbounded);
+        default: break;
+      }
+      result.y = pd_main.x();
+      info.primal_objective = pd_main.primal_objective();
+      info.dual_objective = pd_main.dual_objective();
+      info.gap = pd_main.gap();
+      copy_duals(main, pd_main, result.s, result.y_eq);
+      if (o == PD::optimal) return finish(Status::optimal);
+      return finish(o == PD::max_iterations ? Status::max_iterations : Status::numerical_error);
+    }
+
     double margin = main.evaluate(y);
     double gap = kInf, primal = 0;
 

@@ -12,6 +12,15 @@
 /// - semidefinite: `w` is a q x q symmetric matrix stored column-major
 ///   (`dim = q*q`); `phi = -log det W`.
 ///
+/// For the primal-dual method each cone also owns its Nesterov-Todd scaling
+/// (Clarabel's split): from a primal point `s` and a dual point `z`, both
+/// interior, the scaling `W` with `W z = W^-T s = lambda`; products with `W`,
+/// `W^T` and `W^-T`; the Hessian `(W^T W)^-1` of the reduced Newton system;
+/// and the Jordan product `x o y` and division `lambda \ y` of its algebra
+/// (nonnegative: `x y`; second-order cone: `[x'y; x0 y1 + y0 x1]`;
+/// semidefinite: `(X Y + Y X) / 2`). The arrow block is the second-order
+/// cone, of degree 2 in this method.
+///
 /// Nothing here knows of grasps.
 
 #include <Eigen/Core>
@@ -54,12 +63,41 @@ class Cone {
   /// Whether `w` is in the closed cone, with slack `tol` on the margin.
   bool contains(const Eigen::Ref<const VecX>& w, double tol) { return margin(w) >= -tol; }
 
+  /// Degree of the cone in the primal-dual method (`s'z / degree` is its
+  /// share of the complementarity measure mu).
+  int degree() const;
+  /// Computes the Nesterov-Todd scaling at interior `s` (primal) and `z`
+  /// (dual); false if either is not interior.
+  bool nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const VecX>& z);
+  /// The scaled point `lambda = W z = W^-T s` of the last nt_scaling.
+  const VecX& lambda() const { return lambda_; }
+  /// `out = W v`, `out = W^T v`, `out = W^-T v` (out must not alias v).
+  void mul_w(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out);
+  void mul_wt(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out);
+  void mul_w_inv_t(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out);
+  /// `(W^T W)^-1`, the block's matrix in the reduced Newton system.
+  void nt_hessian(Eigen::Ref<MatX> H) const;
+  /// Jordan product `out = x o y` (out must not alias x or y).
+  void jordan_product(const Eigen::Ref<const VecX>& x, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> out);
+  /// `out` solving `lambda o out = y` (out must not alias y).
+  void lambda_divide(const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> out) const;
+
  private:
+  /// A cone of one entry: nonnegative, or the arrow of size 1.
+  bool scalar() const { return dim_ == 1; }
   ConeKind kind_ = ConeKind::nonnegative;
   int q_ = 1, dim_ = 1;
+  // Nesterov-Todd scaling: lambda; nonnegative: W = w_; second-order cone:
+  // W = eta_ [w0, w1'; w1, I + w1 w1' / (1 + w0)] with wbar_ = [w0; w1]
+  // (wbar' J wbar = 1); semidefinite: W(Z) = R' Z R (in the scratch).
+  VecX lambda_, wbar_;
+  double w_ = 1, eta_ = 1;
   // Scratch of the semidefinite case only, sized by reset().
   struct Scratch {
     MatX W, Winv, D;
+    MatX R, Rinv, P, L, T1, T2;  // NT scaling: R, R^-1, P = R^-T R^-1
+    Eigen::VectorXd lam;
+    Eigen::SelfAdjointEigenSolver<MatX> eigv;  // with eigenvectors
     Eigen::LLT<MatX> llt;
     Eigen::SelfAdjointEigenSolver<MatX> eig;
   };

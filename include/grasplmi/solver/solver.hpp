@@ -50,11 +50,27 @@ struct Problem {
   std::vector<Block> blocks;
 };
 
+/// Which interior-point method solves a problem.
+enum class Method {
+  /// primal-dual for problems without log-det terms solved from scratch;
+  /// the barrier method for log-det problems and warm starts
+  automatic,
+  /// homogeneous self-dual embedding, Nesterov-Todd scaling, Mehrotra steps
+  /// (log-det problems fall back to the barrier method)
+  primal_dual,
+  /// the primal barrier method with Phase I (section IV.D, Remark 4)
+  barrier,
+};
+std::string_view to_string(Method method);
+
 /// Solver settings, each with its default. `validate()` throws
 /// std::invalid_argument naming a bad field.
 struct Settings {
   double abstol = 1e-9;        ///< stop when the certified gap <= abstol
   double reltol = 1e-9;        ///< ... or gap <= reltol * |objective|
+  /// primal-dual method: relative residuals of the equations at most this
+  double feastol = 1e-9;
+  Method method = Method::automatic;
   int max_iterations = 500;    ///< Newton steps, Phase I included
   double mu_factor = 30.0;     ///< barrier reduction per centering
   /// Centered enough to reduce mu when the Newton decrement of F_mu / mu is

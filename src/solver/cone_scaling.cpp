@@ -1,0 +1,174 @@
+// Nesterov-Todd scalings of the solver's cones, for the primal-dual method
+// (cones.hpp). Formulas: Vandenberghe, "The CVXOPT linear and quadratic cone
+// program solvers" (2010), sections on the second-order and semidefinite
+// cones; the semidefinite scaling is computed from one Cholesky factor and
+// one symmetric eigendecomposition.
+#include <cmath>
+
+#include "grasplmi/solver/cones.hpp"
+
+namespace grasplmi::solver {
+
+namespace {
+using CMap = Eigen::Map<const MatX>;
+using Map = Eigen::Map<MatX>;
+}  // namespace
+
+int Cone::degree() const {
+  if (scalar()) return 1;
+  return kind_ == ConeKind::arrow ? 2 : q_;
+}
+
+bool Cone::nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const VecX>& z) {
+  if (scalar()) {
+    if (!(s[0] > 0) || !(z[0] > 0)) return false;
+    w_ = std::sqrt(s[0] / z[0]);
+    lambda_[0] = std::sqrt(s[0] * z[0]);
+    return true;
+  }
+  if (kind_ == ConeKind::arrow) {
+    const int n = q_ - 1;
+    const double sn = s.tail(n).norm(), zn = z.tail(n).norm();
+    if (!(s[0] - sn > 0) || !(z[0] - zn > 0)) return false;
+    // sqrt of the hyperbolic norms s'Js, z'Js, factored to keep digits.
+    const double ss = std::sqrt((s[0] - sn) * (s[0] + sn));
+    const double zs = std::sqrt((z[0] - zn) * (z[0] + zn));
+    const double cosh_like = s.dot(z) / (ss * zs);  // sbar' zbar >= 1
+    const double gamma = std::sqrt(0.5 * (1.0 + cosh_like));
+    wbar_.tail(n) = (s.tail(n) / ss - z.tail(n) / zs) / (2 * gamma);
+    // wbar' J wbar = 1 exactly: w0 from w1 rather than from its formula.
+    wbar_[0] = std::sqrt(1.0 + wbar_.tail(n).squaredNorm());
+    eta_ = std::sqrt(ss / zs);
+    mul_w(z, lambda_);
+    return true;
+  }
+  auto& X = *sdp_;
+  const int q = q_;
+  X.llt.compute(CMap(z.data(), q, q));
+  if (X.llt.info() != Eigen::Success) return false;
+  X.L = X.llt.matrixL();
+  X.T1.noalias() = CMap(s.data(), q, q) * X.L;
+  X.T2.noalias() = X.L.transpose() * X.T1;  // L' S L = U Lambda^2 U'
+  X.eigv.compute(X.T2, Eigen::ComputeEigenvectors);
+  if (X.eigv.info() != Eigen::Success || !(X.eigv.eigenvalues()[0] > 0)) return false;
+  const auto& U = X.eigv.eigenvectors();
+  X.lam = X.eigv.eigenvalues().cwiseSqrt();
+  // R = S L U Lambda^-3/2, R^-1 = Lambda^-1/2 U' L': then R' Z R = R^-1 S R^-T = Lambda.
+  X.R.noalias() = X.T1 * U;
+  for (int j = 0; j < q; ++j) X.R.col(j) /= X.lam[j] * std::sqrt(X.lam[j]);
+  X.Rinv.noalias() = U.transpose() * X.L.transpose();
+  for (int i = 0; i < q; ++i) X.Rinv.row(i) /= std::sqrt(X.lam[i]);
+  X.P.noalias() = X.Rinv.transpose() * X.Rinv;
+  lambda_.setZero();
+  for (int i = 0; i < q; ++i) lambda_[i * q + i] = X.lam[i];
+  return true;
+}
+
+void Cone::mul_w(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
+  if (scalar()) {
+    out[0] = w_ * v[0];
+    return;
+  }
+  if (kind_ == ConeKind::arrow) {
+    const int n = q_ - 1;
+    const double w0 = wbar_[0];
+    const double dot = wbar_.tail(n).dot(v.tail(n));
+    out[0] = eta_ * (w0 * v[0] + dot);
+    out.tail(n) = eta_ * (v.tail(n) + (dot / (1.0 + w0) + v[0]) * wbar_.tail(n));
+    return;
+  }
+  auto& X = *sdp_;
+  X.T1.noalias() = CMap(v.data(), q_, q_) * X.R;
+  Map(out.data(), q_, q_).noalias() = X.R.transpose() * X.T1;
+}
+
+void Cone::mul_wt(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
+  if (kind_ != ConeKind::semidefinite) return mul_w(v, out);  // W is symmetric there
+  auto& X = *sdp_;
+  X.T1.noalias() = CMap(v.data(), q_, q_) * X.R.transpose();
+  Map(out.data(), q_, q_).noalias() = X.R * X.T1;
+}
+
+void Cone::mul_w_inv_t(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
+  if (scalar()) {
+    out[0] = v[0] / w_;
+    return;
+  }
+  if (kind_ == ConeKind::arrow) {
+    const int n = q_ - 1;
+    const double w0 = wbar_[0];
+    const double dot = wbar_.tail(n).dot(v.tail(n));
+    out[0] = (w0 * v[0] - dot) / eta_;
+    out.tail(n) = (v.tail(n) + (dot / (1.0 + w0) - v[0]) * wbar_.tail(n)) / eta_;
+    return;
+  }
+  auto& X = *sdp_;
+  X.T1.noalias() = CMap(v.data(), q_, q_) * X.Rinv.transpose();
+  Map(out.data(), q_, q_).noalias() = X.Rinv * X.T1;
+}
+
+void Cone::nt_hessian(Eigen::Ref<MatX> H) const {
+  if (scalar()) {
+    H(0, 0) = 1.0 / (w_ * w_);
+    return;
+  }
+  if (kind_ == ConeKind::arrow) {
+    // (W^T W)^-1 = W^-2 = (2 J w w' J - J) / eta^2.
+    const int n = q_ - 1;
+    const double k = 1.0 / (eta_ * eta_), w0 = wbar_[0];
+    const auto w1 = wbar_.tail(n);
+    H(0, 0) = k * (2 * w0 * w0 - 1);
+    H.block(1, 0, n, 1) = (-2 * k * w0) * w1;
+    H.block(0, 1, 1, n) = H.block(1, 0, n, 1).transpose();
+    H.bottomRightCorner(n, n).noalias() = (2 * k) * w1 * w1.transpose();
+    H.bottomRightCorner(n, n).diagonal().array() += k;
+    return;
+  }
+  // vec(P V P) = (P kron P) vec(V), P = R^-T R^-1.
+  const auto& P = sdp_->P;
+  const int q = q_;
+  for (int j = 0; j < q; ++j)
+    for (int i = 0; i < q; ++i)
+      for (int l = 0; l < q; ++l)
+        for (int k = 0; k < q; ++k) H(j * q + i, l * q + k) = P(i, k) * P(l, j);
+}
+
+void Cone::jordan_product(const Eigen::Ref<const VecX>& x, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> out) {
+  if (scalar()) {
+    out[0] = x[0] * y[0];
+    return;
+  }
+  if (kind_ == ConeKind::arrow) {
+    const int n = q_ - 1;
+    out[0] = x.dot(y);
+    out.tail(n) = x[0] * y.tail(n) + y[0] * x.tail(n);
+    return;
+  }
+  auto& X = *sdp_;
+  X.T1.noalias() = CMap(x.data(), q_, q_) * CMap(y.data(), q_, q_);
+  Map(out.data(), q_, q_) = 0.5 * (X.T1 + X.T1.transpose());
+}
+
+void Cone::lambda_divide(const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> out) const {
+  if (scalar()) {
+    out[0] = y[0] / lambda_[0];
+    return;
+  }
+  if (kind_ == ConeKind::arrow) {
+    // Arw(lambda) out = y, in closed form.
+    const int n = q_ - 1;
+    const double l0 = lambda_[0];
+    const auto l1 = lambda_.tail(n);
+    const double rho = (l0 - l1.norm()) * (l0 + l1.norm());
+    out[0] = (l0 * y[0] - l1.dot(y.tail(n))) / rho;
+    out.tail(n) = (y.tail(n) - out[0] * l1) / l0;
+    return;
+  }
+  // lambda is diagonal: (lambda X + X lambda) / 2 = Y entrywise.
+  const auto& lam = sdp_->lam;
+  const int q = q_;
+  for (int j = 0; j < q; ++j)
+    for (int i = 0; i < q; ++i) out[j * q + i] = 2.0 * y[j * q + i] / (lam[i] + lam[j]);
+}
+
+}  // namespace grasplmi::solver

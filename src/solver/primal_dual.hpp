@@ -1,0 +1,88 @@
+#pragma once
+// The primal-dual method for problems without log-det terms (LP, SOCP, SDP):
+// the homogeneous self-dual embedding of
+//
+//     minimize c'x  s.t.  A x = b,  s = h + U x in K        (U = coef, h = offset)
+//     maximize -b'y - h'z  s.t.  A'y - U'z + c = 0,  z in K
+//
+// solved by Mehrotra predictor-corrector steps in Nesterov-Todd scaling
+// (as ECOS and Clarabel do). It needs no feasible start, ends in one of
+// optimal / infeasible / unbounded with the matching certificate, and takes
+// 10-25 iterations where the barrier method takes 40-60. Each iteration
+// factors one KKT system with the Engine's block elimination (H_j = (W_j'
+// W_j)^-1 in place of the barrier Hessian) and solves it three times.
+// Private to the solver.
+
+#include <functional>
+
+#include "engine.hpp"
+
+namespace grasplmi::solver::detail {
+
+class PrimalDual {
+ public:
+  enum class Outcome { optimal, infeasible, unbounded, max_iterations, numerical_error };
+  /// Called after each iteration with (x / tau, objective, gap, mu).
+  using Observer = std::function<void(const VecX& x, double objective, double gap, double mu)>;
+
+  /// Sizes the workspace for the engine's problem.
+  void setup(const Engine& E);
+  /// Solves the engine's problem from the embedding's standard start.
+  /// `iterations` counts up (shared with other phases) and stops the run
+  /// at `max_iterations`.
+  Outcome solve(Engine& E, const Settings& settings, int& iterations);
+  /// Called after each step (set once: calls must not allocate).
+  Observer observe;
+
+  // The answer, after solve(): optimal: x, y_eq, z the primal point, the
+  // equality multipliers (c = U'z + A'y_eq) and the block duals; infeasible:
+  // (y_eq, z) a Farkas certificate normalized to b'y_eq - h'z = 1;
+  // unbounded: x a unit ray.
+  const VecX& x() const { return xo_; }
+  const VecX& y_eq() const { return yo_; }
+  const VecX& z() const { return zo_; }
+  double primal_objective() const { return pcost_; }
+  double dual_objective() const { return dcost_; }
+  double gap() const { return gap_; }
+
+ private:
+  struct Measures {
+    double pres, dres, pcost, dcost, gap, mu;
+  };
+  void residuals(Engine& E);
+  Measures measure(const Engine& E) const;
+  bool scale(Engine& E);
+  /// The reduced KKT solve: [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3].
+  bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3, VecX& dx, VecX& dy, VecX& dz);
+  /// One solve of the same system by elimination of dz.
+  bool reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3, VecX& dx, VecX& dy, VecX& dz);
+  /// A search direction for centering sigma (affine: sigma = 0 and no
+  /// corrector); fills dx, dy, dz, ds, dtau, dkappa.
+  bool direction(Engine& E, double sigma, double mu, bool corrector);
+  double max_step(Engine& E);
+  /// Per block: shifts v along the identity until it is well inside its cone.
+  void into_cone(Engine& E, VecX& v);
+  void keep_best(const Measures& m);
+  void set_optimal(Engine& E, const VecX& x, const VecX& y, const VecX& z, double tau);
+
+  int p_ = 0, me_ = 0, n_ = 0;
+  double nu_ = 0;
+  VecX x_, y_, s_, z_, h_;
+  double tau_ = 1, kappa_ = 1;
+  VecX r1_, r2_, r3_;
+  double r4_ = 0, cx_ = 0, by_ = 0, hz_ = 0, sz_ = 0;
+  VecX x1_, y1_, z1_, dx_, dy_, dz_, ds_, rx_, ry_, rz_, tmp_n_, tmp2_n_, tmp_p_, rv_, xi_, wdz_, wids_;
+  VecX e1_, e2_, e3_, ex_, ey_, ez_;  // refinement
+  bool unit_scaling_ = false;         // W = I (the start)
+  double denom_ = 0, dtau_ = 0, dkappa_ = 0;
+  // The best iterate so far (by its worst relative measure), for a run
+  // that ends early.
+  VecX bx_, by_v_, bz_;
+  double btau_ = 1, bscore_ = 0;
+  Measures bm_{};
+  VecX xo_, yo_, zo_;
+  double pcost_ = 0, dcost_ = 0, gap_ = 0;
+  double bnorm_ = 0, hnorm_ = 0, cnorm_ = 0;
+};
+
+}  // namespace grasplmi::solver::detail
