@@ -1,8 +1,8 @@
 // Nesterov-Todd scalings of the solver's cones, for the primal-dual method
 // (cones.hpp). Formulas: Vandenberghe, "The CVXOPT linear and quadratic cone
 // program solvers" (2010), sections on the second-order and semidefinite
-// cones; the semidefinite scaling is computed from one Cholesky factor and
-// one symmetric eigendecomposition.
+// cones; the semidefinite scaling is computed from two Cholesky factors and
+// the SVD of their product.
 #include <cmath>
 
 #include "grasplmi/solver/cones.hpp"
@@ -45,18 +45,20 @@ bool Cone::nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const Ve
   auto& X = *sdp_;
   const int q = q_;
   X.llt.compute(CMap(z.data(), q, q));
-  if (X.llt.info() != Eigen::Success) return false;
+  X.llt_s.compute(CMap(s.data(), q, q));
+  if (X.llt.info() != Eigen::Success || X.llt_s.info() != Eigen::Success) return false;
   X.L = X.llt.matrixL();
-  X.T1.noalias() = CMap(s.data(), q, q) * X.L;
-  X.T2.noalias() = X.L.transpose() * X.T1;  // L' S L = U Lambda^2 U'
-  X.eigv.compute(X.T2, Eigen::ComputeEigenvectors);
-  if (X.eigv.info() != Eigen::Success || !(X.eigv.eigenvalues()[0] > 0)) return false;
-  const auto& U = X.eigv.eigenvectors();
-  X.lam = X.eigv.eigenvalues().cwiseSqrt();
-  // R = S L U Lambda^-3/2, R^-1 = Lambda^-1/2 U' L': then R' Z R = R^-1 S R^-T = Lambda.
-  X.R.noalias() = X.T1 * U;
-  for (int j = 0; j < q; ++j) X.R.col(j) /= X.lam[j] * std::sqrt(X.lam[j]);
-  X.Rinv.noalias() = U.transpose() * X.L.transpose();
+  X.Ls = X.llt_s.matrixL();
+  // L_z' L_s = U Lambda V' (its singular values keep their digits where the
+  // eigenvalues of L_z' S L_z, their squares, would lose half of them).
+  X.T2.noalias() = X.L.transpose() * X.Ls;
+  X.svd.compute(X.T2, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  X.lam = X.svd.singularValues();
+  if (!(X.lam[q - 1] > 0)) return false;
+  // R = L_s V Lambda^-1/2, R^-1 = Lambda^-1/2 U' L_z': R' Z R = R^-1 S R^-T = Lambda.
+  X.R.noalias() = X.Ls * X.svd.matrixV();
+  for (int j = 0; j < q; ++j) X.R.col(j) /= std::sqrt(X.lam[j]);
+  X.Rinv.noalias() = X.svd.matrixU().transpose() * X.L.transpose();
   for (int i = 0; i < q; ++i) X.Rinv.row(i) /= std::sqrt(X.lam[i]);
   X.P.noalias() = X.Rinv.transpose() * X.Rinv;
   lambda_.setZero();
@@ -87,6 +89,13 @@ void Cone::mul_wt(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
   auto& X = *sdp_;
   X.T1.noalias() = CMap(v.data(), q_, q_) * X.R.transpose();
   Map(out.data(), q_, q_).noalias() = X.R * X.T1;
+}
+
+void Cone::mul_w_inv(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
+  if (kind_ != ConeKind::semidefinite) return mul_w_inv_t(v, out);  // W is symmetric there
+  auto& X = *sdp_;
+  X.T1.noalias() = CMap(v.data(), q_, q_) * X.Rinv;
+  Map(out.data(), q_, q_).noalias() = X.Rinv.transpose() * X.T1;
 }
 
 void Cone::mul_w_inv_t(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {

@@ -36,9 +36,11 @@ void Cone::reset(ConeKind kind, int q) {
     sdp_->W.resize(q, q);
     sdp_->Winv.resize(q, q);
     sdp_->D.resize(q, q);
-    for (MatX* m : {&sdp_->R, &sdp_->Rinv, &sdp_->P, &sdp_->L, &sdp_->T1, &sdp_->T2}) m->setZero(q, q);
+    for (MatX* m : {&sdp_->R, &sdp_->Rinv, &sdp_->P, &sdp_->L, &sdp_->Ls, &sdp_->T1, &sdp_->T2}) m->setZero(q, q);
     sdp_->lam.setZero(q);
-    sdp_->eigv.compute(MatX::Identity(q, q), Eigen::ComputeEigenvectors);
+    sdp_->llt_s.compute(MatX::Identity(q, q));
+    sdp_->svd = Eigen::JacobiSVD<MatX>(q, q, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    sdp_->svd.compute(MatX::Identity(q, q), Eigen::ComputeFullU | Eigen::ComputeFullV);
     // Computing once on the identity sizes the decompositions' storage (and
     // initializes their state, which their sizing constructors leave unset).
     sdp_->llt.compute(MatX::Identity(q, q));

@@ -53,6 +53,8 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
     bw.H.resize(bw.dim, bw.dim);
     bw.Hc.resize(bw.dim, nv);
     bw.K.resize(nv, nv);
+    bw.yv.resize(nv);
+    bw.kv.resize(nv);
     bw.Hinv.resize(bw.dim, bw.dim);
     bw.llt.compute(MatX::Identity(bw.dim, bw.dim));  // sizes it (and sets its state)
     if (!in.in_log_det) nu_ += in.size;
@@ -274,7 +276,8 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
   return true;
 }
 
-bool Engine::factor(double mu) {
+bool Engine::factor(double mu, bool given_k) {
+  given_k_ = given_k;
   for (auto& g : groups_) {
     g.H.setZero();
     g.B.setZero();
@@ -304,7 +307,9 @@ bool Engine::factor(double mu) {
       continue;
     }
     // Blocks are tiny: coefficient-wise (lazy) products beat GEMM dispatch.
-    if (bw.dim == 1) {
+    if (given_k) {
+      // K = U' H U came with the call.
+    } else if (bw.dim == 1) {
       const double h = bw.H(0, 0);
       const double* c = bw.coef.data();
       for (int bb = 0; bb < nv; ++bb)
@@ -456,6 +461,13 @@ void Engine::kkt_residual(const VecX& dy, const VecX& sol, double mu) {
   // system, so the dual point built from dy satisfies the dual equality.
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
+    if (given_k_ && bw.cls != BlockWork::wide) {
+      const int nv = static_cast<int>(bw.vars.size());
+      for (int a = 0; a < nv; ++a) bw.yv[a] = dy[bw.vars[a]];
+      bw.kv.noalias() = bw.K.lazyProduct(bw.yv);
+      for (int a = 0; a < nv; ++a) res_v_[bw.vars[a]] -= rho * bw.kv[a];
+      continue;
+    }
     if (bw.dim == 1 && bw.cls != BlockWork::wide) {
       const double* c = bw.coef.data();
       double d = 0;

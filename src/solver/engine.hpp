@@ -26,7 +26,7 @@ struct BlockWork {
   int aux = -1;  // wide: start of its rows in the coupling vector
   int flat = 0;  // start of its w in the concatenation of all blocks' vectors
   // per-iteration values
-  VecX w, d, g, s, wt;
+  VecX w, d, g, s, wt, yv, kv;
   MatX H, Hc, K, Hinv;
   Eigen::LLT<MatX> llt;
 };
@@ -65,8 +65,9 @@ class Engine {
   /// false when the KKT system is singular. Fills dy, nu and the d_j.
   bool newton(const Eigen::Ref<const VecX>& y, double mu);
   /// Assembles and factors K = [sum_j rho_j U_j' H_j U_j, A'; A, 0] from the
-  /// H_j already in the blocks (rho_j: the log-det weight, or mu).
-  bool factor(double mu);
+  /// H_j already in the blocks (rho_j: the log-det weight, or mu); with
+  /// given_k, blocks other than wide ones bring their U_j' H_j U_j in K.
+  bool factor(double mu, bool given_k = false);
   /// Solves K [dy; sol_eq] = [rv; r_eq] with the last factorization, refined
   /// against the unshifted K; false when the result is not finite.
   bool solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, double mu);
@@ -110,6 +111,7 @@ class Engine {
   MatX C_, S_;
   Eigen::PartialPivLU<MatX> lu_;
   double lambda2_ = 0;
+  bool given_k_ = false;
 };
 
 }  // namespace grasplmi::solver::detail

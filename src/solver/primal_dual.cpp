@@ -25,7 +25,7 @@ void PrimalDual::setup(const Engine& E) {
   for (const auto& bw : E.blocks()) nu_ += bw.cone.degree();
   for (VecX* v : {&x_, &r1_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_}) v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_}) v->setZero(me_);
-  for (VecX* v : {&s_, &z_, &h_, &r3_, &z1_, &dz_, &ds_, &rz_, &tmp_n_, &tmp2_n_, &xi_, &wdz_, &wids_, &e3_, &ez_, &bz_, &zo_}) v->setZero(n_);
+  for (VecX* v : {&s_, &z_, &h_, &r3_, &dz_, &ds_, &rz_, &tmp_n_, &tmp2_n_, &xi_, &wids_, &e3_, &ez_, &bz_, &bs_, &ht_, &z1t_, &dzt_, &zo_}) v->setZero(n_);
 }
 
 void PrimalDual::residuals(Engine& E) {
@@ -57,126 +57,145 @@ PrimalDual::Measures PrimalDual::measure(const Engine&) const {
 }
 
 bool PrimalDual::scale(Engine& E) {
+  // Scaled coefficients U~_j = W_j^-T U_j and K_j = U~_j' U~_j: the reduced
+  // system never forms (W'W)^-1, whose condition number is the square of
+  // W's (for a second-order cone with s and z on its boundary, ~ 1/mu^2).
   for (int j = 0; j < E.num_blocks(); ++j) {
     BlockWork& bw = E.block(j);
     if (!bw.cone.nt_scaling(s_.segment(bw.flat, bw.dim), z_.segment(bw.flat, bw.dim))) return false;
-    bw.cone.nt_hessian(bw.H);
+    const int nv = static_cast<int>(bw.vars.size());
+    if (bw.dim == 1) {
+      const double* u = bw.coef.data();
+      const double inv = 1.0 / bw.cone.scale_factor();
+      for (int a = 0; a < nv; ++a) bw.Hc(0, a) = u[a] * inv;
+    } else {
+      for (int a = 0; a < nv; ++a) bw.cone.mul_w_inv_t(bw.coef.col(a), bw.Hc.col(a));
+    }
+    if (bw.cls == BlockWork::wide) {
+      bw.cone.nt_hessian(bw.H);
+    } else {
+      bw.K.noalias() = bw.Hc.transpose().lazyProduct(bw.Hc);
+    }
   }
-  return E.factor(1.0);
+  return E.factor(1.0, true);
 }
 
-bool PrimalDual::reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3, VecX& dx, VecX& dy,
-                               VecX& dz) {
-  // dz = -H (U dx + r3) with H = (W'W)^-1; then
-  // (U'H U) dx + A' dy = r1 - U'H r3 and A dx = r2.
+void PrimalDual::scaled_map(const Engine& E, const VecX& x, VecX& out) const {
   for (const auto& bw : E.blocks()) {
+    auto o = out.segment(bw.flat, bw.dim);
+    const int nv = static_cast<int>(bw.vars.size());
     if (bw.dim == 1) {
-      tmp2_n_[bw.flat] = bw.H(0, 0) * r3[bw.flat];
+      double v = 0;
+      for (int a = 0; a < nv; ++a) v += x[bw.vars[a]] * bw.Hc(0, a);
+      o[0] = v;
       continue;
     }
-    tmp2_n_.segment(bw.flat, bw.dim).noalias() = bw.H.lazyProduct(r3.segment(bw.flat, bw.dim));
+    o.setZero();
+    for (int a = 0; a < nv; ++a) o.noalias() += x[bw.vars[a]] * bw.Hc.col(a);
   }
-  E.map_blocks_transpose(tmp2_n_, tmp_p_);
+}
+
+void PrimalDual::scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const {
+  out.setZero();
+  for (const auto& bw : E.blocks()) {
+    const int nv = static_cast<int>(bw.vars.size());
+    if (bw.dim == 1) {
+      const double vj = v[bw.flat];
+      for (int a = 0; a < nv; ++a) out[bw.vars[a]] += bw.Hc(0, a) * vj;
+      continue;
+    }
+    const auto vj = v.segment(bw.flat, bw.dim);
+    for (int a = 0; a < nv; ++a) out[bw.vars[a]] += bw.Hc.col(a).dot(vj);
+  }
+}
+
+bool PrimalDual::reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
+                               VecX& dzt) {
+  // In scaled variables dz~ = W dz, r3~ = W^-T r3 the system
+  // [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3] reads
+  // dz~ = -(U~ dx + r3~), (U~'U~) dx + A' dy = r1 - U~' r3~, A dx = r2.
+  scaled_map_transpose(E, r3t, tmp_p_);
   rv_ = r1 - tmp_p_;
   if (!E.solve(rv_, r2, dx, dy, 1.0)) return false;
-  E.map_blocks(dx, tmp2_n_);
-  tmp2_n_ += r3;
-  for (const auto& bw : E.blocks()) {
-    if (bw.dim == 1) {
-      dz[bw.flat] = -bw.H(0, 0) * tmp2_n_[bw.flat];
-      continue;
-    }
-    dz.segment(bw.flat, bw.dim).noalias() = -bw.H.lazyProduct(tmp2_n_.segment(bw.flat, bw.dim));
-  }
+  scaled_map(E, dx, dzt);
+  dzt += r3t;
+  dzt = -dzt;
   return true;
 }
 
-bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3, VecX& dx, VecX& dy,
-                           VecX& dz) {
-  if (!reduced_solve(E, r1, r2, r3, dx, dy, dz)) return false;
-  // Near the boundary H spans many orders of magnitude and dz = -H (U dx +
-  // r3) loses digits to the cancellation inside; refinement against the
-  // whole system, with W'W applied as the scaling rather than as H^-1,
-  // recovers them.
-  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(r3);
-  for (int pass = 0; pass < 2; ++pass) {
-    // e1 = r1 - A'dy + U'dz, e2 = r2 - A dx, e3 = r3 + U dx + W'W dz.
-    E.map_blocks_transpose(dz, tmp_p_);
-    e1_ = r1 + tmp_p_;
-    if (me_ > 0) e1_.noalias() -= E.A().transpose() * dy;
-    e2_ = r2;
-    if (me_ > 0) e2_.noalias() -= E.A() * dx;
-    E.map_blocks(dx, e3_);
-    e3_ += r3;
-    if (unit_scaling_) {
-      e3_ += dz;
-    } else {
-      for (int j = 0; j < E.num_blocks(); ++j) {
-        BlockWork& bw = E.block(j);
-        const int f = bw.flat, d = bw.dim;
-        bw.cone.mul_w(dz.segment(f, d), bw.wt);
-        bw.cone.mul_wt(bw.wt, bw.g);
-        e3_.segment(f, d) += bw.g;
-      }
-    }
-    if (!(inf_norm(e1_) + inf_norm(e2_) + inf_norm(e3_) > 1e-14 * size)) break;
-    if (!reduced_solve(E, e1_, e2_, e3_, ex_, ey_, ez_)) return false;
-    dx += ex_;
-    dy += ey_;
-    dz += ez_;
-  }
+bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
+                           VecX& dzt) {
+  if (!reduced_solve(E, r1, r2, r3t, dx, dy, dzt)) return false;
+  // One pass of refinement against the whole (scaled) system.
+  scaled_map_transpose(E, dzt, tmp_p_);
+  e1_ = r1 + tmp_p_;
+  if (me_ > 0) e1_.noalias() -= E.A().transpose() * dy;
+  e2_ = r2;
+  if (me_ > 0) e2_.noalias() -= E.A() * dx;
+  scaled_map(E, dx, e3_);
+  e3_ += r3t;
+  e3_ += dzt;
+  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(r3t);
+  if (!(inf_norm(e1_) + inf_norm(e2_) + inf_norm(e3_) > 1e-14 * size)) return true;
+  if (!reduced_solve(E, e1_, e2_, e3_, ex_, ey_, ez_)) return false;
+  dx += ex_;
+  dy += ey_;
+  dzt += ez_;
   return true;
 }
 
 bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
-  // Complementarity, linearized in the scaled space: lambda o (W dz + W^-T ds)
-  // = d_c, i.e. ds = W'(xi - W dz) with xi = lambda \ d_c, where
+  // Complementarity, linearized in the scaled space: lambda o (dz~ + ds~)
+  // = d_c with ds~ = W^-T ds, so dz~ + ds~ = xi = lambda \ d_c, where
   // d_c = -lambda o lambda (affine), minus the second-order term of the
-  // affine step (W^-T ds_a) o (W dz_a) and plus sigma mu e (combined).
+  // affine step ds~_a o dz~_a and plus sigma mu e (combined).
   double dk = -tau_ * kappa_;
   for (int j = 0; j < E.num_blocks(); ++j) {
     BlockWork& bw = E.block(j);
-    auto xi = xi_.segment(bw.flat, bw.dim);
+    const int f = bw.flat, d = bw.dim;
+    auto xi = xi_.segment(f, d);
     if (!corrector) {
       xi = -bw.cone.lambda();
       continue;
     }
-    auto dc = tmp_n_.segment(bw.flat, bw.dim);
-    VecX& t = bw.wt;  // scratch of the block's size
+    auto dc = tmp_n_.segment(f, d);
     bw.cone.jordan_product(bw.cone.lambda(), bw.cone.lambda(), dc);
-    bw.cone.jordan_product(wids_.segment(bw.flat, bw.dim), wdz_.segment(bw.flat, bw.dim), bw.g);
+    bw.cone.jordan_product(wids_.segment(f, d), dzt_.segment(f, d), bw.g);
     dc = -dc - bw.g;
-    bw.cone.identity(t);
-    dc += (sigma * mu) * t;
+    bw.cone.identity(bw.wt);
+    dc += (sigma * mu) * bw.wt;
     bw.cone.lambda_divide(dc, xi);
   }
   if (corrector) dk += -dtau_ * dkappa_ + sigma * mu;
-  // Right side: -(1 - sigma) r for the linear rows, -(1 - sigma) r3 - W'xi.
+  // Right side: -(1 - sigma) r for the linear rows; row 3 (scaled):
+  // -(1 - sigma) W^-T r3 - xi.
   const double keep = 1.0 - sigma;
   rx_ = -keep * r1_;
   ry_ = -keep * r2_;
   for (int j = 0; j < E.num_blocks(); ++j) {
     BlockWork& bw = E.block(j);
-    bw.cone.mul_wt(xi_.segment(bw.flat, bw.dim), bw.wt);
-    rz_.segment(bw.flat, bw.dim) = -keep * r3_.segment(bw.flat, bw.dim) - bw.wt;
+    const int f = bw.flat, d = bw.dim;
+    bw.cone.mul_w_inv_t(r3_.segment(f, d), rz_.segment(f, d));
+    rz_.segment(f, d) *= -keep;
+    rz_.segment(f, d) -= xi_.segment(f, d);
   }
-  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dz_)) return false;
-  // The tau row fixes dtau; the rest follows from d = d2 + dtau d1.
-  const double num = -keep * r4_ - dk / tau_ - (E.c().dot(dx_) + E.b().dot(dy_) + h_.dot(dz_));
+  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_)) return false;
+  // The tau row fixes dtau (h'dz = h~'dz~); the rest follows from d = d2 + dtau d1.
+  const double num = -keep * r4_ - dk / tau_ - (E.c().dot(dx_) + E.b().dot(dy_) + ht_.dot(dzt_));
   dtau_ = num / denom_;
   dx_ += dtau_ * x1_;
   dy_ += dtau_ * y1_;
-  dz_ += dtau_ * z1_;
+  dzt_ += dtau_ * z1t_;
   // ds from the primal row (ds = -(1 - sigma) r3 + U dx + h dtau) rather
-  // than from W'(xi - W dz): near the boundary W is ill-conditioned, and the
-  // linear row keeps the primal residual shrinking by exactly (1 - alpha).
+  // than from W^T (xi - dz~): the linear row keeps the primal residual
+  // shrinking by exactly (1 - alpha).
   E.map_blocks(dx_, ds_);
   ds_ += dtau_ * h_;
   ds_.noalias() -= keep * r3_;
   for (int j = 0; j < E.num_blocks(); ++j) {
     BlockWork& bw = E.block(j);
     const int f = bw.flat, d = bw.dim;
-    bw.cone.mul_w(dz_.segment(f, d), wdz_.segment(f, d));
+    bw.cone.mul_w_inv(dzt_.segment(f, d), dz_.segment(f, d));
     bw.cone.mul_w_inv_t(ds_.segment(f, d), wids_.segment(f, d));
   }
   dkappa_ = (dk - kappa_ * dtau_) / tau_;
@@ -219,12 +238,13 @@ void PrimalDual::keep_best(const Measures& m) {
   bscore_ = score;
   bm_ = m;
   bx_ = x_;
+  bs_ = s_;
   by_v_ = y_;
   bz_ = z_;
   btau_ = tau_;
 }
 
-void PrimalDual::set_optimal(Engine& E, const VecX& x, const VecX& y, const VecX& z, double tau) {
+void PrimalDual::set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau) {
   xo_ = x / tau;
   // Rows of A are orthonormal (the solver reduces them): project exactly.
   if (me_ > 0) {
@@ -234,11 +254,11 @@ void PrimalDual::set_optimal(Engine& E, const VecX& x, const VecX& y, const VecX
   }
   yo_ = -y / tau;
   zo_ = z / tau;
-  E.map_blocks(xo_, tmp_n_);
-  tmp_n_ += h_;  // the primal slack at the projected point
   pcost_ = E.c().dot(xo_);
   dcost_ = E.b().dot(yo_) - h_.dot(zo_);
-  gap_ = std::max({pcost_ - dcost_, tmp_n_.dot(zo_), 0.0});
+  // The complementarity of the iterate bounds the gap too (where rounding
+  // makes pcost - dcost come out negative).
+  gap_ = std::max(pcost_ - dcost_, s.dot(z) / (tau * tau));
 }
 
 PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterations) {
@@ -249,9 +269,13 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   bscore_ = kInf;
 
   // Start (ECOS): least-squares points for W = I, pushed into the cones.
-  for (int j = 0; j < E.num_blocks(); ++j) E.block(j).H.setIdentity();
-  unit_scaling_ = true;
-  if (!E.factor(1.0)) return Outcome::numerical_error;
+  for (int j = 0; j < E.num_blocks(); ++j) {
+    BlockWork& bw = E.block(j);
+    bw.Hc = bw.coef;
+    bw.H.setIdentity();
+    if (bw.cls != BlockWork::wide) bw.K.noalias() = bw.coef.transpose() * bw.coef;
+  }
+  if (!E.factor(1.0, true)) return Outcome::numerical_error;
   rx_.setZero();
   if (!kkt_solve(E, rx_, E.b(), h_, x_, y_, z_)) return Outcome::numerical_error;
   s_ = -z_;  // = h + U x
@@ -259,7 +283,6 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   ry_.setZero();
   rz_.setZero();
   if (!kkt_solve(E, rx_, ry_, rz_, dx_, y_, z_)) return Outcome::numerical_error;
-  unit_scaling_ = false;
   into_cone(E, s_);
   into_cone(E, z_);
   tau_ = kappa_ = 1.0;
@@ -275,7 +298,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     }
     const double size = std::max(1.0, std::min(std::abs(m.pcost), std::abs(m.dcost)));
     if (m.pres <= st.feastol && m.dres <= st.feastol && (m.gap <= st.abstol || m.gap <= st.reltol * size)) {
-      set_optimal(E, x_, y_, z_, tau_);
+      set_optimal(E, x_, s_, y_, z_, tau_);
       return Outcome::optimal;
     }
     // Infeasible: b'y + h'z < 0 with A'y - U'z ~ 0 (a Farkas ray).
@@ -310,19 +333,23 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     auto stop_short = [&](Outcome o) {
       const double relgap = bm_.gap / std::max(1.0, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
       if (bm_.pres <= std::sqrt(st.feastol) && bm_.dres <= std::sqrt(st.feastol) && relgap <= kAccuracyLimit) {
-        set_optimal(E, bx_, by_v_, bz_, btau_);
+        set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
         return Outcome::optimal;
       }
-      set_optimal(E, bx_, by_v_, bz_, btau_);
+      set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
       return o;
     };
     if (iterations >= st.max_iterations) return stop_short(Outcome::max_iterations);
     ++iterations;
 
     if (!scale(E)) return stop_short(Outcome::numerical_error);
+    for (int j = 0; j < E.num_blocks(); ++j) {
+      BlockWork& bw = E.block(j);
+      bw.cone.mul_w_inv_t(h_.segment(bw.flat, bw.dim), ht_.segment(bw.flat, bw.dim));
+    }
     rx_ = -E.c();
-    if (!kkt_solve(E, rx_, E.b(), h_, x1_, y1_, z1_)) return stop_short(Outcome::numerical_error);
-    denom_ = E.c().dot(x1_) + E.b().dot(y1_) + h_.dot(z1_) - kappa_ / tau_;
+    if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_)) return stop_short(Outcome::numerical_error);
+    denom_ = E.c().dot(x1_) + E.b().dot(y1_) + ht_.dot(z1t_) - kappa_ / tau_;
     // Predictor (affine scaling), then the centered, corrected step.
     if (!direction(E, 0.0, m.mu, false)) return stop_short(Outcome::numerical_error);
     const double alpha_aff = std::min(1.0, max_step(E));

@@ -52,10 +52,14 @@ class PrimalDual {
   void residuals(Engine& E);
   Measures measure(const Engine& E) const;
   bool scale(Engine& E);
-  /// The reduced KKT solve: [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3].
-  bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3, VecX& dx, VecX& dy, VecX& dz);
-  /// One solve of the same system by elimination of dz.
-  bool reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3, VecX& dx, VecX& dy, VecX& dz);
+  /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
+  /// in scaled form (r3t = W^-T r3 in, dzt = W dz out), refined once.
+  bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy, VecX& dzt);
+  /// One solve of the same system by elimination of dz~.
+  bool reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy, VecX& dzt);
+  /// out = U~ x (per block) and out = U~' v, with U~_j = W_j^-T U_j (scale()).
+  void scaled_map(const Engine& E, const VecX& x, VecX& out) const;
+  void scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const;
   /// A search direction for centering sigma (affine: sigma = 0 and no
   /// corrector); fills dx, dy, dz, ds, dtau, dkappa.
   bool direction(Engine& E, double sigma, double mu, bool corrector);
@@ -63,7 +67,7 @@ class PrimalDual {
   /// Per block: shifts v along the identity until it is well inside its cone.
   void into_cone(Engine& E, VecX& v);
   void keep_best(const Measures& m);
-  void set_optimal(Engine& E, const VecX& x, const VecX& y, const VecX& z, double tau);
+  void set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau);
 
   int p_ = 0, me_ = 0, n_ = 0;
   double nu_ = 0;
@@ -71,13 +75,13 @@ class PrimalDual {
   double tau_ = 1, kappa_ = 1;
   VecX r1_, r2_, r3_;
   double r4_ = 0, cx_ = 0, by_ = 0, hz_ = 0, sz_ = 0;
-  VecX x1_, y1_, z1_, dx_, dy_, dz_, ds_, rx_, ry_, rz_, tmp_n_, tmp2_n_, tmp_p_, rv_, xi_, wdz_, wids_;
+  // d1 (the tau column) and the direction; names ending in t are scaled (W dz, W^-T h).
+  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, rx_, ry_, rz_, tmp_n_, tmp2_n_, tmp_p_, rv_, xi_, wids_;
   VecX e1_, e2_, e3_, ex_, ey_, ez_;  // refinement
-  bool unit_scaling_ = false;         // W = I (the start)
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
   // The best iterate so far (by its worst relative measure), for a run
   // that ends early.
-  VecX bx_, by_v_, bz_;
+  VecX bx_, bs_, by_v_, bz_;
   double btau_ = 1, bscore_ = 0;
   Measures bm_{};
   VecX xo_, yo_, zo_;

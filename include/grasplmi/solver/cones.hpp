@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <memory>
 
 namespace grasplmi::solver {
@@ -69,11 +70,14 @@ class Cone {
   /// Computes the Nesterov-Todd scaling at interior `s` (primal) and `z`
   /// (dual); false if either is not interior.
   bool nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const VecX>& z);
+  /// A scalar cone's W (sqrt(s / z)).
+  double scale_factor() const { return w_; }
   /// The scaled point `lambda = W z = W^-T s` of the last nt_scaling.
   const VecX& lambda() const { return lambda_; }
-  /// `out = W v`, `out = W^T v`, `out = W^-T v` (out must not alias v).
+  /// `out = W v`, `W^T v`, `W^-1 v`, `W^-T v` (out must not alias v).
   void mul_w(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out);
   void mul_wt(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out);
+  void mul_w_inv(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out);
   void mul_w_inv_t(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out);
   /// `(W^T W)^-1`, the block's matrix in the reduced Newton system.
   void nt_hessian(Eigen::Ref<MatX> H) const;
@@ -95,9 +99,10 @@ class Cone {
   // Scratch of the semidefinite case only, sized by reset().
   struct Scratch {
     MatX W, Winv, D;
-    MatX R, Rinv, P, L, T1, T2;  // NT scaling: R, R^-1, P = R^-T R^-1
+    MatX R, Rinv, P, L, Ls, T1, T2;  // NT scaling: R, R^-1, P = R^-T R^-1
     Eigen::VectorXd lam;
-    Eigen::SelfAdjointEigenSolver<MatX> eigv;  // with eigenvectors
+    Eigen::LLT<MatX> llt_s;
+    Eigen::JacobiSVD<MatX> svd;
     Eigen::LLT<MatX> llt;
     Eigen::SelfAdjointEigenSolver<MatX> eig;
   };
