@@ -350,14 +350,20 @@ TEST(Solver, DegenerateProblemsEndWithACorrectStatus) {
     ASSERT_EQ(r.info.status, Status::optimal) << "scale " << scale;
     EXPECT_NEAR(r.info.primal_objective / scale, ref.dual, 1e-6 * (1 + std::abs(ref.dual))) << "scale " << scale;
   }
-  {  // no strict interior: y >= 0 and -y >= 0; never called infeasible
+  {  // no strict interior: y >= 0 and -y >= 0; never called infeasible. The
+     // primal-dual method solves it; the barrier method cannot start.
     Problem P = empty_problem(1);
     P.c << 1;
     P.blocks.push_back(scalar({0}, {1}, 0));
     P.blocks.push_back(scalar({0}, {-1}, 0));
     const Result r = solve(P);
-    EXPECT_EQ(r.info.status, Status::no_interior);
+    EXPECT_EQ(r.info.status, Status::optimal);
     EXPECT_NEAR(r.y[0], 0.0, 1e-6);
+    Settings barrier;
+    barrier.method = Method::barrier;
+    const Result rb = solve(P, barrier);
+    EXPECT_EQ(rb.info.status, Status::no_interior);
+    EXPECT_NEAR(rb.y[0], 0.0, 1e-6);
   }
   {  // a maxdet block with no interior: not optimal, never a crash
     Problem P = empty_problem(1);

@@ -58,9 +58,15 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
     bw.Hinv.resize(bw.dim, bw.dim);
     bw.llt.compute(MatX::Identity(bw.dim, bw.dim));  // sizes it (and sets its state)
     if (!in.in_log_det) nu_ += in.size;
-    bw.flat = flat_size_;
-    flat_size_ += bw.dim;
   }
+  // Scalar blocks first in the concatenated vectors: the primal-dual method
+  // treats that stretch as one array.
+  for (int pass = 0; pass < 2; ++pass)
+    for (auto& bw : blocks_)
+      if ((bw.dim == 1) == (pass == 0)) {
+        bw.flat = flat_size_;
+        flat_size_ += bw.dim;
+      }
   classify();
   grad_.resize(p_);
   dy_.resize(p_);
@@ -374,7 +380,7 @@ bool Engine::factor(double mu, bool given_k) {
   return true;
 }
 
-bool Engine::solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, double mu) {
+bool Engine::solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, double mu, int refine) {
   rhs_v_ = rv;
   rhs_c_.setZero();
   rhs_c_.segment(nG_, me_) = r_eq;
@@ -382,7 +388,7 @@ bool Engine::solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, dou
   // Iterative refinement: near the boundary H spans many orders of magnitude
   // and one eliminated solve loses digits; two corrections recover them.
   const double rhs_size = inf_norm(rhs_v_) + inf_norm(rhs_c_);
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < refine; ++pass) {
     kkt_residual(dy, sol_, mu);
     if (!(inf_norm(res_v_) + inf_norm(res_c_) > 1e-13 * rhs_size)) break;
     solve_factored(res_v_, res_c_, ddy_, dsol_);

@@ -24,7 +24,7 @@ struct BlockWork {
   enum Class { local, wide, global_only } cls = local;
   int group = -1;
   int aux = -1;  // wide: start of its rows in the coupling vector
-  int flat = 0;  // start of its w in the concatenation of all blocks' vectors
+  int flat = 0;  // start of its w in the concatenation of all blocks' vectors (scalars first)
   // per-iteration values
   VecX w, d, g, s, wt, yv, kv;
   MatX H, Hc, K, Hinv;
@@ -69,8 +69,9 @@ class Engine {
   /// given_k, blocks other than wide ones bring their U_j' H_j U_j in K.
   bool factor(double mu, bool given_k = false);
   /// Solves K [dy; sol_eq] = [rv; r_eq] with the last factorization, refined
-  /// against the unshifted K; false when the result is not finite.
-  bool solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, double mu);
+  /// against the unshifted K (`refine` passes at most); false when the
+  /// result is not finite.
+  bool solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, double mu, int refine = 2);
   /// out (concatenated block vectors) = the blocks' linear parts at y.
   void map_blocks(const VecX& y, VecX& out) const;
   /// out (p) = sum_j U_j' s_j, the adjoint of map_blocks.

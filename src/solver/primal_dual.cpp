@@ -14,6 +14,11 @@ constexpr double kStepFraction = 0.99;
 // A run stopped short still counts as solved when every measure is within
 // this (reduced accuracy); its true gap is reported.
 constexpr double kAccuracyLimit = 1e-6;
+// Problems of at most this many variables use the dense back end.
+constexpr int kDenseVariables = 12;
+// Proximal term of the dense back end (relative to M's largest diagonal
+// entry): keeps variables no block sees solvable; refinement removes it.
+constexpr double kProximal = 1e-13;
 double inf_norm(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 }  // namespace
 
@@ -22,80 +27,79 @@ void PrimalDual::setup(const Engine& E) {
   me_ = E.num_equalities();
   n_ = E.flat_size();
   nu_ = 0;
-  for (const auto& bw : E.blocks()) nu_ += bw.cone.degree();
-  for (VecX* v : {&x_, &r1_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_}) v->setZero(p_);
-  for (VecX* v : {&y_, &r2_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_}) v->setZero(me_);
-  for (VecX* v : {&s_, &z_, &h_, &r3_, &dz_, &ds_, &rz_, &tmp_n_, &tmp2_n_, &xi_, &wids_, &e3_, &ez_, &bz_, &bs_, &ht_, &z1t_, &dzt_, &zo_}) v->setZero(n_);
-}
-
-void PrimalDual::residuals(Engine& E) {
-  // r1 = A'y - U'z + tau c, r2 = A x - tau b, r3 = s - U x - tau h,
-  // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
-  E.map_blocks_transpose(z_, tmp_p_);
-  r1_ = tau_ * E.c() - tmp_p_;
-  if (me_ > 0) r1_.noalias() += E.A().transpose() * y_;
-  r2_ = -tau_ * E.b();
-  if (me_ > 0) r2_.noalias() += E.A() * x_;
-  E.map_blocks(x_, tmp_n_);
-  r3_ = s_ - tmp_n_ - tau_ * h_;
-  cx_ = E.c().dot(x_);
-  by_ = E.b().dot(y_);
-  hz_ = h_.dot(z_);
-  sz_ = s_.dot(z_);
-  r4_ = kappa_ + cx_ + by_ + hz_;
-}
-
-PrimalDual::Measures PrimalDual::measure(const Engine&) const {
-  Measures m;
-  m.pres = std::max(inf_norm(r2_) / (1 + bnorm_), inf_norm(r3_) / (1 + hnorm_)) / tau_;
-  m.dres = inf_norm(r1_) / (1 + cnorm_) / tau_;
-  m.pcost = cx_ / tau_;
-  m.dcost = -(by_ + hz_) / tau_;
-  m.gap = std::max(sz_ / (tau_ * tau_), m.pcost - m.dcost);
-  m.mu = (sz_ + tau_ * kappa_) / (nu_ + 1);
-  return m;
-}
-
-bool PrimalDual::scale(Engine& E) {
-  // Scaled coefficients U~_j = W_j^-T U_j and K_j = U~_j' U~_j: the reduced
-  // system never forms (W'W)^-1, whose condition number is the square of
-  // W's (for a second-order cone with s and z on its boundary, ~ 1/mu^2).
+  n1_ = 0;
+  cone_blocks_.clear();
   for (int j = 0; j < E.num_blocks(); ++j) {
-    BlockWork& bw = E.block(j);
-    if (!bw.cone.nt_scaling(s_.segment(bw.flat, bw.dim), z_.segment(bw.flat, bw.dim))) return false;
-    const int nv = static_cast<int>(bw.vars.size());
+    const auto& bw = E.blocks()[j];
+    nu_ += bw.cone.degree();
     if (bw.dim == 1) {
-      const double* u = bw.coef.data();
-      const double inv = 1.0 / bw.cone.scale_factor();
-      for (int a = 0; a < nv; ++a) bw.Hc(0, a) = u[a] * inv;
+      ++n1_;
     } else {
-      for (int a = 0; a < nv; ++a) bw.cone.mul_w_inv_t(bw.coef.col(a), bw.Hc.col(a));
-    }
-    if (bw.cls == BlockWork::wide) {
-      bw.cone.nt_hessian(bw.H);
-    } else {
-      bw.K.noalias() = bw.Hc.transpose().lazyProduct(bw.Hc);
+      cone_blocks_.push_back(j);
     }
   }
-  return E.factor(1.0, true);
+  for (VecX* v : {&x_, &r1_, &utz_, &tmp_aty_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_})
+    v->setZero(p_);
+  for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
+  for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &xi_, &wids_, &e3_, &ez_, &bz_, &bs_,
+                  &ht_, &z1t_, &zo_})
+    v->setZero(n_);
+  w1_.setOnes(n1_);
+  winv1_.setOnes(n1_);
+  dense_ = p_ <= kDenseVariables;
+  if (dense_) {
+    Ud_.setZero(n_, p_);
+    Utd_.setZero(n_, p_);
+    Md_.setZero(p_, p_);
+    AM_.setZero(p_, me_);
+    Sd_.setZero(me_, me_);
+    llt_m_.compute(MatX::Identity(p_, p_));  // sizes it (and sets its state)
+    llt_s_.compute(MatX::Identity(me_, me_));
+  }
+}
+
+// --- back end ---------------------------------------------------------------
+
+void PrimalDual::map(Engine& E, const VecX& x, VecX& out) {
+  if (dense_) {
+    out.noalias() = Ud_ * x;
+  } else {
+    E.map_blocks(x, out);
+  }
+}
+
+void PrimalDual::map_transpose(Engine& E, const VecX& z, VecX& out) {
+  if (dense_) {
+    out.noalias() = Ud_.transpose() * z;
+  } else {
+    E.map_blocks_transpose(z, out);
+  }
 }
 
 void PrimalDual::scaled_map(const Engine& E, const VecX& x, VecX& out) const {
+  if (dense_) {
+    out.noalias() = Utd_ * x;
+    return;
+  }
   for (const auto& bw : E.blocks()) {
-    auto o = out.segment(bw.flat, bw.dim);
     const int nv = static_cast<int>(bw.vars.size());
     if (bw.dim == 1) {
       double v = 0;
       for (int a = 0; a < nv; ++a) v += x[bw.vars[a]] * bw.Hc(0, a);
-      o[0] = v;
+      out[bw.flat] = v;
       continue;
     }
+    auto o = out.segment(bw.flat, bw.dim);
     o.setZero();
     for (int a = 0; a < nv; ++a) o.noalias() += x[bw.vars[a]] * bw.Hc.col(a);
   }
 }
 
 void PrimalDual::scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const {
+  if (dense_) {
+    out.noalias() = Utd_.transpose() * v;
+    return;
+  }
   out.setZero();
   for (const auto& bw : E.blocks()) {
     const int nv = static_cast<int>(bw.vars.size());
@@ -109,6 +113,156 @@ void PrimalDual::scaled_map_transpose(const Engine& E, const VecX& v, VecX& out)
   }
 }
 
+bool PrimalDual::factor(Engine& E, bool unit) {
+  // Scaled coefficients U~_j = W_j^-T U_j and M = sum U~_j' U~_j: the
+  // reduced system never forms (W'W)^-1, whose condition number is the
+  // square of W's (for a second-order cone with s and z on its boundary,
+  // ~ 1/mu^2).
+  if (dense_) {
+    if (unit) {
+      Utd_ = Ud_;
+    } else {
+      Utd_.topRows(n1_).noalias() = winv1_.asDiagonal() * Ud_.topRows(n1_);
+      for (int j : cone_blocks_) {
+        BlockWork& bw = E.block(j);
+        for (int c = 0; c < p_; ++c)
+          bw.cone.mul_w_inv_t(Ud_.col(c).segment(bw.flat, bw.dim), Utd_.col(c).segment(bw.flat, bw.dim));
+      }
+    }
+    Md_.noalias() = Utd_.transpose().lazyProduct(Utd_);
+    // With equality rows: M + rho A'A (A has orthonormal rows) is positive
+    // definite whenever the KKT matrix is nonsingular, and the Schur
+    // complement of A then completes the solve.
+    const double big = p_ > 0 ? Md_.diagonal().maxCoeff() : 0.0;
+    rho_ = me_ > 0 ? std::max(big, 1.0) : 0.0;
+    if (me_ > 0) Md_.noalias() += rho_ * E.A().transpose().lazyProduct(E.A());
+    Md_.diagonal().array() += kProximal * (1.0 + big);
+    llt_m_.compute(Md_);
+    if (llt_m_.info() != Eigen::Success) return false;
+    if (me_ > 0) {
+      AM_ = E.A().transpose();
+      llt_m_.solveInPlace(AM_);
+      Sd_.noalias() = E.A().lazyProduct(AM_);
+      llt_s_.compute(Sd_);
+      if (llt_s_.info() != Eigen::Success) return false;
+    }
+    return true;
+  }
+  for (int j = 0; j < E.num_blocks(); ++j) {
+    BlockWork& bw = E.block(j);
+    const int nv = static_cast<int>(bw.vars.size());
+    if (unit) {
+      bw.Hc = bw.coef;
+      bw.H.setIdentity();
+    } else if (bw.dim == 1) {
+      const double* u = bw.coef.data();
+      const double inv = winv1_[bw.flat];
+      for (int a = 0; a < nv; ++a) bw.Hc(0, a) = u[a] * inv;
+    } else {
+      for (int a = 0; a < nv; ++a) bw.cone.mul_w_inv_t(bw.coef.col(a), bw.Hc.col(a));
+      if (bw.cls == BlockWork::wide) bw.cone.nt_hessian(bw.H);
+    }
+    if (bw.cls != BlockWork::wide) bw.K.noalias() = bw.Hc.transpose().lazyProduct(bw.Hc);
+  }
+  return E.factor(1.0, true);
+}
+
+bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
+  // [M A'; A 0] [dx; dy] = [r; q].
+  if (!dense_) return E.solve(r, q, dx, dy, 1.0, 0);  // kkt_solve refines the whole system
+  if (me_ == 0) {
+    dx = r;
+    llt_m_.solveInPlace(dx);
+    return dx.allFinite();
+  }
+  // With M_rho = M + rho A'A: M_rho dx + A'dy = r + rho A'q, so
+  // t = M_rho^-1 (r + rho A'q), (A M_rho^-1 A') dy = A t - q, dx = t - M_rho^-1 A' dy.
+  tp_ = r;
+  tp_.noalias() += rho_ * E.A().transpose() * q;
+  llt_m_.solveInPlace(tp_);
+  tq_.noalias() = E.A() * tp_;
+  tq_ -= q;
+  llt_s_.solveInPlace(tq_);
+  dy = tq_;
+  dx = tp_;
+  dx.noalias() -= AM_ * dy;
+  return dx.allFinite() && dy.allFinite();
+}
+
+// --- cones ------------------------------------------------------------------
+
+bool PrimalDual::scale_cones(Engine& E) {
+  const auto s1 = s_.head(n1_).array(), z1 = z_.head(n1_).array();
+  if (n1_ > 0 && !((s1 > 0).all() && (z1 > 0).all())) return false;
+  w1_.array() = (s1 / z1).sqrt();
+  winv1_ = w1_.cwiseInverse();
+  for (int j : cone_blocks_) {
+    BlockWork& bw = E.block(j);
+    if (!bw.cone.nt_scaling(s_.segment(bw.flat, bw.dim), z_.segment(bw.flat, bw.dim))) return false;
+  }
+  return true;
+}
+
+void PrimalDual::mul_w_inv_t(Engine& E, const VecX& v, VecX& out) {
+  out.head(n1_).array() = v.head(n1_).array() * winv1_.array();
+  for (int j : cone_blocks_) {
+    BlockWork& bw = E.block(j);
+    bw.cone.mul_w_inv_t(v.segment(bw.flat, bw.dim), out.segment(bw.flat, bw.dim));
+  }
+}
+
+void PrimalDual::mul_w_inv(Engine& E, const VecX& v, VecX& out) {
+  out.head(n1_).array() = v.head(n1_).array() * winv1_.array();
+  for (int j : cone_blocks_) {
+    BlockWork& bw = E.block(j);
+    bw.cone.mul_w_inv(v.segment(bw.flat, bw.dim), out.segment(bw.flat, bw.dim));
+  }
+}
+
+// --- the method -------------------------------------------------------------
+
+void PrimalDual::residuals(Engine& E) {
+  // r1 = A'y - U'z + tau c, r2 = A x - tau b, r3 = s - U x - tau h,
+  // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
+  map_transpose(E, z_, utz_);
+  r1_ = tau_ * E.c() - utz_;
+  r2_ = -tau_ * E.b();
+  if (me_ > 0) {
+    r1_.noalias() += E.A().transpose() * y_;
+    r2_.noalias() += E.A() * x_;
+  }
+  map(E, x_, ux_);
+  r3_ = s_ - ux_ - tau_ * h_;
+  cx_ = E.c().dot(x_);
+  by_ = E.b().dot(y_);
+  hz_ = h_.dot(z_);
+  sz_ = s_.dot(z_);
+  r4_ = kappa_ + cx_ + by_ + hz_;
+}
+
+PrimalDual::Measures PrimalDual::measure(Engine& E) {
+  // Residuals relative to the size of the terms of their equation: the
+  // measures do not change when the data are scaled.
+  constexpr double tiny = 1e-300;
+  Measures m;
+  double ax = 0, aty = 0;
+  if (me_ > 0) {
+    tmp_ax_.noalias() = E.A() * x_;
+    tmp_aty_.noalias() = E.A().transpose() * y_;
+    ax = inf_norm(tmp_ax_);
+    aty = inf_norm(tmp_aty_);
+  }
+  const double p2 = inf_norm(r2_) / std::max({tau_ * bnorm_, ax, tiny});
+  const double p3 = inf_norm(r3_) / std::max({tau_ * hnorm_, inf_norm(ux_), inf_norm(s_), tiny});
+  m.pres = std::max(p2, p3);
+  m.dres = inf_norm(r1_) / std::max({tau_ * cnorm_, aty, inf_norm(utz_), tiny});
+  m.pcost = cx_ / tau_;
+  m.dcost = -(by_ + hz_) / tau_;
+  m.gap = std::max(sz_ / (tau_ * tau_), m.pcost - m.dcost);
+  m.mu = (sz_ + tau_ * kappa_) / (nu_ + 1);
+  return m;
+}
+
 bool PrimalDual::reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
                                VecX& dzt) {
   // In scaled variables dz~ = W dz, r3~ = W^-T r3 the system
@@ -116,7 +270,7 @@ bool PrimalDual::reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const 
   // dz~ = -(U~ dx + r3~), (U~'U~) dx + A' dy = r1 - U~' r3~, A dx = r2.
   scaled_map_transpose(E, r3t, tmp_p_);
   rv_ = r1 - tmp_p_;
-  if (!E.solve(rv_, r2, dx, dy, 1.0)) return false;
+  if (!linear_solve(E, rv_, r2, dx, dy)) return false;
   scaled_map(E, dx, dzt);
   dzt += r3t;
   dzt = -dzt;
@@ -126,21 +280,25 @@ bool PrimalDual::reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const 
 bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
                            VecX& dzt) {
   if (!reduced_solve(E, r1, r2, r3t, dx, dy, dzt)) return false;
-  // One pass of refinement against the whole (scaled) system.
-  scaled_map_transpose(E, dzt, tmp_p_);
-  e1_ = r1 + tmp_p_;
-  if (me_ > 0) e1_.noalias() -= E.A().transpose() * dy;
-  e2_ = r2;
-  if (me_ > 0) e2_.noalias() -= E.A() * dx;
-  scaled_map(E, dx, e3_);
-  e3_ += r3t;
-  e3_ += dzt;
+  // Refinement against the whole (scaled) system. Row 3 holds by
+  // construction (dz~ = -(U~ dx + r3~)); rows 1 and 2 carry the error of the
+  // eliminated solve, which M's range of scales (1/mu to mu) makes large.
   const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(r3t);
-  if (!(inf_norm(e1_) + inf_norm(e2_) + inf_norm(e3_) > 1e-14 * size)) return true;
-  if (!reduced_solve(E, e1_, e2_, e3_, ex_, ey_, ez_)) return false;
-  dx += ex_;
-  dy += ey_;
-  dzt += ez_;
+  for (int pass = 0; pass < 2; ++pass) {
+    scaled_map_transpose(E, dzt, tmp_p_);
+    e1_ = r1 + tmp_p_;
+    e2_ = r2;
+    if (me_ > 0) {
+      e1_.noalias() -= E.A().transpose() * dy;
+      e2_.noalias() -= E.A() * dx;
+    }
+    if (!(inf_norm(e1_) + inf_norm(e2_) > 1e-13 * size)) break;
+    e3_.setZero();
+    if (!reduced_solve(E, e1_, e2_, e3_, ex_, ey_, ez_)) return false;
+    dx += ex_;
+    dy += ey_;
+    dzt += ez_;
+  }
   return true;
 }
 
@@ -148,9 +306,18 @@ bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
   // Complementarity, linearized in the scaled space: lambda o (dz~ + ds~)
   // = d_c with ds~ = W^-T ds, so dz~ + ds~ = xi = lambda \ d_c, where
   // d_c = -lambda o lambda (affine), minus the second-order term of the
-  // affine step ds~_a o dz~_a and plus sigma mu e (combined).
+  // affine step ds~_a o dz~_a and plus sigma mu e (combined). Scalars:
+  // lambda = sqrt(s z) and o is the product.
   double dk = -tau_ * kappa_;
-  for (int j = 0; j < E.num_blocks(); ++j) {
+  {
+    auto lam = (s_.head(n1_).array() * z_.head(n1_).array()).sqrt();
+    if (corrector) {
+      xi_.head(n1_).array() = (sigma * mu - lam * lam - wids_.head(n1_).array() * dzt_.head(n1_).array()) / lam;
+    } else {
+      xi_.head(n1_).array() = -lam;
+    }
+  }
+  for (int j : cone_blocks_) {
     BlockWork& bw = E.block(j);
     const int f = bw.flat, d = bw.dim;
     auto xi = xi_.segment(f, d);
@@ -172,13 +339,8 @@ bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
   const double keep = 1.0 - sigma;
   rx_ = -keep * r1_;
   ry_ = -keep * r2_;
-  for (int j = 0; j < E.num_blocks(); ++j) {
-    BlockWork& bw = E.block(j);
-    const int f = bw.flat, d = bw.dim;
-    bw.cone.mul_w_inv_t(r3_.segment(f, d), rz_.segment(f, d));
-    rz_.segment(f, d) *= -keep;
-    rz_.segment(f, d) -= xi_.segment(f, d);
-  }
+  mul_w_inv_t(E, r3_, rz_);
+  rz_ = -keep * rz_ - xi_;
   if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_)) return false;
   // The tau row fixes dtau (h'dz = h~'dz~); the rest follows from d = d2 + dtau d1.
   const double num = -keep * r4_ - dk / tau_ - (E.c().dot(dx_) + E.b().dot(dy_) + ht_.dot(dzt_));
@@ -189,15 +351,11 @@ bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
   // ds from the primal row (ds = -(1 - sigma) r3 + U dx + h dtau) rather
   // than from W^T (xi - dz~): the linear row keeps the primal residual
   // shrinking by exactly (1 - alpha).
-  E.map_blocks(dx_, ds_);
+  map(E, dx_, ds_);
   ds_ += dtau_ * h_;
   ds_.noalias() -= keep * r3_;
-  for (int j = 0; j < E.num_blocks(); ++j) {
-    BlockWork& bw = E.block(j);
-    const int f = bw.flat, d = bw.dim;
-    bw.cone.mul_w_inv(dzt_.segment(f, d), dz_.segment(f, d));
-    bw.cone.mul_w_inv_t(ds_.segment(f, d), wids_.segment(f, d));
-  }
+  mul_w_inv(E, dzt_, dz_);
+  mul_w_inv_t(E, ds_, wids_);
   dkappa_ = (dk - kappa_ * dtau_) / tau_;
   return dx_.allFinite() && dz_.allFinite() && ds_.allFinite() && std::isfinite(dtau_);
 }
@@ -206,14 +364,15 @@ double PrimalDual::max_step(Engine& E) {
   double a = kInf;
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
   if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
-  for (int j = 0; j < E.num_blocks(); ++j) {
+  if (n1_ > 0) {
+    const auto s = s_.head(n1_).array(), ds = ds_.head(n1_).array();
+    const auto z = z_.head(n1_).array(), dz = dz_.head(n1_).array();
+    a = std::min(a, (ds < 0).select(-s / ds, kInf).minCoeff());
+    a = std::min(a, (dz < 0).select(-z / dz, kInf).minCoeff());
+  }
+  for (int j : cone_blocks_) {
     BlockWork& bw = E.block(j);
     const int f = bw.flat, d = bw.dim;
-    if (d == 1) {
-      if (ds_[f] < 0) a = std::min(a, -s_[f] / ds_[f]);
-      if (dz_[f] < 0) a = std::min(a, -z_[f] / dz_[f]);
-      continue;
-    }
     a = std::min(a, bw.cone.max_step(s_.segment(f, d), ds_.segment(f, d)));
     a = std::min(a, bw.cone.max_step(z_.segment(f, d), dz_.segment(f, d)));
   }
@@ -221,19 +380,23 @@ double PrimalDual::max_step(Engine& E) {
 }
 
 void PrimalDual::into_cone(Engine& E, VecX& v) {
+  // Blocks not well inside their cone are shifted along e to a margin of
+  // the size of v (the data's scale, not 1).
+  double ref = inf_norm(v);
+  if (!(ref > 0) || !std::isfinite(ref)) ref = 1.0;
   for (int j = 0; j < E.num_blocks(); ++j) {
     BlockWork& bw = E.block(j);
     auto vj = v.segment(bw.flat, bw.dim);
     const double m = bw.cone.margin(vj);
-    if (m >= 1e-2 * std::max(1.0, vj.cwiseAbs().maxCoeff())) continue;
+    if (m >= 1e-2 * ref) continue;
     bw.cone.identity(bw.wt);
-    vj += (1.0 - m) * bw.wt;
+    vj += (ref - m) * bw.wt;
   }
 }
 
 void PrimalDual::keep_best(const Measures& m) {
-  const double relgap = m.gap / std::max(1.0, std::min(std::abs(m.pcost), std::abs(m.dcost)));
-  const double score = std::max({m.pres, m.dres, relgap});
+  const double relgap = m.gap / std::max(1e-300, std::min(std::abs(m.pcost), std::abs(m.dcost)));
+  const double score = std::max({m.pres, m.dres, std::min(relgap, m.gap)});
   if (!(score < bscore_)) return;
   bscore_ = score;
   bm_ = m;
@@ -263,19 +426,19 @@ void PrimalDual::set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX
 
 PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterations) {
   for (const auto& bw : E.blocks()) h_.segment(bw.flat, bw.dim) = bw.offset;
+  if (dense_) {
+    Ud_.setZero();
+    for (const auto& bw : E.blocks())
+      for (size_t a = 0; a < bw.vars.size(); ++a) Ud_.col(bw.vars[a]).segment(bw.flat, bw.dim) += bw.coef.col(a);
+  }
   bnorm_ = inf_norm(E.b());
   hnorm_ = inf_norm(h_);
   cnorm_ = inf_norm(E.c());
   bscore_ = kInf;
+  debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
 
   // Start (ECOS): least-squares points for W = I, pushed into the cones.
-  for (int j = 0; j < E.num_blocks(); ++j) {
-    BlockWork& bw = E.block(j);
-    bw.Hc = bw.coef;
-    bw.H.setIdentity();
-    if (bw.cls != BlockWork::wide) bw.K.noalias() = bw.coef.transpose() * bw.coef;
-  }
-  if (!E.factor(1.0, true)) return Outcome::numerical_error;
+  if (!factor(E, true)) return Outcome::numerical_error;
   rx_.setZero();
   if (!kkt_solve(E, rx_, E.b(), h_, x_, y_, z_)) return Outcome::numerical_error;
   s_ = -z_;  // = h + U x
@@ -291,12 +454,14 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     residuals(E);
     const Measures m = measure(E);
     keep_best(m);
-    if (std::getenv("PD_DEBUG")) std::fprintf(stderr, "pd %d pres %.2e dres %.2e gap %.2e pc %.10g dc %.10g tau %.3e kap %.3e mu %.2e\n", steps, m.pres, m.dres, m.gap, m.pcost, m.dcost, tau_, kappa_, m.mu);
+    if (debug_)
+      std::fprintf(stderr, "pd %d pres %.2e dres %.2e gap %.2e pcost %.12g dcost %.12g tau %.3e kappa %.3e mu %.2e\n",
+                   steps, m.pres, m.dres, m.gap, m.pcost, m.dcost, tau_, kappa_, m.mu);
     if (observe && steps > 0) {
       xo_ = x_ / tau_;
       observe(xo_, m.pcost, m.gap, m.mu);
     }
-    const double size = std::max(1.0, std::min(std::abs(m.pcost), std::abs(m.dcost)));
+    const double size = std::min(std::abs(m.pcost), std::abs(m.dcost));
     if (m.pres <= st.feastol && m.dres <= st.feastol && (m.gap <= st.abstol || m.gap <= st.reltol * size)) {
       set_optimal(E, x_, s_, y_, z_, tau_);
       return Outcome::optimal;
@@ -304,13 +469,10 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     // Infeasible: b'y + h'z < 0 with A'y - U'z ~ 0 (a Farkas ray).
     if (by_ + hz_ < 0) {
       const double t = -(by_ + hz_);
-      E.map_blocks_transpose(z_, tmp_p_);
-      rv_ = -tmp_p_;
-      if (me_ > 0) rv_.noalias() += E.A().transpose() * y_;
-      const double size = std::max(inf_norm(tmp_p_), 1e-300);
-      if (inf_norm(rv_) <= st.feastol * std::max(t, size)) {
-        yo_ = y_ / t;  // y_eq = -y / t after the sign change: b'y_eq - h'z = 1
-        yo_ = -yo_;
+      rv_ = -utz_;
+      if (me_ > 0) rv_ += tmp_aty_;
+      if (inf_norm(rv_) <= st.feastol * std::max(t, std::max(inf_norm(utz_), 1e-300))) {
+        yo_ = -y_ / t;  // y_eq = -y / t: b'y_eq - h'z = 1
         zo_ = z_ / t;
         return Outcome::infeasible;
       }
@@ -318,35 +480,26 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     // Unbounded: c'x < 0 with A x ~ 0, U x ~ s in K (a primal ray).
     if (cx_ < 0) {
       const double t = -cx_;
-      E.map_blocks(x_, tmp_n_);
-      tmp2_n_ = tmp_n_ - s_;
-      double res = inf_norm(tmp2_n_);
-      if (me_ > 0) {
-        ry_.noalias() = E.A() * x_;
-        res = std::max(res, inf_norm(ry_));
-      }
-      if (res <= st.feastol * std::max(t, inf_norm(tmp_n_))) {
+      tmp_n_ = ux_ - s_;
+      double res = inf_norm(tmp_n_);
+      if (me_ > 0) res = std::max(res, inf_norm(tmp_ax_));
+      if (res <= st.feastol * std::max(t, inf_norm(ux_))) {
         xo_ = x_ / x_.norm();
         return Outcome::unbounded;
       }
     }
     auto stop_short = [&](Outcome o) {
-      const double relgap = bm_.gap / std::max(1.0, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
-      if (bm_.pres <= std::sqrt(st.feastol) && bm_.dres <= std::sqrt(st.feastol) && relgap <= kAccuracyLimit) {
-        set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
-        return Outcome::optimal;
-      }
+      const double relgap = bm_.gap / std::max(1e-300, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
+      const double loose = std::sqrt(st.feastol);
       set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
-      return o;
+      const bool close = (bm_.gap <= st.abstol || relgap <= kAccuracyLimit) && bm_.pres <= loose && bm_.dres <= loose;
+      return close ? Outcome::optimal : o;
     };
     if (iterations >= st.max_iterations) return stop_short(Outcome::max_iterations);
     ++iterations;
 
-    if (!scale(E)) return stop_short(Outcome::numerical_error);
-    for (int j = 0; j < E.num_blocks(); ++j) {
-      BlockWork& bw = E.block(j);
-      bw.cone.mul_w_inv_t(h_.segment(bw.flat, bw.dim), ht_.segment(bw.flat, bw.dim));
-    }
+    if (!scale_cones(E) || !factor(E, false)) return stop_short(Outcome::numerical_error);
+    mul_w_inv_t(E, h_, ht_);
     rx_ = -E.c();
     if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_)) return stop_short(Outcome::numerical_error);
     denom_ = E.c().dot(x1_) + E.b().dot(y1_) + ht_.dot(z1t_) - kappa_ / tau_;

@@ -3,15 +3,20 @@
 // the homogeneous self-dual embedding of
 //
 //     minimize c'x  s.t.  A x = b,  s = h + U x in K        (U = coef, h = offset)
-//     maximize -b'y - h'z  s.t.  A'y - U'z + c = 0,  z in K
+//     maximize b'y_eq - h'z  s.t.  U'z + A'y_eq = c,  z in K
 //
 // solved by Mehrotra predictor-corrector steps in Nesterov-Todd scaling
 // (as ECOS and Clarabel do). It needs no feasible start, ends in one of
 // optimal / infeasible / unbounded with the matching certificate, and takes
-// 10-25 iterations where the barrier method takes 40-60. Each iteration
-// factors one KKT system with the Engine's block elimination (H_j = (W_j'
-// W_j)^-1 in place of the barrier Hessian) and solves it three times.
-// Private to the solver.
+// 8-20 iterations where the barrier method takes 35-60. Each iteration
+// factors one reduced KKT system, in scaled variables (U~ = W^-T U, so that
+// (W'W)^-1 is never formed), and solves it three times.
+//
+// Two back ends for that system: a dense one for problems of few variables
+// (the paper's example has 2), and the Engine's block elimination, whose cost
+// is linear in the number of blocks, for the rest. The scalar blocks, most
+// of a grasp's, come first in the concatenated vectors and are handled as
+// one array. Private to the solver.
 
 #include <functional>
 
@@ -25,11 +30,12 @@ class PrimalDual {
   /// Called after each iteration with (x / tau, objective, gap, mu).
   using Observer = std::function<void(const VecX& x, double objective, double gap, double mu)>;
 
-  /// Sizes the workspace for the engine's problem.
+  /// Sizes the workspace for the engine's problem (its block structure;
+  /// coefficients are read again by each solve).
   void setup(const Engine& E);
   /// Solves the engine's problem from the embedding's standard start.
   /// `iterations` counts up (shared with other phases) and stops the run
-  /// at `max_iterations`.
+  /// at `settings.max_iterations`.
   Outcome solve(Engine& E, const Settings& settings, int& iterations);
   /// Called after each step (set once: calls must not allocate).
   Observer observe;
@@ -49,19 +55,29 @@ class PrimalDual {
   struct Measures {
     double pres, dres, pcost, dcost, gap, mu;
   };
+  // Back end: U x, U'z, U~ x, U~'v, factoring U~'U~ (+ A), and solving with it.
+  void map(Engine& E, const VecX& x, VecX& out);
+  void map_transpose(Engine& E, const VecX& z, VecX& out);
+  void scaled_map(const Engine& E, const VecX& x, VecX& out) const;
+  void scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const;
+  /// Factors with U~ = W^-T U at the current scaling (unit: W = I).
+  bool factor(Engine& E, bool unit);
+  bool linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
+
+  // The cones, scalars as one array.
+  bool scale_cones(Engine& E);
+  void mul_w_inv_t(Engine& E, const VecX& v, VecX& out);
+  void mul_w_inv(Engine& E, const VecX& v, VecX& out);
+
   void residuals(Engine& E);
-  Measures measure(const Engine& E) const;
-  bool scale(Engine& E);
+  Measures measure(Engine& E);
   /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
-  /// in scaled form (r3t = W^-T r3 in, dzt = W dz out), refined once.
+  /// in scaled form (r3t = W^-T r3 in, dzt = W dz out), refined.
   bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy, VecX& dzt);
   /// One solve of the same system by elimination of dz~.
   bool reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy, VecX& dzt);
-  /// out = U~ x (per block) and out = U~' v, with U~_j = W_j^-T U_j (scale()).
-  void scaled_map(const Engine& E, const VecX& x, VecX& out) const;
-  void scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const;
   /// A search direction for centering sigma (affine: sigma = 0 and no
-  /// corrector); fills dx, dy, dz, ds, dtau, dkappa.
+  /// corrector); fills dx, dy, dz, dz~, ds, dtau, dkappa.
   bool direction(Engine& E, double sigma, double mu, bool corrector);
   double max_step(Engine& E);
   /// Per block: shifts v along the identity until it is well inside its cone.
@@ -69,16 +85,25 @@ class PrimalDual {
   void keep_best(const Measures& m);
   void set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau);
 
-  int p_ = 0, me_ = 0, n_ = 0;
+  int p_ = 0, me_ = 0, n_ = 0, n1_ = 0;  // n1_: length of the scalar stretch
+  std::vector<int> cone_blocks_;        // the blocks that are not scalars
   double nu_ = 0;
   VecX x_, y_, s_, z_, h_;
   double tau_ = 1, kappa_ = 1;
-  VecX r1_, r2_, r3_;
+  VecX r1_, r2_, r3_, utz_, ux_, tmp_ax_, tmp_aty_;
   double r4_ = 0, cx_ = 0, by_ = 0, hz_ = 0, sz_ = 0;
+  VecX w1_, winv1_;  // scalars' NT scaling sqrt(s / z) and its inverse
   // d1 (the tau column) and the direction; names ending in t are scaled (W dz, W^-T h).
-  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, rx_, ry_, rz_, tmp_n_, tmp2_n_, tmp_p_, rv_, xi_, wids_;
+  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
   VecX e1_, e2_, e3_, ex_, ey_, ez_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
+  // Dense back end: U, U~, M = U~'U~ (+ rho A'A), its factor, and the Schur
+  // complement of the equality rows.
+  bool dense_ = false;
+  MatX Ud_, Utd_, Md_, AM_, Sd_;
+  Eigen::LLT<MatX> llt_m_, llt_s_;
+  VecX tp_, tq_;
+  double rho_ = 0;
   // The best iterate so far (by its worst relative measure), for a run
   // that ends early.
   VecX bx_, bs_, by_v_, bz_;
@@ -87,6 +112,7 @@ class PrimalDual {
   VecX xo_, yo_, zo_;
   double pcost_ = 0, dcost_ = 0, gap_ = 0;
   double bnorm_ = 0, hnorm_ = 0, cnorm_ = 0;
+  bool debug_ = false;  // GRASPLMI_PD_DEBUG set: one line an iteration on stderr
 };
 
 }  // namespace grasplmi::solver::detail
