@@ -72,11 +72,15 @@ void Cone::mul_w(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
     return;
   }
   if (kind_ == ConeKind::arrow) {
-    const int n = q_ - 1;
-    const double w0 = wbar_[0];
-    const double dot = wbar_.tail(n).dot(v.tail(n));
-    out[0] = eta_ * (w0 * v[0] + dot);
-    out.tail(n) = eta_ * (v.tail(n) + (dot / (1.0 + w0) + v[0]) * wbar_.tail(n));
+    // (Plain loops: these blocks have 2-7 entries, too few for expressions.)
+    const double* w = wbar_.data();
+    const double* x = v.data();
+    double* o = out.data();
+    double dot = 0;
+    for (int i = 1; i < q_; ++i) dot += w[i] * x[i];
+    const double k = dot / (1.0 + w[0]) + x[0];
+    o[0] = eta_ * (w[0] * x[0] + dot);
+    for (int i = 1; i < q_; ++i) o[i] = eta_ * (x[i] + k * w[i]);
     return;
   }
   auto& X = *sdp_;
@@ -104,11 +108,14 @@ void Cone::mul_w_inv_t(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
     return;
   }
   if (kind_ == ConeKind::arrow) {
-    const int n = q_ - 1;
-    const double w0 = wbar_[0];
-    const double dot = wbar_.tail(n).dot(v.tail(n));
-    out[0] = (w0 * v[0] - dot) / eta_;
-    out.tail(n) = (v.tail(n) + (dot / (1.0 + w0) - v[0]) * wbar_.tail(n)) / eta_;
+    const double* w = wbar_.data();
+    const double* x = v.data();
+    double* o = out.data();
+    double dot = 0;
+    for (int i = 1; i < q_; ++i) dot += w[i] * x[i];
+    const double k = dot / (1.0 + w[0]) - x[0], inv = 1.0 / eta_;
+    o[0] = (w[0] * x[0] - dot) * inv;
+    for (int i = 1; i < q_; ++i) o[i] = (x[i] + k * w[i]) * inv;
     return;
   }
   auto& X = *sdp_;
@@ -148,9 +155,10 @@ void Cone::jordan_product(const Eigen::Ref<const VecX>& x, const Eigen::Ref<cons
     return;
   }
   if (kind_ == ConeKind::arrow) {
-    const int n = q_ - 1;
-    out[0] = x.dot(y);
-    out.tail(n) = x[0] * y.tail(n) + y[0] * x.tail(n);
+    double dot = 0;
+    for (int i = 0; i < q_; ++i) dot += x[i] * y[i];
+    for (int i = 1; i < q_; ++i) out[i] = x[0] * y[i] + y[0] * x[i];
+    out[0] = dot;
     return;
   }
   auto& X = *sdp_;
@@ -165,12 +173,14 @@ void Cone::lambda_divide(const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> out) 
   }
   if (kind_ == ConeKind::arrow) {
     // Arw(lambda) out = y, in closed form.
-    const int n = q_ - 1;
-    const double l0 = lambda_[0];
-    const auto l1 = lambda_.tail(n);
-    const double rho = (l0 - l1.norm()) * (l0 + l1.norm());
-    out[0] = (l0 * y[0] - l1.dot(y.tail(n))) / rho;
-    out.tail(n) = (y.tail(n) - out[0] * l1) / l0;
+    const double* l = lambda_.data();
+    double nn = 0, dot = 0;
+    for (int i = 1; i < q_; ++i) nn += l[i] * l[i], dot += l[i] * y[i];
+    const double ln = std::sqrt(nn);
+    const double rho = (l[0] - ln) * (l[0] + ln);
+    const double o0 = (l[0] * y[0] - dot) / rho;
+    for (int i = 1; i < q_; ++i) out[i] = (y[i] - o0 * l[i]) / l[0];
+    out[0] = o0;
     return;
   }
   // lambda is diagonal: (lambda X + X lambda) / 2 = Y entrywise.

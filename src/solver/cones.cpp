@@ -150,13 +150,14 @@ double Cone::max_step(const Eigen::Ref<const VecX>& w, const Eigen::Ref<const Ve
     case ConeKind::nonnegative: return d[0] < 0 ? -w[0] / d[0] : kInf;
     case ConeKind::arrow: {
       if (q_ == 1) return d[0] < 0 ? -w[0] / d[0] : kInf;
-      const int n = q_ - 1;
       // (a + t da)^2 - ||u + t du||^2 stays positive up to its first positive
       // root; the cone's a > 0 side cannot be left without crossing it.
-      const double un = w.tail(n).norm();
+      double uu = 0, ud = 0, dd = 0;
+      for (int i = 1; i < q_; ++i) uu += w[i] * w[i], ud += w[i] * d[i], dd += d[i] * d[i];
+      const double un = std::sqrt(uu);
       const double s = (w[0] - un) * (w[0] + un);
-      const double b = w[0] * d[0] - w.tail(n).dot(d.tail(n));
-      const double g = d[0] * d[0] - d.tail(n).squaredNorm();
+      const double b = w[0] * d[0] - ud;
+      const double g = d[0] * d[0] - dd;
       double t = first_positive_root(std::max(s, 0.0), b, g);
       if (d[0] < 0) t = std::min(t, -w[0] / d[0]);
       return t;

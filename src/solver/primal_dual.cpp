@@ -19,7 +19,37 @@ constexpr int kDenseVariables = 12;
 // Proximal term of the dense back end (relative to M's largest diagonal
 // entry): keeps variables no block sees solvable; refinement removes it.
 constexpr double kProximal = 1e-13;
+// A KKT solve is refined while its residual exceeds this, relative to its
+// right side (at most twice).
+constexpr double kRefineTolerance = 1e-12;
 double inf_norm(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+/// out = U x and out = U'v for a tall dense U of few columns: axpys and dots
+/// down its contiguous columns.
+void dense_map(const MatX& U, const VecX& x, VecX& out) {
+  if (U.cols() == 0) return out.setZero(), void();
+  out = x[0] * U.col(0);
+  for (Eigen::Index c = 1; c < U.cols(); ++c) out += x[c] * U.col(c);
+}
+void dense_map_transpose(const MatX& U, const VecX& v, VecX& out) {
+  for (Eigen::Index c = 0; c < U.cols(); ++c) out[c] = U.col(c).dot(v);
+}
+
+/// x = (L L')^-1 x for the lower factor in L: plain loops, which for the
+/// dense back end's few variables beat the general triangular solvers.
+void cholesky_solve(const MatX& L, VecX& x) {
+  const int n = static_cast<int>(L.rows());
+  for (int i = 0; i < n; ++i) {
+    double v = x[i];
+    for (int k = 0; k < i; ++k) v -= L(i, k) * x[k];
+    x[i] = v / L(i, i);
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double v = x[i];
+    for (int k = i + 1; k < n; ++k) v -= L(k, i) * x[k];
+    x[i] = v / L(i, i);
+  }
+}
 }  // namespace
 
 void PrimalDual::setup(const Engine& E) {
@@ -41,7 +71,7 @@ void PrimalDual::setup(const Engine& E) {
   for (VecX* v : {&x_, &r1_, &utz_, &tmp_aty_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_})
     v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
-  for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &xi_, &wids_, &e3_, &ez_, &bz_, &bs_,
+  for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &xi_, &wids_, &bz_, &bs_,
                   &ht_, &z1t_, &zo_})
     v->setZero(n_);
   w1_.setOnes(n1_);
@@ -51,6 +81,7 @@ void PrimalDual::setup(const Engine& E) {
     Ud_.setZero(n_, p_);
     Utd_.setZero(n_, p_);
     Md_.setZero(p_, p_);
+    Mt_.setZero(p_, p_);
     AM_.setZero(p_, me_);
     Sd_.setZero(me_, me_);
     llt_m_.compute(MatX::Identity(p_, p_));  // sizes it (and sets its state)
@@ -62,7 +93,7 @@ void PrimalDual::setup(const Engine& E) {
 
 void PrimalDual::map(Engine& E, const VecX& x, VecX& out) {
   if (dense_) {
-    out.noalias() = Ud_ * x;
+    dense_map(Ud_, x, out);
   } else {
     E.map_blocks(x, out);
   }
@@ -70,7 +101,7 @@ void PrimalDual::map(Engine& E, const VecX& x, VecX& out) {
 
 void PrimalDual::map_transpose(Engine& E, const VecX& z, VecX& out) {
   if (dense_) {
-    out.noalias() = Ud_.transpose() * z;
+    dense_map_transpose(Ud_, z, out);
   } else {
     E.map_blocks_transpose(z, out);
   }
@@ -78,7 +109,7 @@ void PrimalDual::map_transpose(Engine& E, const VecX& z, VecX& out) {
 
 void PrimalDual::scaled_map(const Engine& E, const VecX& x, VecX& out) const {
   if (dense_) {
-    out.noalias() = Utd_ * x;
+    dense_map(Utd_, x, out);
     return;
   }
   for (const auto& bw : E.blocks()) {
@@ -97,7 +128,7 @@ void PrimalDual::scaled_map(const Engine& E, const VecX& x, VecX& out) const {
 
 void PrimalDual::scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const {
   if (dense_) {
-    out.noalias() = Utd_.transpose() * v;
+    dense_map_transpose(Utd_, v, out);
     return;
   }
   out.setZero();
@@ -129,11 +160,13 @@ bool PrimalDual::factor(Engine& E, bool unit) {
           bw.cone.mul_w_inv_t(Ud_.col(c).segment(bw.flat, bw.dim), Utd_.col(c).segment(bw.flat, bw.dim));
       }
     }
-    Md_.noalias() = Utd_.transpose().lazyProduct(Utd_);
+    for (int c = 0; c < p_; ++c)
+      for (int r = c; r < p_; ++r) Mt_(r, c) = Mt_(c, r) = Utd_.col(r).dot(Utd_.col(c));
+    Md_ = Mt_;
     // With equality rows: M + rho A'A (A has orthonormal rows) is positive
     // definite whenever the KKT matrix is nonsingular, and the Schur
     // complement of A then completes the solve.
-    const double big = p_ > 0 ? Md_.diagonal().maxCoeff() : 0.0;
+    const double big = p_ > 0 ? Mt_.diagonal().maxCoeff() : 0.0;
     rho_ = me_ > 0 ? std::max(big, 1.0) : 0.0;
     if (me_ > 0) Md_.noalias() += rho_ * E.A().transpose().lazyProduct(E.A());
     Md_.diagonal().array() += kProximal * (1.0 + big);
@@ -168,34 +201,58 @@ bool PrimalDual::factor(Engine& E, bool unit) {
 }
 
 bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
-  // [M A'; A 0] [dx; dy] = [r; q].
-  if (!dense_) return E.solve(r, q, dx, dy, 1.0, 0);  // kkt_solve refines the whole system
+  // [M A'; A 0] [dx; dy] = [r; q], refined against M itself (the factor is
+  // of a regularized M; near the end M's scales range from 1/mu to mu).
+  if (!dense_) return E.solve(r, q, dx, dy, 1.0, 2);
+  dense_solve(E, r, q, dx, dy);
+  const double size = inf_norm(r) + inf_norm(q);
+  for (int pass = 0; pass < 2; ++pass) {
+    e1_ = r;
+    e1_.noalias() -= Mt_.lazyProduct(dx);
+    if (me_ > 0) {
+      e1_.noalias() -= E.A().transpose() * dy;
+      e2_ = q;
+      e2_.noalias() -= E.A() * dx;
+    }
+    if (!(inf_norm(e1_) + inf_norm(e2_) > kRefineTolerance * size)) break;
+    dense_solve(E, e1_, e2_, ex_, ey_);
+    dx += ex_;
+    dy += ey_;
+  }
+  return true;  // (a NaN is caught where the step meets the cones)
+}
+
+void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
   if (me_ == 0) {
     dx = r;
-    llt_m_.solveInPlace(dx);
-    return dx.allFinite();
+    cholesky_solve(llt_m_.matrixLLT(), dx);
+    return;
   }
   // With M_rho = M + rho A'A: M_rho dx + A'dy = r + rho A'q, so
   // t = M_rho^-1 (r + rho A'q), (A M_rho^-1 A') dy = A t - q, dx = t - M_rho^-1 A' dy.
   tp_ = r;
   tp_.noalias() += rho_ * E.A().transpose() * q;
-  llt_m_.solveInPlace(tp_);
+  cholesky_solve(llt_m_.matrixLLT(), tp_);
   tq_.noalias() = E.A() * tp_;
   tq_ -= q;
-  llt_s_.solveInPlace(tq_);
+  cholesky_solve(llt_s_.matrixLLT(), tq_);
   dy = tq_;
   dx = tp_;
   dx.noalias() -= AM_ * dy;
-  return dx.allFinite() && dy.allFinite();
 }
 
 // --- cones ------------------------------------------------------------------
 
 bool PrimalDual::scale_cones(Engine& E) {
-  const auto s1 = s_.head(n1_).array(), z1 = z_.head(n1_).array();
-  if (n1_ > 0 && !((s1 > 0).all() && (z1 > 0).all())) return false;
-  w1_.array() = (s1 / z1).sqrt();
-  winv1_ = w1_.cwiseInverse();
+  const double* s = s_.data();
+  const double* z = z_.data();
+  double* w = w1_.data();
+  double* winv = winv1_.data();
+  for (int i = 0; i < n1_; ++i) {
+    if (!(s[i] > 0) || !(z[i] > 0)) return false;
+    w[i] = std::sqrt(s[i] / z[i]);
+    winv[i] = 1.0 / w[i];
+  }
   for (int j : cone_blocks_) {
     BlockWork& bw = E.block(j);
     if (!bw.cone.nt_scaling(s_.segment(bw.flat, bw.dim), z_.segment(bw.flat, bw.dim))) return false;
@@ -263,8 +320,8 @@ PrimalDual::Measures PrimalDual::measure(Engine& E) {
   return m;
 }
 
-bool PrimalDual::reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
-                               VecX& dzt) {
+bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
+                           VecX& dzt) {
   // In scaled variables dz~ = W dz, r3~ = W^-T r3 the system
   // [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3] reads
   // dz~ = -(U~ dx + r3~), (U~'U~) dx + A' dy = r1 - U~' r3~, A dx = r2.
@@ -277,31 +334,6 @@ bool PrimalDual::reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const 
   return true;
 }
 
-bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
-                           VecX& dzt) {
-  if (!reduced_solve(E, r1, r2, r3t, dx, dy, dzt)) return false;
-  // Refinement against the whole (scaled) system. Row 3 holds by
-  // construction (dz~ = -(U~ dx + r3~)); rows 1 and 2 carry the error of the
-  // eliminated solve, which M's range of scales (1/mu to mu) makes large.
-  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(r3t);
-  for (int pass = 0; pass < 2; ++pass) {
-    scaled_map_transpose(E, dzt, tmp_p_);
-    e1_ = r1 + tmp_p_;
-    e2_ = r2;
-    if (me_ > 0) {
-      e1_.noalias() -= E.A().transpose() * dy;
-      e2_.noalias() -= E.A() * dx;
-    }
-    if (!(inf_norm(e1_) + inf_norm(e2_) > 1e-13 * size)) break;
-    e3_.setZero();
-    if (!reduced_solve(E, e1_, e2_, e3_, ex_, ey_, ez_)) return false;
-    dx += ex_;
-    dy += ey_;
-    dzt += ez_;
-  }
-  return true;
-}
-
 bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
   // Complementarity, linearized in the scaled space: lambda o (dz~ + ds~)
   // = d_c with ds~ = W^-T ds, so dz~ + ds~ = xi = lambda \ d_c, where
@@ -310,11 +342,12 @@ bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
   // lambda = sqrt(s z) and o is the product.
   double dk = -tau_ * kappa_;
   {
-    auto lam = (s_.head(n1_).array() * z_.head(n1_).array()).sqrt();
-    if (corrector) {
-      xi_.head(n1_).array() = (sigma * mu - lam * lam - wids_.head(n1_).array() * dzt_.head(n1_).array()) / lam;
-    } else {
-      xi_.head(n1_).array() = -lam;
+    const double *s = s_.data(), *z = z_.data(), *wids = wids_.data(), *dzt = dzt_.data();
+    double* xi = xi_.data();
+    const double target = sigma * mu;
+    for (int i = 0; i < n1_; ++i) {
+      const double lam2 = s[i] * z[i], lam = std::sqrt(lam2);
+      xi[i] = corrector ? (target - lam2 - wids[i] * dzt[i]) / lam : -lam;
     }
   }
   for (int j : cone_blocks_) {
@@ -357,18 +390,19 @@ bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
   mul_w_inv(E, dzt_, dz_);
   mul_w_inv_t(E, ds_, wids_);
   dkappa_ = (dk - kappa_ * dtau_) / tau_;
-  return dx_.allFinite() && dz_.allFinite() && ds_.allFinite() && std::isfinite(dtau_);
+  return std::isfinite(dtau_) && std::isfinite(dkappa_);
 }
 
 double PrimalDual::max_step(Engine& E) {
   double a = kInf;
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
   if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
-  if (n1_ > 0) {
-    const auto s = s_.head(n1_).array(), ds = ds_.head(n1_).array();
-    const auto z = z_.head(n1_).array(), dz = dz_.head(n1_).array();
-    a = std::min(a, (ds < 0).select(-s / ds, kInf).minCoeff());
-    a = std::min(a, (dz < 0).select(-z / dz, kInf).minCoeff());
+  {
+    const double *s = s_.data(), *ds = ds_.data(), *z = z_.data(), *dz = dz_.data();
+    for (int i = 0; i < n1_; ++i) {
+      if (ds[i] < 0) a = std::min(a, -s[i] / ds[i]);
+      if (dz[i] < 0) a = std::min(a, -z[i] / dz[i]);
+    }
   }
   for (int j : cone_blocks_) {
     BlockWork& bw = E.block(j);
@@ -453,6 +487,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   for (int steps = 0;; ++steps) {
     residuals(E);
     const Measures m = measure(E);
+    if (!std::isfinite(m.pres + m.dres + m.gap)) return Outcome::numerical_error;
     keep_best(m);
     if (debug_)
       std::fprintf(stderr, "pd %d pres %.2e dres %.2e gap %.2e pcost %.12g dcost %.12g tau %.3e kappa %.3e mu %.2e\n",
@@ -506,7 +541,8 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     // Predictor (affine scaling), then the centered, corrected step.
     if (!direction(E, 0.0, m.mu, false)) return stop_short(Outcome::numerical_error);
     const double alpha_aff = std::min(1.0, max_step(E));
-    const double sigma = std::clamp(std::pow(1.0 - alpha_aff, 3), 0.0, 1.0);
+    const double miss = std::clamp(1.0 - alpha_aff, 0.0, 1.0);
+    const double sigma = miss * miss * miss;
     if (!direction(E, sigma, m.mu, true)) return stop_short(Outcome::numerical_error);
     const double alpha = std::min(1.0, kStepFraction * max_step(E));
     if (!(alpha > 1e-12)) return stop_short(Outcome::numerical_error);

@@ -63,6 +63,7 @@ class PrimalDual {
   /// Factors with U~ = W^-T U at the current scaling (unit: W = I).
   bool factor(Engine& E, bool unit);
   bool linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
+  void dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
 
   // The cones, scalars as one array.
   bool scale_cones(Engine& E);
@@ -72,10 +73,8 @@ class PrimalDual {
   void residuals(Engine& E);
   Measures measure(Engine& E);
   /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
-  /// in scaled form (r3t = W^-T r3 in, dzt = W dz out), refined.
+  /// in scaled form (r3t = W^-T r3 in, dzt = W dz out).
   bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy, VecX& dzt);
-  /// One solve of the same system by elimination of dz~.
-  bool reduced_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy, VecX& dzt);
   /// A search direction for centering sigma (affine: sigma = 0 and no
   /// corrector); fills dx, dy, dz, dz~, ds, dtau, dkappa.
   bool direction(Engine& E, double sigma, double mu, bool corrector);
@@ -95,12 +94,12 @@ class PrimalDual {
   VecX w1_, winv1_;  // scalars' NT scaling sqrt(s / z) and its inverse
   // d1 (the tau column) and the direction; names ending in t are scaled (W dz, W^-T h).
   VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
-  VecX e1_, e2_, e3_, ex_, ey_, ez_;  // refinement
+  VecX e1_, e2_, ex_, ey_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
   // Dense back end: U, U~, M = U~'U~ (+ rho A'A), its factor, and the Schur
   // complement of the equality rows.
   bool dense_ = false;
-  MatX Ud_, Utd_, Md_, AM_, Sd_;
+  MatX Ud_, Utd_, Mt_, Md_, AM_, Sd_;  // Mt_: U~'U~ itself, Md_: regularized
   Eigen::LLT<MatX> llt_m_, llt_s_;
   VecX tp_, tq_;
   double rho_ = 0;
