@@ -15,7 +15,7 @@ constexpr double kStepFraction = 0.99;
 // this (reduced accuracy); its true gap is reported.
 constexpr double kAccuracyLimit = 1e-6;
 // Problems of at most this many variables use the dense back end.
-constexpr int kDenseVariables = 12;
+constexpr int kDenseVariables = 6;
 // Proximal term of the dense back end (relative to M's largest diagonal
 // entry): keeps variables no block sees solvable; refinement removes it.
 constexpr double kProximal = 1e-13;
@@ -470,6 +470,12 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   cnorm_ = inf_norm(E.c());
   bscore_ = kInf;
   debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
+  // What a run that fails before its first iterate reports.
+  xo_.setZero();
+  yo_.setZero();
+  zo_.setZero();
+  pcost_ = dcost_ = 0;
+  gap_ = kInf;
 
   // Start (ECOS): least-squares points for W = I, pushed into the cones.
   if (!factor(E, true)) return Outcome::numerical_error;
@@ -487,7 +493,15 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   for (int steps = 0;; ++steps) {
     residuals(E);
     const Measures m = measure(E);
-    if (!std::isfinite(m.pres + m.dres + m.gap)) return Outcome::numerical_error;
+    auto stop_short = [&](Outcome o) {
+      const double relgap = bm_.gap / std::max(1e-300, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
+      const double loose = std::sqrt(st.feastol);
+      if (!std::isfinite(bscore_)) return o;  // no iterate worth reporting: zeros
+      set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
+      const bool close = (bm_.gap <= st.abstol || relgap <= kAccuracyLimit) && bm_.pres <= loose && bm_.dres <= loose;
+      return close ? Outcome::optimal : o;
+    };
+    if (!std::isfinite(m.pres + m.dres + m.gap)) return stop_short(Outcome::numerical_error);
     keep_best(m);
     if (debug_)
       std::fprintf(stderr, "pd %d pres %.2e dres %.2e gap %.2e pcost %.12g dcost %.12g tau %.3e kappa %.3e mu %.2e\n",
@@ -523,13 +537,6 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
         return Outcome::unbounded;
       }
     }
-    auto stop_short = [&](Outcome o) {
-      const double relgap = bm_.gap / std::max(1e-300, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
-      const double loose = std::sqrt(st.feastol);
-      set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
-      const bool close = (bm_.gap <= st.abstol || relgap <= kAccuracyLimit) && bm_.pres <= loose && bm_.dres <= loose;
-      return close ? Outcome::optimal : o;
-    };
     if (iterations >= st.max_iterations) return stop_short(Outcome::max_iterations);
     ++iterations;
 
