@@ -71,15 +71,18 @@ TEST(NoAllocation, GraspFormsEveryObjective) {
   for (auto t : {ObjectiveType::min_normal, ObjectiveType::maxdet_cones, ObjectiveType::maxdet_all,
                  ObjectiveType::min_max_force, ObjectiveType::max_margin}) {
     const ConicForm form = conic_form(p, Analysis::optimize, Objective{t, std::vector<double>(4, 0.6)});
-    solver::Settings s;
-    s.margin_only = form.margin_only;
-    EXPECT_EQ(allocations_during_solve(form.problem, s), 0) << to_string(t);
+    for (auto method : {solver::Method::primal_dual, solver::Method::barrier}) {
+      solver::Settings s;
+      s.margin_only = form.margin_only;
+      s.method = method;
+      EXPECT_EQ(allocations_during_solve(form.problem, s), 0) << to_string(t) << " " << to_string(method);
+    }
   }
   // The x-space form with G x = F as equality rows.
   GraspProblem x_space = p;
   x_space.internal_basis.reset();
   const ConicForm form = conic_form(x_space, Analysis::optimize, Objective{ObjectiveType::min_normal, {1, 1, 1, 1}});
-  EXPECT_EQ(allocations_during_solve(form.problem), 0);
+  EXPECT_EQ(allocations_during_solve(form.problem), 0);  // the block-elimination back end
   const ConicForm closure = conic_form(x_space, Analysis::closure);
   solver::Settings s;
   s.margin_only = true;
@@ -101,7 +104,11 @@ TEST(NoAllocation, SemidefiniteBlock) {
   b.offset = solver::VecX::Zero(4);
   b.offset[1] = b.offset[2] = 1;
   P.blocks.push_back(b);
-  EXPECT_EQ(allocations_during_solve(P), 0);
+  for (auto method : {solver::Method::primal_dual, solver::Method::barrier}) {
+    solver::Settings s;
+    s.method = method;
+    EXPECT_EQ(allocations_during_solve(P, s), 0) << to_string(method);
+  }
 }
 
 TEST(NoAllocation, TheCounterCounts) {

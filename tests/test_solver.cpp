@@ -279,6 +279,11 @@ TEST(Solver, RandomLogDetProblemsMeetOptimalityConditions) {
 }
 
 TEST(Solver, InfeasibleProblemsCarryAFarkasCertificate) {
+  // Both methods: the embedding's dual ray and Phase I's dual optimum.
+  for (Method method : {Method::primal_dual, Method::barrier}) {
+  SCOPED_TRACE(std::string(to_string(method)));
+  Settings settings;
+  settings.method = method;
   {  // y0 + y1 = -1 with y >= 0
     Problem P = empty_problem(2);
     P.c << 1, 1;
@@ -286,7 +291,7 @@ TEST(Solver, InfeasibleProblemsCarryAFarkasCertificate) {
     P.b = VecX::Constant(1, -1);
     P.blocks.push_back(scalar({0}, {1}, 0));
     P.blocks.push_back(scalar({1}, {1}, 0));
-    const Result r = solve(P);
+    const Result r = solve(P, settings);
     ASSERT_EQ(r.info.status, Status::infeasible);
     expect_farkas(P, r.certificate);
   }
@@ -294,7 +299,7 @@ TEST(Solver, InfeasibleProblemsCarryAFarkasCertificate) {
     Problem P = empty_problem(1);
     P.c << 1;
     P.blocks.push_back(arrow({0}, Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(-2, 0, 1)));
-    const Result r = solve(P);
+    const Result r = solve(P, settings);
     ASSERT_EQ(r.info.status, Status::infeasible);
     expect_farkas(P, r.certificate);
   }
@@ -304,9 +309,10 @@ TEST(Solver, InfeasibleProblemsCarryAFarkasCertificate) {
     P.A << 1, 1, 2, 2;
     P.b = Eigen::Vector2d(1, 3);
     P.blocks.push_back(scalar({0}, {1}, 0));
-    const Result r = solve(P);
+    const Result r = solve(P, settings);
     ASSERT_EQ(r.info.status, Status::infeasible);
     expect_farkas(P, r.certificate);
+  }
   }
 }
 
@@ -316,9 +322,13 @@ TEST(Solver, UnboundedProblemsCarryARay) {
   P.blocks.push_back(scalar({0}, {1}, 0));
   P.blocks.push_back(scalar({1}, {1}, 0));
   P.blocks.push_back(scalar({0, 1}, {-1, 1}, 1));  // y1 >= y0 - 1
-  const Result r = solve(P);
-  ASSERT_EQ(r.info.status, Status::unbounded);
-  expect_ray(P, r.ray);
+  for (Method method : {Method::primal_dual, Method::barrier}) {
+    Settings settings;
+    settings.method = method;
+    const Result r = solve(P, settings);
+    ASSERT_EQ(r.info.status, Status::unbounded) << to_string(method);
+    expect_ray(P, r.ray);
+  }
 }
 
 TEST(Solver, DegenerateProblemsEndWithACorrectStatus) {
@@ -393,9 +403,104 @@ TEST(Solver, WarmStartAndCallback) {
   EXPECT_LT((warm.y - cold).norm(), 1e-4);
 }
 
+TEST(ConeScaling, NesterovToddIdentities) {
+  // At random interior s, z of every cone: W z = W^-T s = lambda, the
+  // products with W, W^T and their inverses undo each other, the Hessian is
+  // (W'W)^-1, lambda \ is the inverse of lambda o, and s'z = lambda'lambda.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g;
+  auto interior = [&](Cone& cone) {
+    VecX v(cone.dim()), e(cone.dim());
+    for (auto& x : v) x = g(rng);
+    if (cone.kind() == ConeKind::semidefinite) {  // symmetric
+      const int q = cone.size();
+      Eigen::Map<MatX> M(v.data(), q, q);
+      M = (0.5 * (M + M.transpose())).eval();
+    }
+    cone.identity(e);
+    const double m = cone.margin(v);
+    v += (0.1 + std::abs(g(rng)) - m) * e;  // margin 0.1 .. ~3
+    return v;
+  };
+  std::vector<std::pair<ConeKind, int>> kinds = {{ConeKind::nonnegative, 1}, {ConeKind::semidefinite, 2},
+                                                 {ConeKind::semidefinite, 3}};
+  for (int q = 1; q <= 6; ++q) kinds.emplace_back(ConeKind::arrow, q);
+  for (const auto& [kind, q] : kinds) {
+    for (int trial = 0; trial < 20; ++trial) {
+      Cone cone(kind, q);
+      const VecX s = interior(cone), z = interior(cone);
+      ASSERT_TRUE(cone.nt_scaling(s, z));
+      const int d = cone.dim();
+      VecX a(d), b(d), v = interior(cone), y = interior(cone);
+      const double tol = 1e-10 * (1 + s.norm() * z.norm());
+      cone.mul_w(z, a);
+      cone.mul_w_inv_t(s, b);
+      EXPECT_LT((a - cone.lambda()).norm(), tol) << int(kind) << " q " << q;
+      EXPECT_LT((b - cone.lambda()).norm(), tol);
+      EXPECT_NEAR(s.dot(z), cone.lambda().squaredNorm(), tol);
+      EXPECT_GT(cone.margin(cone.lambda()), 0);  // the scaled point is interior
+      cone.mul_w(v, a);
+      cone.mul_w_inv(a, b);
+      EXPECT_LT((b - v).norm(), 1e-9 * v.norm());
+      cone.mul_wt(v, a);
+      cone.mul_w_inv_t(a, b);
+      EXPECT_LT((b - v).norm(), 1e-9 * v.norm());
+      // H (W'W v) = v
+      MatX H(d, d);
+      cone.nt_hessian(H);
+      cone.mul_w(v, a);
+      cone.mul_wt(a, b);
+      EXPECT_LT((H * b - v).norm(), 1e-8 * v.norm());
+      cone.lambda_divide(y, a);
+      cone.jordan_product(cone.lambda(), a, b);
+      EXPECT_LT((b - y).norm(), 1e-9 * y.norm());
+    }
+  }
+}
+
+TEST(Solver, PrimalDualAndBarrierAgree) {
+  // The two methods on the same random LPs, SOCPs and SDPs (some with
+  // equality rows): the same optimum, each within the other's certified gap,
+  // and the primal-dual method in fewer iterations.
+  std::mt19937 rng(77);
+  std::normal_distribution<double> g;
+  int pd_iterations = 0, barrier_iterations = 0;
+  for (int trial = 0; trial < 45; ++trial) {
+    const int kind = trial % 3;
+    const int p = 2 + trial % 9;  // both back ends: dense up to 6 variables
+    Problem P = random_problem(rng, p, kind == 0 ? 5 : 1, kind == 1 ? 3 : 0, kind == 2 ? 2 : 0);
+    if (trial % 2) {  // one equality row through y = 0 (which stays strictly feasible)
+      P.A = MatX(1, p);
+      for (int i = 0; i < p; ++i) P.A(0, i) = g(rng);
+      P.b = VecX::Zero(1);
+    }
+    Settings pd, barrier;
+    pd.method = Method::primal_dual;
+    barrier.method = Method::barrier;
+    const Result a = solve(P, pd), b = solve(P, barrier);
+    ASSERT_EQ(a.info.status, Status::optimal) << "trial " << trial;
+    ASSERT_EQ(b.info.status, Status::optimal) << "trial " << trial;
+    const double scale = 1 + std::abs(b.info.primal_objective);
+    EXPECT_NEAR(a.info.primal_objective, b.info.primal_objective, 1e-8 * scale) << "trial " << trial;
+    EXPECT_LE(a.info.gap, 1e-9 * scale);
+    // Each method's dual bound lies below the other's primal value.
+    EXPECT_LE(a.info.dual_objective, b.info.primal_objective + 1e-9 * scale);
+    EXPECT_LE(b.info.dual_objective, a.info.primal_objective + 1e-9 * scale);
+    // The primal-dual point is feasible (to its residual tolerance).
+    for (const Block& blk : P.blocks) EXPECT_GE(lambda_min(block_at(blk, a.y)), -1e-8 * scale);
+    if (P.A.rows()) EXPECT_LT((P.A * a.y - P.b).norm(), 1e-12 * (1 + a.y.norm()));
+    pd_iterations += a.info.iterations;
+    barrier_iterations += b.info.iterations;
+  }
+  EXPECT_LT(2 * pd_iterations, barrier_iterations);
+}
+
 TEST(Solver, SettingsAreValidated) {
   Settings s;
   s.max_iterations = 0;
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  s = Settings{};
+  s.feastol = 0;
   EXPECT_THROW(s.validate(), std::invalid_argument);
   Problem P = empty_problem(2);
   P.blocks.push_back(scalar({0, 5}, {1, 1}, 0));

@@ -68,7 +68,7 @@ void PrimalDual::setup(const Engine& E) {
       cone_blocks_.push_back(j);
     }
   }
-  for (VecX* v : {&x_, &r1_, &utz_, &tmp_aty_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_})
+  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_})
     v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
   for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &xi_, &wids_, &bz_, &bs_,
@@ -302,13 +302,8 @@ PrimalDual::Measures PrimalDual::measure(Engine& E) {
   // measures do not change when the data are scaled.
   constexpr double tiny = 1e-300;
   Measures m;
-  double ax = 0, aty = 0;
-  if (me_ > 0) {
-    tmp_ax_.noalias() = E.A() * x_;
-    tmp_aty_.noalias() = E.A().transpose() * y_;
-    ax = inf_norm(tmp_ax_);
-    aty = inf_norm(tmp_aty_);
-  }
+  // (|A| |x| rather than |A x|, which the residual itself may be.)
+  const double ax = anorm_ * inf_norm(x_), aty = anorm_ * inf_norm(y_);
   const double p2 = inf_norm(r2_) / std::max({tau_ * bnorm_, ax, tiny});
   const double p3 = inf_norm(r3_) / std::max({tau_ * hnorm_, inf_norm(ux_), inf_norm(s_), tiny});
   m.pres = std::max(p2, p3);
@@ -468,6 +463,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   bnorm_ = inf_norm(E.b());
   hnorm_ = inf_norm(h_);
   cnorm_ = inf_norm(E.c());
+  anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
   bscore_ = kInf;
   debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
   // What a run that fails before its first iterate reports.
@@ -519,7 +515,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     if (by_ + hz_ < 0) {
       const double t = -(by_ + hz_);
       rv_ = -utz_;
-      if (me_ > 0) rv_ += tmp_aty_;
+      if (me_ > 0) rv_.noalias() += E.A().transpose() * y_;
       if (inf_norm(rv_) <= st.feastol * std::max(t, std::max(inf_norm(utz_), 1e-300))) {
         yo_ = -y_ / t;  // y_eq = -y / t: b'y_eq - h'z = 1
         zo_ = z_ / t;
@@ -531,7 +527,10 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
       const double t = -cx_;
       tmp_n_ = ux_ - s_;
       double res = inf_norm(tmp_n_);
-      if (me_ > 0) res = std::max(res, inf_norm(tmp_ax_));
+      if (me_ > 0) {
+        tmp_ax_.noalias() = E.A() * x_;
+        res = std::max(res, inf_norm(tmp_ax_));
+      }
       if (res <= st.feastol * std::max(t, inf_norm(ux_))) {
         xo_ = x_ / x_.norm();
         return Outcome::unbounded;

@@ -89,7 +89,7 @@ class PrimalDual {
   double nu_ = 0;
   VecX x_, y_, s_, z_, h_;
   double tau_ = 1, kappa_ = 1;
-  VecX r1_, r2_, r3_, utz_, ux_, tmp_ax_, tmp_aty_;
+  VecX r1_, r2_, r3_, utz_, ux_, tmp_ax_;
   double r4_ = 0, cx_ = 0, by_ = 0, hz_ = 0, sz_ = 0;
   VecX w1_, winv1_;  // scalars' NT scaling sqrt(s / z) and its inverse
   // d1 (the tau column) and the direction; names ending in t are scaled (W dz, W^-T h).
@@ -110,7 +110,7 @@ class PrimalDual {
   Measures bm_{};
   VecX xo_, yo_, zo_;
   double pcost_ = 0, dcost_ = 0, gap_ = 0;
-  double bnorm_ = 0, hnorm_ = 0, cnorm_ = 0;
+  double bnorm_ = 0, hnorm_ = 0, cnorm_ = 0, anorm_ = 0;
   bool debug_ = false;  // GRASPLMI_PD_DEBUG set: one line an iteration on stderr
 };
 
