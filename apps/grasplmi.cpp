@@ -209,11 +209,19 @@ int main(int argc, char** argv) {
   auto add_linearize = [&](CLI::App* sub) {
     sub->add_option("--linearize", linearize, linearize_help)->check(CLI::Range(3, 100000));
   };
+  std::string method;
+  auto add_method = [&](CLI::App* sub) {
+    sub->add_option("--method", method,
+                    "interior-point method: automatic (primal-dual for linear objectives, barrier for maxdet\n"
+                    "and warm starts) | primal_dual | barrier (overrides the file's solver.method)")
+        ->check(CLI::IsMember({"automatic", "primal_dual", "barrier"}));
+  };
   auto analysis = [&](const char* name, const char* help) {
     auto* sub = app.add_subcommand(name, help);
     sub->add_option("FILE", file, file_help)->required();
     sub->add_option("--trace", trace, trace_help);
     add_linearize(sub);
+    add_method(sub);
     return sub;
   };
   auto* closure = analysis(
@@ -228,8 +236,9 @@ int main(int argc, char** argv) {
       "unbounded); a 'no' carries the Farkas multipliers that prove it.");
   auto* optimize = analysis(
       "optimize",
-      "Problem 3, force optimization with an objective of section IV; the interior-point method starts\n"
-      "from the point its feasibility phase found (Remark 4). Default objective: the file's, else maxdet_all.");
+      "Problem 3, force optimization with an objective of section IV. Linear objectives: the primal-dual\n"
+      "method (homogeneous embedding, no start needed); maxdet: the barrier method from the point its\n"
+      "feasibility phase found (Remark 4). Default objective: the file's, else maxdet_all.");
   optimize->add_option("--objective", objective,
                        "min_normal | maxdet_cones | maxdet_all | min_max_force | max_margin (overrides the file)");
   optimize->add_option("--weights", weights,
@@ -291,6 +300,7 @@ int main(int argc, char** argv) {
   try {
     grasplmi::GraspProblem problem = load(file);
     if (linearize > 0) problem.linearize = linearize;
+    if (!method.empty()) problem.solver.method = *grasplmi::method_from_string(method);
     if (inspect->parsed()) {
       std::cout << grasplmi::inspect_json(problem) << "\n";
       return 0;

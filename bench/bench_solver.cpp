@@ -43,9 +43,11 @@ GraspProblem random_grasp(int k, unsigned seed) {
   return p;
 }
 
-void run_grasplmi(benchmark::State& state, const ConicForm& form) {
+void run_grasplmi(benchmark::State& state, const ConicForm& form,
+                  solver::Method method = solver::Method::automatic) {
   solver::Settings s;
   s.margin_only = form.margin_only;
+  s.method = method;
   solver::Solver solver;
   solver.setup(form.problem, s);
   int iterations = 0;
@@ -55,7 +57,7 @@ void run_grasplmi(benchmark::State& state, const ConicForm& form) {
     iterations = r.info.iterations;
     if (r.info.status != solver::Status::optimal) state.SkipWithError("not optimal");
   }
-  state.counters["iterations"] = iterations;
+  state.counters["solver_iterations"] = iterations;
 }
 
 void run_csdp(benchmark::State& state, const ConicForm& form) {
@@ -108,6 +110,11 @@ void register_paper() {
     benchmark::RegisterBenchmark(("grasplmi/" + name).c_str(), [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
     // CSDP has no log-det objective: it is a peer for the linear objectives.
     const bool linear = name.find("maxdet") == std::string::npos;
+    // The barrier method on the same linear problems: the primal-dual method's own peer.
+    if (linear)
+      benchmark::RegisterBenchmark(("grasplmi_barrier/" + name).c_str(), [&form = form](benchmark::State& s) {
+        run_grasplmi(s, form, solver::Method::barrier);
+      });
     if (form.problem.A.rows() == 0 && !form.margin_only && linear) {
       benchmark::RegisterBenchmark(("csdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
       benchmark::RegisterBenchmark(("dsdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_dsdp(s, form); });
@@ -128,9 +135,13 @@ void register_paper() {
   });
   static std::vector<std::pair<int, ConicForm>> grasps;
   for (int k : {4, 16, 64, 256, 1000}) grasps.emplace_back(k, conic_form(random_grasp(k, 7), Analysis::optimize));
-  for (auto& [k, form] : grasps)
+  for (auto& [k, form] : grasps) {
     benchmark::RegisterBenchmark(("grasplmi/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                  [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+    if (k <= 16)
+      benchmark::RegisterBenchmark(("grasplmi_barrier/random_min_normal/contacts:" + std::to_string(k)).c_str(),
+                                   [&form = form](benchmark::State& s) { run_grasplmi(s, form, solver::Method::barrier); });
+  }
   // The same grasps as 8-facet LPs: GLPK, and grasplmi's own solver.
   static std::vector<std::pair<int, GraspProblem>> lps;
   static std::vector<std::pair<int, ConicForm>> lp_forms;

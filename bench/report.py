@@ -27,13 +27,15 @@ def bench_medians(build, min_time):
                           "--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true"],
                          capture_output=True, text=True, check=True).stdout
     data = json.loads(out)
-    med, errors = {}, {}
+    med, errors, iters = {}, {}, {}
     for b in data["benchmarks"]:
         if b.get("error_occurred"):
             errors[b["run_name"]] = b.get("error_message", "failed")
         elif b.get("aggregate_name") == "median":
             med[b["run_name"]] = b["real_time"] * {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}[b["time_unit"]]
-    return med, errors, data["context"]
+            if "solver_iterations" in b:
+                iters[b["run_name"]] = int(round(b["solver_iterations"]))
+    return med, errors, iters, data["context"]
 
 
 def cell(med, errors, name, fmt="{:.1f}"):
@@ -131,7 +133,7 @@ def main():
     ap.add_argument("--write-readme", action="store_true", help="put the tables into README.md")
     opts = ap.parse_args()
     build = opts.build
-    med, errors, ctx = bench_medians(build, opts.min_time)
+    med, errors, iters, ctx = bench_medians(build, opts.min_time)
     out = []
     w = out.append
     cpu = ""
@@ -147,12 +149,16 @@ def main():
     w("The paper's example (internal basis, 2 variables), every objective; CSDP and DSDP take the same SDP "
       "form (arrow blocks as dense LMI blocks; they have no log-det objective); the 8-facet LP in x-space:")
     w("")
-    w("| problem | grasplmi (us) | CSDP (us) | DSDP (us) | CSDP / grasplmi | DSDP / grasplmi |")
-    w("|---|---:|---:|---:|---:|---:|")
+    w("| problem | method | iterations | grasplmi (us) | CSDP (us) | DSDP (us) | CSDP / grasplmi | DSDP / grasplmi "
+      "| barrier method (us, iterations) | barrier / grasplmi |")
+    w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in ["feasibility_margin", "min_normal", "maxdet_cones", "maxdet_all", "min_max_force", "max_margin"]:
         g, c, d = "grasplmi/paper/" + name, "csdp/paper/" + name, "dsdp/paper/" + name
-        w(f"| {name} | {cell(med, errors, g)} | {cell(med, errors, c)} | {cell(med, errors, d)} | "
-          f"{ratio(med, c, g)} | {ratio(med, d, g)} |")
+        b = "grasplmi_barrier/paper/" + name
+        method = "barrier" if "maxdet" in name else "primal-dual"
+        bcell = f"{cell(med, errors, b)} ({iters.get(b, '-')})" if b in med else "-"
+        w(f"| {name} | {method} | {iters.get(g, '-')} | {cell(med, errors, g)} | {cell(med, errors, c)} | "
+          f"{cell(med, errors, d)} | {ratio(med, c, g)} | {ratio(med, d, g)} | {bcell} | {ratio(med, b, g)} |")
     w(f"| min_normal, 8-facet LP: GLPK simplex {cell(med, errors, 'glpk/paper_lp8/min_normal')} us, "
       f"grasplmi on that LP {cell(med, errors, 'grasplmi/paper_lp8/min_normal')} us | | | | "
       f"GLPK LP / grasplmi exact: {ratio(med, 'glpk/paper_lp8/min_normal', 'grasplmi/paper/min_normal')} | |")
@@ -165,15 +171,18 @@ def main():
     w("Random grasps of k point contacts with friction (force bounds, min_normal), x-space form "
       "(G x = F as equality rows); GLPK's simplex on the 8-facet LP of the same grasp, from its standard basis:")
     w("")
-    w("| contacts | grasplmi exact (us) | us per contact | per contact / at 16 | GLPK 8-facet LP (us) | "
-      "grasplmi 8-facet LP (us) | GLPK LP / grasplmi exact |")
-    w("|---:|---:|---:|---:|---:|---:|---:|")
+    w("| contacts | iterations | grasplmi exact (us) | us per contact | per contact / at 16 | "
+      "barrier method (us) | GLPK 8-facet LP (us) | grasplmi 8-facet LP (us) | GLPK LP / grasplmi exact |")
+    w("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     base = med.get("grasplmi/random_min_normal/contacts:16")
     for k in (4, 16, 64, 256, 1000):
         g = f"grasplmi/random_min_normal/contacts:{k}"
         rel = f"{(med[g] / k) / (base / 16):.2f}" if g in med and base else "-"
         per = f"{med[g] / k:.1f}" if g in med else "-"
-        w(f"| {k} | {cell(med, errors, g)} | {per} | {rel} | {cell(med, errors, f'glpk/random_lp8/contacts:{k}')} | "
+        b = f"grasplmi_barrier/random_min_normal/contacts:{k}"
+        bcell = f"{cell(med, errors, b)} ({ratio(med, b, g)})" if b in med else "-"
+        w(f"| {k} | {iters.get(g, '-')} | {cell(med, errors, g)} | {per} | {rel} | {bcell} | "
+          f"{cell(med, errors, f'glpk/random_lp8/contacts:{k}')} | "
           f"{cell(med, errors, f'grasplmi/random_lp8/contacts:{k}')} | {ratio(med, f'glpk/random_lp8/contacts:{k}', g)} |")
     w("")
     w("The same grasps in the paper's form x = G# F + V z (dense in z, no equality rows), which CSDP and DSDP take:")

@@ -218,6 +218,7 @@ solver::Settings settings_for(const GraspProblem& p, const AnalysisOptions& o) {
   s.abstol = p.solver.abstol;
   s.reltol = p.solver.reltol;
   s.max_iterations = std::max(p.solver.max_iterations, 1);
+  s.method = p.solver.method;
   return s;
 }
 
@@ -440,10 +441,11 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
   std::optional<VecX> start;
   int feasibility_iterations = 0;
   double feasibility_time = 0;
-  if (obj.type == ObjectiveType::min_max_force) {
+  if (obj.type == ObjectiveType::min_max_force && settings_for(p, o).method == solver::Method::barrier) {
     // The bound s on the force norms is free above, so a Phase I on this
     // problem would chase s upward; the feasibility problem (Remark 4)
     // decides feasibility and gives the strictly feasible start instead.
+    // (The primal-dual method needs no start: it solves the problem as is.)
     const GraspResult feas = force_feasibility(p, o);
     if (!feas.feasible || (feas.margin && !(*feas.margin > 0))) {
       GraspResult no = feas;

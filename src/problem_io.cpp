@@ -33,6 +33,12 @@ std::optional<ObjectiveType> objective_type_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+std::optional<solver::Method> method_from_string(std::string_view name) {
+  for (auto m : {solver::Method::automatic, solver::Method::primal_dual, solver::Method::barrier})
+    if (solver::to_string(m) == name) return m;
+  return std::nullopt;
+}
+
 Objective GraspProblem::objective_or_default() const {
   if (objective) return *objective;
   return Objective{ObjectiveType::maxdet_all, std::vector<double>(contacts.size(), 1.0)};
@@ -410,7 +416,14 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
 
   if (doc.contains("solver")) {
     const json& js = rd.object(doc["solver"], "solver");
-    rd.known_fields(js, "solver", {"abstol", "reltol", "max_iterations"});
+    rd.known_fields(js, "solver", {"abstol", "reltol", "max_iterations", "method"});
+    if (js.contains("method")) {
+      const json& m = js["method"];
+      const auto method = m.is_string() ? method_from_string(m.get<std::string>()) : std::nullopt;
+      if (!method)
+        throw ProblemError("solver.method", "must be \"automatic\", \"primal_dual\" or \"barrier\", got " + m.dump());
+      p.solver.method = *method;
+    }
     if (js.contains("abstol")) p.solver.abstol = rd.positive(js["abstol"], "solver.abstol");
     if (js.contains("reltol")) p.solver.reltol = rd.positive(js["reltol"], "solver.reltol");
     if (js.contains("max_iterations")) {
@@ -462,7 +475,10 @@ std::string problem_to_json(const GraspProblem& p, int indent) {
   if (p.internal_basis) doc["internal_basis"] = rows_to_json(*p.internal_basis);
   if (p.objective) doc["objective"] = {{"type", std::string(to_string(p.objective->type))}, {"weights", p.objective->weights}};
   if (p.linearize > 0) doc["linearize"] = p.linearize;
-  doc["solver"] = {{"abstol", p.solver.abstol}, {"reltol", p.solver.reltol}, {"max_iterations", p.solver.max_iterations}};
+  doc["solver"] = {{"abstol", p.solver.abstol},
+                   {"reltol", p.solver.reltol},
+                   {"max_iterations", p.solver.max_iterations},
+                   {"method", std::string(solver::to_string(p.solver.method))}};
   return doc.dump(indent);
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "grasplmi/grasp.hpp"
+#include "grasplmi/solver/solver.hpp"
 
 namespace grasplmi {
 
@@ -31,12 +32,17 @@ struct Objective {
   std::vector<double> weights;  ///< one per contact
 };
 
-/// Solver tolerances of the problem file (`solver`).
+/// Solver options of the problem file (`solver`).
 struct SolverOptions {
   double abstol = 1e-9;
   double reltol = 1e-9;
-  int max_iterations = 500;  // Newton steps in all; the barrier method takes 10-60 on most grasps
+  int max_iterations = 500;  // iterations in all; 8-25 on most grasps (the barrier method: 10-60)
+  /// `"automatic"` (primal-dual for linear objectives, barrier for maxdet
+  /// and warm starts), `"primal_dual"` or `"barrier"`.
+  solver::Method method = solver::Method::automatic;
 };
+/// The method named `name`, if it is one.
+std::optional<solver::Method> method_from_string(std::string_view name);
 
 /// One grasp problem: everything a problem file says.
 struct GraspProblem {

@@ -551,6 +551,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     const double sigma = miss * miss * miss;
     if (!direction(E, sigma, m.mu, true)) return stop_short(Outcome::numerical_error);
     const double alpha = std::min(1.0, kStepFraction * max_step(E));
+    if (debug_) std::fprintf(stderr, "   alpha_aff %.3f sigma %.2e alpha %.3f\n", alpha_aff, sigma, alpha);
     if (!(alpha > 1e-12)) return stop_short(Outcome::numerical_error);
     x_ += alpha * dx_;
     y_ += alpha * dy_;
