@@ -244,6 +244,23 @@ class Analyses(unittest.TestCase):
             self.assertEqual((rc, out), (2, ""), err)
             self.assertIn("--linearize", err)
 
+    def test_methods_agree(self):
+        # The primal-dual and barrier methods: the same answers on every
+        # analysis and linear objective, the primal-dual one in fewer iterations.
+        for args in (["closure", "paper_ball_closure.json"], ["feasibility", "paper_ball.json"],
+                     ["optimize", "paper_ball.json", "--objective", "min_normal"],
+                     ["optimize", "paper_ball.json", "--objective", "min_max_force"],
+                     ["optimize", "paper_ball.json", "--objective", "max_margin"]):
+            pd = self.analyse(*args, "--method", "primal_dual")
+            bar = self.analyse(*args, "--method", "barrier")
+            key = "objective" if args[0] == "optimize" else "margin"
+            self.assertEqual(pd["status"], "optimal", args)
+            self.assertAlmostEqual(pd[key], bar[key], delta=1e-7 * (1 + abs(bar[key])), msg=args)
+            self.assertLess(pd["iterations"], bar["iterations"], args)
+        rc, out, err = run(["optimize", os.path.join(EXAMPLES, "paper_ball.json"), "--method", "simplex"])
+        self.assertEqual((rc, out), (2, ""), err)
+        self.assertIn("--method", err)
+
     def test_batch_order_errors_and_agreement(self):
         with open(os.path.join(EXAMPLES, "paper_ball.json")) as f:
             paper = json.load(f)

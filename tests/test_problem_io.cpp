@@ -45,6 +45,7 @@ TEST(ProblemIo, WriteThenReadGivesTheSameProblem) {
   // Add a hand with an unlimited side, so that nulls round-trip too.
   text.insert(text.rfind('}'),
               ", \"hand\": {\"jacobian\": [[1],[0],[0],[0],[0],[0],[0],[0],[2]], \"tau_min\": [null], \"tau_max\": [3]}");
+  text.insert(text.rfind('}'), ", \"solver\": {\"method\": \"barrier\", \"max_iterations\": 77}");
   const GraspProblem a = parse_problem(text);
   const GraspProblem b = parse_problem(problem_to_json(a));
   ASSERT_EQ(a.contacts.size(), b.contacts.size());
@@ -60,6 +61,8 @@ TEST(ProblemIo, WriteThenReadGivesTheSameProblem) {
   EXPECT_TRUE(std::isinf(b.hand->tau_min[0]));
   EXPECT_EQ(b.hand->tau_max[0], 3);
   EXPECT_EQ(a.objective->weights, b.objective->weights);
+  EXPECT_EQ(b.solver.method, solver::Method::barrier);
+  EXPECT_EQ(b.solver.max_iterations, 77);
 }
 
 TEST(ProblemIo, BadInputNamesTheField) {
@@ -93,6 +96,8 @@ TEST(ProblemIo, BadInputNamesTheField) {
   EXPECT_EQ(field_of(with(R"(, "objective": {"type": "max_joy"})")), "objective.type");
   EXPECT_EQ(field_of(with(R"(, "objective": {"type": "min_normal", "weights": -1})")), "objective.weights");
   EXPECT_EQ(field_of(with(R"(, "solver": {"max_iterations": 0})")), "solver.max_iterations");
+  EXPECT_EQ(field_of(with(R"(, "solver": {"method": "simplex"})")), "solver.method");
+  EXPECT_EQ(field_of(with(R"(, "solver": {"method": 2})")), "solver.method");
   EXPECT_EQ(field_of(with("")), "<accepted>");
 }
 
