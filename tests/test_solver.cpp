@@ -466,6 +466,7 @@ TEST(Solver, PrimalDualAndBarrierAgree) {
   std::normal_distribution<double> g;
   int pd_iterations = 0, barrier_iterations = 0;
   for (int trial = 0; trial < 45; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
     const int kind = trial % 3;
     const int p = 2 + trial % 9;  // both back ends: dense up to 6 variables
     Problem P = random_problem(rng, p, kind == 0 ? 5 : 1, kind == 1 ? 3 : 0, kind == 2 ? 2 : 0);

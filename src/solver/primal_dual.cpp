@@ -72,10 +72,11 @@ void PrimalDual::setup(const Engine& E) {
     v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
   for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &xi_, &wids_, &bz_, &bs_,
-                  &ht_, &z1t_, &zo_})
+                  &ht_, &r3t_, &z1t_, &zo_})
     v->setZero(n_);
   w1_.setOnes(n1_);
   winv1_.setOnes(n1_);
+  lam1_.setOnes(n1_);
   dense_ = p_ <= kDenseVariables;
   if (dense_) {
     Ud_.setZero(n_, p_);
@@ -201,25 +202,45 @@ bool PrimalDual::factor(Engine& E, bool unit) {
 }
 
 bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
-  // [M A'; A 0] [dx; dy] = [r; q], refined against M itself (the factor is
-  // of a regularized M; near the end M's scales range from 1/mu to mu).
-  if (!dense_) return E.solve(r, q, dx, dy, 1.0, 2);
+  // [M A'; A 0] [dx; dy] = [r; q] with the factor of a regularized M, once:
+  // kkt_solve refines against the whole system.
+  if (!dense_) return E.solve(r, q, dx, dy, 1.0, 0);
   dense_solve(E, r, q, dx, dy);
-  const double size = inf_norm(r) + inf_norm(q);
+  return true;  // (a NaN is caught where the step meets the cones)
+}
+
+bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy,
+                           VecX& dzt) {
+  // (Inputs must not be rv_, tmp_p_, tmp_n_ or e*_: they are its scratch.)
+  // In scaled variables dz~ = W dz the system [0 A' -U'; A 0 0; -U 0 -W'W]
+  // [dx; dy; dz] = [r1; r2; r3] reads dz~ = -(U~ dx + rz) with rz = W^-T r3,
+  // (U~'U~) dx + A'dy = r1 - U~'rz, A dx = r2. Refinement against the
+  // whole system (its rows 1 and 2; row 3 holds by construction) recovers
+  // the digits that forming U~'U~, whose scales range from 1/mu to mu near
+  // the end, loses.
+  scaled_map_transpose(E, rz, tmp_p_);
+  rv_ = r1 - tmp_p_;
+  if (!linear_solve(E, rv_, r2, dx, dy)) return false;
+  scaled_map(E, dx, dzt);
+  dzt += rz;
+  dzt = -dzt;
+  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(rz);
   for (int pass = 0; pass < 2; ++pass) {
-    e1_ = r;
-    e1_.noalias() -= Mt_.lazyProduct(dx);
+    scaled_map_transpose(E, dzt, tmp_p_);
+    e1_ = r1 + tmp_p_;
+    e2_ = r2;
     if (me_ > 0) {
       e1_.noalias() -= E.A().transpose() * dy;
-      e2_ = q;
       e2_.noalias() -= E.A() * dx;
     }
     if (!(inf_norm(e1_) + inf_norm(e2_) > kRefineTolerance * size)) break;
-    dense_solve(E, e1_, e2_, ex_, ey_);
+    if (!linear_solve(E, e1_, e2_, ex_, ey_)) return false;
     dx += ex_;
     dy += ey_;
+    scaled_map(E, ex_, tmp_n_);
+    dzt -= tmp_n_;
   }
-  return true;  // (a NaN is caught where the step meets the cones)
+  return true;
 }
 
 void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
@@ -241,71 +262,52 @@ void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, 
   dx.noalias() -= AM_ * dy;
 }
 
-// --- cones ------------------------------------------------------------------
-
-bool PrimalDual::scale_cones(Engine& E) {
-  const double* s = s_.data();
-  const double* z = z_.data();
-  double* w = w1_.data();
-  double* winv = winv1_.data();
-  for (int i = 0; i < n1_; ++i) {
-    if (!(s[i] > 0) || !(z[i] > 0)) return false;
-    w[i] = std::sqrt(s[i] / z[i]);
-    winv[i] = 1.0 / w[i];
-  }
-  for (int j : cone_blocks_) {
-    BlockWork& bw = E.block(j);
-    if (!bw.cone.nt_scaling(s_.segment(bw.flat, bw.dim), z_.segment(bw.flat, bw.dim))) return false;
-  }
-  return true;
-}
-
-void PrimalDual::mul_w_inv_t(Engine& E, const VecX& v, VecX& out) {
-  out.head(n1_).array() = v.head(n1_).array() * winv1_.array();
-  for (int j : cone_blocks_) {
-    BlockWork& bw = E.block(j);
-    bw.cone.mul_w_inv_t(v.segment(bw.flat, bw.dim), out.segment(bw.flat, bw.dim));
-  }
-}
-
-void PrimalDual::mul_w_inv(Engine& E, const VecX& v, VecX& out) {
-  out.head(n1_).array() = v.head(n1_).array() * winv1_.array();
-  for (int j : cone_blocks_) {
-    BlockWork& bw = E.block(j);
-    bw.cone.mul_w_inv(v.segment(bw.flat, bw.dim), out.segment(bw.flat, bw.dim));
-  }
-}
-
 // --- the method -------------------------------------------------------------
+//
+// Each phase below is one pass over the scalar stretch (plain loops: its
+// entries are independent) and one over the cone blocks.
 
 void PrimalDual::residuals(Engine& E) {
   // r1 = A'y - U'z + tau c, r2 = A x - tau b, r3 = s - U x - tau h,
   // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
   map_transpose(E, z_, utz_);
+  map(E, x_, ux_);
   r1_ = tau_ * E.c() - utz_;
   r2_ = -tau_ * E.b();
   if (me_ > 0) {
     r1_.noalias() += E.A().transpose() * y_;
     r2_.noalias() += E.A() * x_;
   }
-  map(E, x_, ux_);
-  r3_ = s_ - ux_ - tau_ * h_;
+  const double *s = s_.data(), *ux = ux_.data(), *h = h_.data(), *z = z_.data();
+  double* r3 = r3_.data();
+  double hz = 0, sz = 0, nr3 = 0, nux = 0, ns = 0;
+  for (int i = 0; i < n_; ++i) {
+    r3[i] = s[i] - ux[i] - tau_ * h[i];
+    hz += h[i] * z[i];
+    sz += s[i] * z[i];
+    nr3 = std::max(nr3, std::abs(r3[i]));
+    nux = std::max(nux, std::abs(ux[i]));
+    ns = std::max(ns, std::abs(s[i]));
+  }
+  norm_r3_ = nr3;
+  norm_ux_ = nux;
+  norm_s_ = ns;
   cx_ = E.c().dot(x_);
   by_ = E.b().dot(y_);
-  hz_ = h_.dot(z_);
-  sz_ = s_.dot(z_);
+  hz_ = hz;
+  sz_ = sz;
   r4_ = kappa_ + cx_ + by_ + hz_;
 }
 
-PrimalDual::Measures PrimalDual::measure(Engine& E) {
+PrimalDual::Measures PrimalDual::measure() const {
   // Residuals relative to the size of the terms of their equation: the
-  // measures do not change when the data are scaled.
+  // measures do not change when the data are scaled. (|A| |x| rather than
+  // |A x|, which the residual itself may be.)
   constexpr double tiny = 1e-300;
   Measures m;
-  // (|A| |x| rather than |A x|, which the residual itself may be.)
   const double ax = anorm_ * inf_norm(x_), aty = anorm_ * inf_norm(y_);
   const double p2 = inf_norm(r2_) / std::max({tau_ * bnorm_, ax, tiny});
-  const double p3 = inf_norm(r3_) / std::max({tau_ * hnorm_, inf_norm(ux_), inf_norm(s_), tiny});
+  const double p3 = norm_r3_ / std::max({tau_ * hnorm_, norm_ux_, norm_s_, tiny});
   m.pres = std::max(p2, p3);
   m.dres = inf_norm(r1_) / std::max({tau_ * cnorm_, aty, inf_norm(utz_), tiny});
   m.pcost = cx_ / tau_;
@@ -315,86 +317,105 @@ PrimalDual::Measures PrimalDual::measure(Engine& E) {
   return m;
 }
 
-bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy,
-                           VecX& dzt) {
-  // In scaled variables dz~ = W dz, r3~ = W^-T r3 the system
-  // [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3] reads
-  // dz~ = -(U~ dx + r3~), (U~'U~) dx + A' dy = r1 - U~' r3~, A dx = r2.
-  scaled_map_transpose(E, r3t, tmp_p_);
-  rv_ = r1 - tmp_p_;
-  if (!linear_solve(E, rv_, r2, dx, dy)) return false;
-  scaled_map(E, dx, dzt);
-  dzt += r3t;
-  dzt = -dzt;
-  return true;
+bool PrimalDual::scale(Engine& E) {
+  // The NT scaling of every cone, and with it lambda, h~ = W^-T h and
+  // r3~ = W^-T r3; then the factorization with U~ = W^-T U.
+  const double *s = s_.data(), *z = z_.data(), *h = h_.data(), *r3 = r3_.data();
+  double *w = w1_.data(), *winv = winv1_.data(), *lam = lam1_.data(), *ht = ht_.data(), *r3t = r3t_.data();
+  for (int i = 0; i < n1_; ++i) {
+    if (!(s[i] > 0) || !(z[i] > 0)) return false;
+    w[i] = std::sqrt(s[i] / z[i]);
+    winv[i] = 1.0 / w[i];
+    lam[i] = std::sqrt(s[i] * z[i]);
+    ht[i] = h[i] * winv[i];
+    r3t[i] = r3[i] * winv[i];
+  }
+  for (int j : cone_blocks_) {
+    BlockWork& bw = E.block(j);
+    const int f = bw.flat, d = bw.dim;
+    if (!bw.cone.nt_scaling(s_.segment(f, d), z_.segment(f, d))) return false;
+    bw.cone.mul_w_inv_t(h_.segment(f, d), ht_.segment(f, d));
+    bw.cone.mul_w_inv_t(r3_.segment(f, d), r3t_.segment(f, d));
+  }
+  return factor(E, false);
 }
 
-bool PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
+bool PrimalDual::tau_column(Engine& E) {
+  // d1 solves the system for the right side [-c; b; h]: the column of tau.
+  // The tau row's pivot c'x1 + b'y1 + h'dz1 - kappa / tau is computed the
+  // way the row itself is, so that the step satisfies the row to rounding;
+  // it equals -(|W dz1|^2 + kappa / tau) in exact arithmetic, the form used
+  // where rounding gives the other the wrong sign.
+  rx_ = -E.c();
+  if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_)) return false;
+  denom_ = E.c().dot(x1_) + E.b().dot(y1_) + ht_.dot(z1t_) - kappa_ / tau_;
+  if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kappa_ / tau_);
+  return std::isfinite(denom_) && denom_ < 0;
+}
+
+double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector) {
   // Complementarity, linearized in the scaled space: lambda o (dz~ + ds~)
   // = d_c with ds~ = W^-T ds, so dz~ + ds~ = xi = lambda \ d_c, where
   // d_c = -lambda o lambda (affine), minus the second-order term of the
-  // affine step ds~_a o dz~_a and plus sigma mu e (combined). Scalars:
-  // lambda = sqrt(s z) and o is the product.
-  double dk = -tau_ * kappa_;
+  // affine step ds~_a o dz~_a and plus sigma mu e (combined); row 3 of the
+  // system (scaled) then has the right side rz = -(1 - sigma) r3~ - xi.
+  // Scalars: lambda = sqrt(s z) and o is the product. Returns the largest
+  // step that keeps every cone, tau and kappa (0 on failure).
+  const double keep = 1.0 - sigma, target = sigma * mu;
   {
-    const double *s = s_.data(), *z = z_.data(), *wids = wids_.data(), *dzt = dzt_.data();
-    double* xi = xi_.data();
-    const double target = sigma * mu;
+    const double *lam = lam1_.data(), *wids = wids_.data(), *dzt = dzt_.data(), *r3t = r3t_.data();
+    double *xi = xi_.data(), *rz = rz_.data();
     for (int i = 0; i < n1_; ++i) {
-      const double lam2 = s[i] * z[i], lam = std::sqrt(lam2);
-      xi[i] = corrector ? (target - lam2 - wids[i] * dzt[i]) / lam : -lam;
+      xi[i] = corrector ? (target - lam[i] * lam[i] - wids[i] * dzt[i]) / lam[i] : -lam[i];
+      rz[i] = -keep * r3t[i] - xi[i];
     }
   }
   for (int j : cone_blocks_) {
     BlockWork& bw = E.block(j);
     const int f = bw.flat, d = bw.dim;
     auto xi = xi_.segment(f, d);
-    if (!corrector) {
+    if (corrector) {
+      auto dc = tmp_n_.segment(f, d);
+      bw.cone.jordan_product(bw.cone.lambda(), bw.cone.lambda(), dc);
+      bw.cone.jordan_product(wids_.segment(f, d), dzt_.segment(f, d), bw.g);
+      dc = -dc - bw.g;
+      bw.cone.identity(bw.wt);
+      dc += target * bw.wt;
+      bw.cone.lambda_divide(dc, xi);
+    } else {
       xi = -bw.cone.lambda();
-      continue;
     }
-    auto dc = tmp_n_.segment(f, d);
-    bw.cone.jordan_product(bw.cone.lambda(), bw.cone.lambda(), dc);
-    bw.cone.jordan_product(wids_.segment(f, d), dzt_.segment(f, d), bw.g);
-    dc = -dc - bw.g;
-    bw.cone.identity(bw.wt);
-    dc += (sigma * mu) * bw.wt;
-    bw.cone.lambda_divide(dc, xi);
+    rz_.segment(f, d) = -keep * r3t_.segment(f, d) - xi;
   }
-  if (corrector) dk += -dtau_ * dkappa_ + sigma * mu;
-  // Right side: -(1 - sigma) r for the linear rows; row 3 (scaled):
-  // -(1 - sigma) W^-T r3 - xi.
-  const double keep = 1.0 - sigma;
+  double dk = -tau_ * kappa_;
+  if (corrector) dk += -dtau_ * dkappa_ + target;
+
+  // The system with right side [-(1 - sigma) r1; -(1 - sigma) r2; rz].
   rx_ = -keep * r1_;
   ry_ = -keep * r2_;
-  mul_w_inv_t(E, r3_, rz_);
-  rz_ = -keep * rz_ - xi_;
-  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_)) return false;
-  // The tau row fixes dtau (h'dz = h~'dz~); the rest follows from d = d2 + dtau d1.
-  const double num = -keep * r4_ - dk / tau_ - (E.c().dot(dx_) + E.b().dot(dy_) + ht_.dot(dzt_));
-  dtau_ = num / denom_;
+  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_)) return 0;
+  dtau_ = (-keep * r4_ - dk / tau_ - (E.c().dot(dx_) + E.b().dot(dy_) + ht_.dot(dzt_))) / denom_;
+  dkappa_ = (dk - kappa_ * dtau_) / tau_;
+  if (!std::isfinite(dtau_) || !std::isfinite(dkappa_)) return 0;
   dx_ += dtau_ * x1_;
   dy_ += dtau_ * y1_;
-  dzt_ += dtau_ * z1t_;
-  // ds from the primal row (ds = -(1 - sigma) r3 + U dx + h dtau) rather
-  // than from W^T (xi - dz~): the linear row keeps the primal residual
-  // shrinking by exactly (1 - alpha).
+  // The whole step: dz~ = dz~2 + dtau dz~1, and ds from the primal row,
+  // ds = U dx + dtau h - (1 - sigma) r3 (rather than W^T (xi - dz~): the
+  // linear row keeps the primal residual shrinking by exactly (1 - alpha));
+  // dz = W^-1 dz~ and ds~ = W^-T ds.
   map(E, dx_, ds_);
-  ds_ += dtau_ * h_;
-  ds_.noalias() -= keep * r3_;
-  mul_w_inv(E, dzt_, dz_);
-  mul_w_inv_t(E, ds_, wids_);
-  dkappa_ = (dk - kappa_ * dtau_) / tau_;
-  return std::isfinite(dtau_) && std::isfinite(dkappa_);
-}
-
-double PrimalDual::max_step(Engine& E) {
   double a = kInf;
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
   if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
   {
-    const double *s = s_.data(), *ds = ds_.data(), *z = z_.data(), *dz = dz_.data();
+    const double *z1t = z1t_.data(), *h = h_.data(), *r3 = r3_.data(), *winv = winv1_.data(), *s = s_.data(),
+                 *z = z_.data();
+    double *dzt = dzt_.data(), *ds = ds_.data(), *dz = dz_.data(), *wids = wids_.data();
     for (int i = 0; i < n1_; ++i) {
+      dzt[i] += dtau_ * z1t[i];
+      ds[i] += dtau_ * h[i] - keep * r3[i];
+      dz[i] = dzt[i] * winv[i];
+      wids[i] = ds[i] * winv[i];
       if (ds[i] < 0) a = std::min(a, -s[i] / ds[i]);
       if (dz[i] < 0) a = std::min(a, -z[i] / dz[i]);
     }
@@ -402,10 +423,15 @@ double PrimalDual::max_step(Engine& E) {
   for (int j : cone_blocks_) {
     BlockWork& bw = E.block(j);
     const int f = bw.flat, d = bw.dim;
-    a = std::min(a, bw.cone.max_step(s_.segment(f, d), ds_.segment(f, d)));
+    auto dzt = dzt_.segment(f, d), ds = ds_.segment(f, d);
+    dzt += dtau_ * z1t_.segment(f, d);
+    ds += dtau_ * h_.segment(f, d) - keep * r3_.segment(f, d);
+    bw.cone.mul_w_inv(dzt, dz_.segment(f, d));
+    bw.cone.mul_w_inv_t(ds, wids_.segment(f, d));
+    a = std::min(a, bw.cone.max_step(s_.segment(f, d), ds));
     a = std::min(a, bw.cone.max_step(z_.segment(f, d), dz_.segment(f, d)));
   }
-  return a;
+  return std::isfinite(a) || a == kInf ? a : 0;
 }
 
 void PrimalDual::into_cone(Engine& E, VecX& v) {
@@ -453,6 +479,27 @@ void PrimalDual::set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX
   gap_ = std::max(pcost_ - dcost_, s.dot(z) / (tau * tau));
 }
 
+bool PrimalDual::start(Engine& E) {
+  // ECOS's start: least-squares points for W = I, pushed into the cones.
+  // Primal: [0 A' -U'; A 0 0; -U 0 -I] [x; y; z~] = [0; b; h], s = -z~ = h + U x.
+  if (!factor(E, true)) return false;
+  scaled_map_transpose(E, h_, tmp_p_);
+  rv_ = -tmp_p_;
+  if (!linear_solve(E, rv_, E.b(), x_, y_)) return false;
+  map(E, x_, s_);
+  s_ += h_;
+  // Dual: right side [-c; 0; 0], z = -U x'.
+  rv_ = -E.c();
+  ry_.setZero();
+  if (!linear_solve(E, rv_, ry_, dx_, y_)) return false;
+  map(E, dx_, z_);
+  z_ = -z_;
+  into_cone(E, s_);
+  into_cone(E, z_);
+  tau_ = kappa_ = 1.0;
+  return s_.allFinite() && z_.allFinite() && x_.allFinite() && y_.allFinite();
+}
+
 PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterations) {
   for (const auto& bw : E.blocks()) h_.segment(bw.flat, bw.dim) = bw.offset;
   if (dense_) {
@@ -472,27 +519,15 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   zo_.setZero();
   pcost_ = dcost_ = 0;
   gap_ = kInf;
-
-  // Start (ECOS): least-squares points for W = I, pushed into the cones.
-  if (!factor(E, true)) return Outcome::numerical_error;
-  rx_.setZero();
-  if (!kkt_solve(E, rx_, E.b(), h_, x_, y_, z_)) return Outcome::numerical_error;
-  s_ = -z_;  // = h + U x
-  rx_ = -E.c();
-  ry_.setZero();
-  rz_.setZero();
-  if (!kkt_solve(E, rx_, ry_, rz_, dx_, y_, z_)) return Outcome::numerical_error;
-  into_cone(E, s_);
-  into_cone(E, z_);
-  tau_ = kappa_ = 1.0;
+  if (!start(E)) return Outcome::numerical_error;
 
   for (int steps = 0;; ++steps) {
     residuals(E);
-    const Measures m = measure(E);
+    const Measures m = measure();
     auto stop_short = [&](Outcome o) {
+      if (!std::isfinite(bscore_)) return o;  // no iterate worth reporting: zeros
       const double relgap = bm_.gap / std::max(1e-300, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
       const double loose = std::sqrt(st.feastol);
-      if (!std::isfinite(bscore_)) return o;  // no iterate worth reporting: zeros
       set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
       const bool close = (bm_.gap <= st.abstol || relgap <= kAccuracyLimit) && bm_.pres <= loose && bm_.dres <= loose;
       return close ? Outcome::optimal : o;
@@ -531,7 +566,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
         tmp_ax_.noalias() = E.A() * x_;
         res = std::max(res, inf_norm(tmp_ax_));
       }
-      if (res <= st.feastol * std::max(t, inf_norm(ux_))) {
+      if (res <= st.feastol * std::max(t, norm_ux_)) {
         xo_ = x_ / x_.norm();
         return Outcome::unbounded;
       }
@@ -539,18 +574,17 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     if (iterations >= st.max_iterations) return stop_short(Outcome::max_iterations);
     ++iterations;
 
-    if (!scale_cones(E) || !factor(E, false)) return stop_short(Outcome::numerical_error);
-    mul_w_inv_t(E, h_, ht_);
-    rx_ = -E.c();
-    if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_)) return stop_short(Outcome::numerical_error);
-    denom_ = E.c().dot(x1_) + E.b().dot(y1_) + ht_.dot(z1t_) - kappa_ / tau_;
+    if (!scale(E)) return stop_short(Outcome::numerical_error);
+    if (!tau_column(E)) {
+      if (debug_) std::fprintf(stderr, "   tau column failed: denom %.3e\n", denom_);
+      return stop_short(Outcome::numerical_error);
+    }
     // Predictor (affine scaling), then the centered, corrected step.
-    if (!direction(E, 0.0, m.mu, false)) return stop_short(Outcome::numerical_error);
-    const double alpha_aff = std::min(1.0, max_step(E));
-    const double miss = std::clamp(1.0 - alpha_aff, 0.0, 1.0);
+    const double alpha_aff = std::min(1.0, direction(E, 0.0, m.mu, false));
+    if (!(alpha_aff > 0)) return stop_short(Outcome::numerical_error);
+    const double miss = 1.0 - alpha_aff;
     const double sigma = miss * miss * miss;
-    if (!direction(E, sigma, m.mu, true)) return stop_short(Outcome::numerical_error);
-    const double alpha = std::min(1.0, kStepFraction * max_step(E));
+    const double alpha = std::min(1.0, kStepFraction * direction(E, sigma, m.mu, true));
     if (debug_) std::fprintf(stderr, "   alpha_aff %.3f sigma %.2e alpha %.3f\n", alpha_aff, sigma, alpha);
     if (!(alpha > 1e-12)) return stop_short(Outcome::numerical_error);
     x_ += alpha * dx_;

@@ -63,22 +63,23 @@ class PrimalDual {
   /// Factors with U~ = W^-T U at the current scaling (unit: W = I).
   bool factor(Engine& E, bool unit);
   bool linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
+  /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
+  /// in scaled form (rz = W^-T r3 in, dzt = W dz out), refined.
+  bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt);
   void dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
 
-  // The cones, scalars as one array.
-  bool scale_cones(Engine& E);
-  void mul_w_inv_t(Engine& E, const VecX& v, VecX& out);
-  void mul_w_inv(Engine& E, const VecX& v, VecX& out);
-
+  // The method's phases.
+  bool start(Engine& E);
   void residuals(Engine& E);
-  Measures measure(Engine& E);
-  /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
-  /// in scaled form (r3t = W^-T r3 in, dzt = W dz out).
-  bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& r3t, VecX& dx, VecX& dy, VecX& dzt);
+  Measures measure() const;
+  /// NT scalings, lambda, h~ = W^-T h, r3~ = W^-T r3, and the factorization.
+  bool scale(Engine& E);
+  /// The solve for the tau column (right side [-c; b; h]).
+  bool tau_column(Engine& E);
   /// A search direction for centering sigma (affine: sigma = 0 and no
-  /// corrector); fills dx, dy, dz, dz~, ds, dtau, dkappa.
-  bool direction(Engine& E, double sigma, double mu, bool corrector);
-  double max_step(Engine& E);
+  /// corrector), in dx, dy, dz, dz~, ds, ds~, dtau, dkappa; returns the
+  /// largest step that keeps the cones, tau and kappa (0 on failure).
+  double direction(Engine& E, double sigma, double mu, bool corrector);
   /// Per block: shifts v along the identity until it is well inside its cone.
   void into_cone(Engine& E, VecX& v);
   void keep_best(const Measures& m);
@@ -91,9 +92,11 @@ class PrimalDual {
   double tau_ = 1, kappa_ = 1;
   VecX r1_, r2_, r3_, utz_, ux_, tmp_ax_;
   double r4_ = 0, cx_ = 0, by_ = 0, hz_ = 0, sz_ = 0;
-  VecX w1_, winv1_;  // scalars' NT scaling sqrt(s / z) and its inverse
-  // d1 (the tau column) and the direction; names ending in t are scaled (W dz, W^-T h).
-  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
+  double norm_r3_ = 0, norm_ux_ = 0, norm_s_ = 0;
+  VecX w1_, winv1_, lam1_;  // scalars' NT scaling sqrt(s / z), its inverse, and lambda = sqrt(s z)
+  // The tau column (x1, y1, z1t) and the direction; names ending in t are
+  // scaled (W dz, W^-T h, W^-T r3), wids = W^-T ds.
+  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, r3t_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
   VecX e1_, e2_, ex_, ey_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
   // Dense back end: U, U~, M = U~'U~ (+ rho A'A), its factor, and the Schur
