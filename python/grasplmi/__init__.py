@@ -262,22 +262,30 @@ def inspect(problem: ProblemLike) -> dict:
     return json.loads(_core.inspect(load(problem)._core))
 
 
-def _load(problem: ProblemLike, linearize: Optional[int]) -> Problem:
+def _load(problem: ProblemLike, linearize: Optional[int], method: Optional[str] = None) -> Problem:
     p = load(problem)
-    return p.linearized(linearize) if linearize is not None else p
+    if linearize is not None:
+        p = p.linearized(linearize)
+    if method is not None:
+        p = Problem(_call(_core.with_method, p._core, str(method)), p.warnings)
+    return p
 
 
-def closure(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None) -> Result:
+def closure(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None,
+            method: Optional[str] = None) -> Result:
     """Problem 1, force closure. ``trace(iteration, phase1, x, objective,
     gap)`` sees every interior-point iterate; ``linearize=N`` solves the
-    N-facet pyramid LP instead (the command line's ``--linearize N``)."""
-    p = _load(problem, linearize)
+    N-facet pyramid LP instead (the command line's ``--linearize N``);
+    ``method``: ``"automatic"`` (default), ``"primal_dual"`` or ``"barrier"``
+    (the command line's ``--method``)."""
+    p = _load(problem, linearize, method)
     return Result(json.loads(_call(_core.closure, p._core, trace)), p)
 
 
-def feasibility(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None) -> Result:
+def feasibility(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None,
+                method: Optional[str] = None) -> Result:
     """Problem 2, force feasibility (cones, effort limits, force bounds)."""
-    p = _load(problem, linearize)
+    p = _load(problem, linearize, method)
     return Result(json.loads(_call(_core.feasibility, p._core, trace)), p)
 
 
@@ -290,11 +298,11 @@ def _weights(weights) -> list:
 
 
 def optimize(problem: ProblemLike, objective: Optional[str] = None, weights=None,
-             trace: Optional[TraceFn] = None, linearize: Optional[int] = None) -> Result:
+             trace: Optional[TraceFn] = None, linearize: Optional[int] = None, method: Optional[str] = None) -> Result:
     """Problem 3, force optimization. ``objective``: one of
     :data:`OBJECTIVES` (default: the problem's, else ``maxdet_all``);
     ``weights``: the d_i, one number or one per contact."""
-    p = _load(problem, linearize)
+    p = _load(problem, linearize, method)
     return Result(json.loads(_call(_core.optimize, p._core, objective or "", _weights(weights), trace)), p)
 
 

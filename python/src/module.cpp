@@ -155,6 +155,13 @@ PYBIND11_MODULE(_core, m) {
     q.linearize = facets;
     return q;
   });
+  m.def("with_method", [](const GraspProblem& p, const std::string& name) {
+    const auto method = method_from_string(name);
+    if (!method) throw ProblemError("method", "must be automatic, primal_dual or barrier, got " + name);
+    GraspProblem q = p;
+    q.solver.method = *method;
+    return q;
+  });
   m.def("to_json", [](const GraspProblem& p) { return problem_to_json(p); });
   m.def("inspect", [](const GraspProblem& p) { return inspect_json(p); });
 

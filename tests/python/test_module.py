@@ -78,6 +78,17 @@ def test_paper_example_every_analysis_equals_the_command_line():
     assert np.abs(p.grasp_map @ r.x - p.wrench).max() == pytest.approx(r.equilibrium_residual, rel=1e-6)
 
 
+def test_method_keyword_equals_the_command_line_flag():
+    for method in ("primal_dual", "barrier"):
+        r = grasplmi.optimize(PAPER, objective="min_normal", method=method)
+        same_as_cli(r, "optimize", PAPER, "--objective", "min_normal", "--method", method)
+        f = grasplmi.feasibility(PAPER, method=method)
+        same_as_cli(f, "feasibility", PAPER, "--method", method)
+    with pytest.raises(grasplmi.ProblemError) as e:
+        grasplmi.closure(PAPER, method="simplex")
+    assert e.value.field == "method"
+
+
 def test_random_problems_equal_the_command_line():
     rng = np.random.default_rng(5)
     for trial in range(12):
