@@ -66,61 +66,59 @@ bool Cone::nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const Ve
   return true;
 }
 
+namespace {
+/// out = W x for the second-order cone's W = f [w0, s w1'; s w1, I + w1 w1' / (1 + w0)]
+/// (W: f = eta, s = 1; W^-1: f = 1 / eta, s = -1), in plain loops: these
+/// blocks have 2-7 entries, too few for expressions.
+void arrow_product(const double* w, int q, double f, double s, const double* x, double* o) {
+  double dot = 0;
+  for (int i = 1; i < q; ++i) dot += w[i] * x[i];
+  dot *= s;
+  const double k = s * (dot / (1.0 + w[0]) + x[0]);
+  o[0] = f * (w[0] * x[0] + dot);
+  for (int i = 1; i < q; ++i) o[i] = f * (x[i] + k * w[i]);
+}
+/// out = M' V M (transpose_left) or M V M', V and out q x q column-major.
+void congruence(const MatX& M, bool transpose_left, const double* v, double* out, MatX& scratch) {
+  const Eigen::Index q = M.rows();
+  if (transpose_left) {
+    scratch.noalias() = CMap(v, q, q) * M;
+    Map(out, q, q).noalias() = M.transpose() * scratch;
+  } else {
+    scratch.noalias() = CMap(v, q, q) * M.transpose();
+    Map(out, q, q).noalias() = M * scratch;
+  }
+}
+}  // namespace
+
 void Cone::mul_w(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
   if (scalar()) {
     out[0] = w_ * v[0];
-    return;
+  } else if (kind_ == ConeKind::arrow) {
+    arrow_product(wbar_.data(), q_, eta_, 1.0, v.data(), out.data());
+  } else {
+    congruence(sdp_->R, true, v.data(), out.data(), sdp_->T1);  // R' V R
   }
-  if (kind_ == ConeKind::arrow) {
-    // (Plain loops: these blocks have 2-7 entries, too few for expressions.)
-    const double* w = wbar_.data();
-    const double* x = v.data();
-    double* o = out.data();
-    double dot = 0;
-    for (int i = 1; i < q_; ++i) dot += w[i] * x[i];
-    const double k = dot / (1.0 + w[0]) + x[0];
-    o[0] = eta_ * (w[0] * x[0] + dot);
-    for (int i = 1; i < q_; ++i) o[i] = eta_ * (x[i] + k * w[i]);
-    return;
-  }
-  auto& X = *sdp_;
-  X.T1.noalias() = CMap(v.data(), q_, q_) * X.R;
-  Map(out.data(), q_, q_).noalias() = X.R.transpose() * X.T1;
 }
 
 void Cone::mul_wt(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
   if (kind_ != ConeKind::semidefinite) return mul_w(v, out);  // W is symmetric there
-  auto& X = *sdp_;
-  X.T1.noalias() = CMap(v.data(), q_, q_) * X.R.transpose();
-  Map(out.data(), q_, q_).noalias() = X.R * X.T1;
+  congruence(sdp_->R, false, v.data(), out.data(), sdp_->T1);  // R V R'
 }
 
 void Cone::mul_w_inv(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
   if (kind_ != ConeKind::semidefinite) return mul_w_inv_t(v, out);  // W is symmetric there
-  auto& X = *sdp_;
-  X.T1.noalias() = CMap(v.data(), q_, q_) * X.Rinv;
-  Map(out.data(), q_, q_).noalias() = X.Rinv.transpose() * X.T1;
+  congruence(sdp_->Rinv, true, v.data(), out.data(), sdp_->T1);  // R^-T V R^-1
 }
 
 void Cone::mul_w_inv_t(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
   if (scalar()) {
     out[0] = v[0] / w_;
-    return;
+  } else if (kind_ == ConeKind::arrow) {
+    arrow_product(wbar_.data(), q_, 1.0 / eta_, -1.0, v.data(), out.data());
+  } else {
+    congruence(sdp_->Rinv, false, v.data(), out.data(), sdp_->T1);  // R^-1 V R^-T
   }
-  if (kind_ == ConeKind::arrow) {
-    const double* w = wbar_.data();
-    const double* x = v.data();
-    double* o = out.data();
-    double dot = 0;
-    for (int i = 1; i < q_; ++i) dot += w[i] * x[i];
-    const double k = dot / (1.0 + w[0]) - x[0], inv = 1.0 / eta_;
-    o[0] = (w[0] * x[0] - dot) * inv;
-    for (int i = 1; i < q_; ++i) o[i] = (x[i] + k * w[i]) * inv;
-    return;
-  }
-  auto& X = *sdp_;
-  X.T1.noalias() = CMap(v.data(), q_, q_) * X.Rinv.transpose();
-  Map(out.data(), q_, q_).noalias() = X.Rinv * X.T1;
 }
 
 void Cone::nt_hessian(Eigen::Ref<MatX> H) const {
