@@ -511,13 +511,19 @@ bool Engine::is_ray(const VecX& r) {
   // Along r the objective falls without bound if c'r < 0, or if c'r = 0
   // while some log-det block grows into its cone's interior.
   bool log_det_grows = false;
+  double worst = 0;  // the largest violation of a cone along r
   for (auto& bw : blocks_) {
     bw.wt.setZero();
     for (size_t a = 0; a < bw.vars.size(); ++a) bw.wt.noalias() += r[bw.vars[a]] * bw.coef.col(a);
     const double m = bw.cone.margin(bw.wt);
     if (m < -1e-9 * (rn * (1.0 + bw.coef.norm()))) return false;
+    worst = std::min(worst, m);
     if (bw.in_log_det && m > 1e-6 * rn * (1.0 + bw.coef.norm())) log_det_grows = true;
   }
+  // A descent ray must leave the cones by far less than it lowers the
+  // objective: a long r whose cone violation is small next to |r| but not
+  // next to its slope proves nothing (a margin bounded by one fixed contact).
+  if (slope < -tol && worst < -1e-6 * -slope) return false;
   return slope < -tol || log_det_grows;
 }
 

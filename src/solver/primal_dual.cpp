@@ -551,7 +551,9 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
       const double t = -(by_ + hz_);
       rv_ = -utz_;
       if (me_ > 0) rv_.noalias() += E.A().transpose() * y_;
-      if (inf_norm(rv_) <= st.feastol * std::max(t, std::max(inf_norm(utz_), 1e-300))) {
+      // (Relative to t alone, as ECOS: a residual small next to |U'z| but not
+      // next to t proves nothing.)
+      if (inf_norm(rv_) <= st.feastol * t) {
         yo_ = -y_ / t;  // y_eq = -y / t: b'y_eq - h'z = 1
         zo_ = z_ / t;
         return Outcome::infeasible;
@@ -566,7 +568,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
         tmp_ax_.noalias() = E.A() * x_;
         res = std::max(res, inf_norm(tmp_ax_));
       }
-      if (res <= st.feastol * std::max(t, norm_ux_)) {
+      if (res <= st.feastol * t) {
         xo_ = x_ / x_.norm();
         return Outcome::unbounded;
       }
