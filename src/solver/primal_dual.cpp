@@ -27,7 +27,10 @@ double inf_norm(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0
 /// out = U x and out = U'v for a tall dense U of few columns: axpys and dots
 /// down its contiguous columns.
 void dense_map(const MatX& U, const VecX& x, VecX& out) {
-  if (U.cols() == 0) return out.setZero(), void();
+  if (U.cols() == 0) {
+    out.setZero();
+    return;
+  }
   out = x[0] * U.col(0);
   for (Eigen::Index c = 1; c < U.cols(); ++c) out += x[c] * U.col(c);
 }
