@@ -77,7 +77,6 @@ void PrimalDual::setup(const Engine& E) {
   for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &xi_, &wids_, &bz_, &bs_,
                   &ht_, &r3t_, &z1t_, &zo_})
     v->setZero(n_);
-  w1_.setOnes(n1_);
   winv1_.setOnes(n1_);
   lam1_.setOnes(n1_);
   dense_ = p_ <= kDenseVariables;
@@ -85,7 +84,6 @@ void PrimalDual::setup(const Engine& E) {
     Ud_.setZero(n_, p_);
     Utd_.setZero(n_, p_);
     Md_.setZero(p_, p_);
-    Mt_.setZero(p_, p_);
     AM_.setZero(p_, me_);
     Sd_.setZero(me_, me_);
     llt_m_.compute(MatX::Identity(p_, p_));  // sizes it (and sets its state)
@@ -165,12 +163,11 @@ bool PrimalDual::factor(Engine& E, bool unit) {
       }
     }
     for (int c = 0; c < p_; ++c)
-      for (int r = c; r < p_; ++r) Mt_(r, c) = Mt_(c, r) = Utd_.col(r).dot(Utd_.col(c));
-    Md_ = Mt_;
+      for (int r = c; r < p_; ++r) Md_(r, c) = Md_(c, r) = Utd_.col(r).dot(Utd_.col(c));
     // With equality rows: M + rho A'A (A has orthonormal rows) is positive
     // definite whenever the KKT matrix is nonsingular, and the Schur
     // complement of A then completes the solve.
-    const double big = p_ > 0 ? Mt_.diagonal().maxCoeff() : 0.0;
+    const double big = p_ > 0 ? Md_.diagonal().maxCoeff() : 0.0;
     rho_ = me_ > 0 ? std::max(big, 1.0) : 0.0;
     if (me_ > 0) Md_.noalias() += rho_ * E.A().transpose().lazyProduct(E.A());
     Md_.diagonal().array() += kProximal * (1.0 + big);
@@ -324,11 +321,10 @@ bool PrimalDual::scale(Engine& E) {
   // The NT scaling of every cone, and with it lambda, h~ = W^-T h and
   // r3~ = W^-T r3; then the factorization with U~ = W^-T U.
   const double *s = s_.data(), *z = z_.data(), *h = h_.data(), *r3 = r3_.data();
-  double *w = w1_.data(), *winv = winv1_.data(), *lam = lam1_.data(), *ht = ht_.data(), *r3t = r3t_.data();
+  double *winv = winv1_.data(), *lam = lam1_.data(), *ht = ht_.data(), *r3t = r3t_.data();
   for (int i = 0; i < n1_; ++i) {
     if (!(s[i] > 0) || !(z[i] > 0)) return false;
-    w[i] = std::sqrt(s[i] / z[i]);
-    winv[i] = 1.0 / w[i];
+    winv[i] = std::sqrt(z[i] / s[i]);  // W = sqrt(s / z)
     lam[i] = std::sqrt(s[i] * z[i]);
     ht[i] = h[i] * winv[i];
     r3t[i] = r3[i] * winv[i];

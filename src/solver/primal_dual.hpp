@@ -93,7 +93,7 @@ class PrimalDual {
   VecX r1_, r2_, r3_, utz_, ux_, tmp_ax_;
   double r4_ = 0, cx_ = 0, by_ = 0, hz_ = 0, sz_ = 0;
   double norm_r3_ = 0, norm_ux_ = 0, norm_s_ = 0;
-  VecX w1_, winv1_, lam1_;  // scalars' NT scaling sqrt(s / z), its inverse, and lambda = sqrt(s z)
+  VecX winv1_, lam1_;  // scalars' inverse NT scaling sqrt(z / s), and lambda = sqrt(s z)
   // The tau column (x1, y1, z1t) and the direction; names ending in t are
   // scaled (W dz, W^-T h, W^-T r3), wids = W^-T ds.
   VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, r3t_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
@@ -102,7 +102,7 @@ class PrimalDual {
   // Dense back end: U, U~, M = U~'U~ (+ rho A'A), its factor, and the Schur
   // complement of the equality rows.
   bool dense_ = false;
-  MatX Ud_, Utd_, Mt_, Md_, AM_, Sd_;  // Mt_: U~'U~ itself, Md_: regularized
+  MatX Ud_, Utd_, Md_, AM_, Sd_;
   Eigen::LLT<MatX> llt_m_, llt_s_;
   VecX tp_, tq_;
   double rho_ = 0;
