@@ -9,17 +9,25 @@
 /// small dense LMI (see cones.hpp). Blocks in L must be strictly positive
 /// definite. It knows nothing of grasps.
 ///
-/// Method: a primal barrier (path-following) method on
-/// `F_mu(y) = c'y + sum_L w_j phi_j + mu sum_{not L} phi_j` with Newton steps
-/// on `A y = b`, started by the paper's Phase I (Optimization Problem 5,
-/// minimize t with B(y) + t I >= 0) unless a strictly feasible warm start is
-/// given. Every Newton step also yields a dual point that satisfies the dual
-/// equality exactly; whenever it lies in the dual cones, it certifies a
-/// bound on `objective - optimum` (see README, "Certificates"). A Newton
-/// system is solved by block elimination: variables that only small blocks
-/// share form independent groups, eliminated one by one onto a small dense
-/// Schur complement of the equality rows, the widely shared variables and
-/// the wide blocks, so that one iteration is linear in the number of groups.
+/// Two methods (`Settings::method`):
+/// - primal-dual, for problems with no log-det terms (LP, SOCP, SDP): the
+///   homogeneous self-dual embedding in Nesterov-Todd scaling with Mehrotra
+///   predictor-corrector steps. It needs no start, and it ends optimal, or
+///   infeasible or unbounded with the certificate. Its duality gap holds up to
+///   residuals of at most `feastol` (relative).
+/// - barrier: a primal barrier (path-following) method on
+///   `F_mu(y) = c'y + sum_L w_j phi_j + mu sum_{not L} phi_j` with Newton steps
+///   on `A y = b`, started by the paper's Phase I (Optimization Problem 5,
+///   minimize t with B(y) + t I >= 0) unless a strictly feasible warm start is
+///   given. Every Newton step also yields a dual point that satisfies the dual
+///   equality exactly; whenever it lies in the dual cones, it certifies a bound
+///   on `objective - optimum` (see README, "Certificates").
+///
+/// Both solve their Newton systems by block elimination: variables that only
+/// small blocks share form independent groups, eliminated one by one onto a
+/// small dense Schur complement of the equality rows, the widely shared
+/// variables and the wide blocks, so that one iteration is linear in the
+/// number of groups.
 
 #include <chrono>
 #include <functional>
