@@ -79,7 +79,7 @@ struct Settings {
   /// primal-dual method: relative residuals of the equations at most this
   double feastol = 1e-9;
   Method method = Method::automatic;
-  int max_iterations = 500;    ///< Newton steps, Phase I included
+  int max_iterations = 500;    ///< iterations of either method, Phase I included
   double mu_factor = 30.0;     ///< barrier reduction per centering
   /// Centered enough to reduce mu when the Newton decrement of F_mu / mu is
   /// below this (it is also the radius in which certificates are valid).
