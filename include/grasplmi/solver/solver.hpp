@@ -165,9 +165,13 @@ class Solver {
   void update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset);
   void update_settings(const Settings& settings);
 
-  /// Solves from scratch (Phase I from the least-norm solution of A y = b).
+  /// Solves from scratch: the primal-dual method where it applies, else Phase I
+  /// from the least-norm solution of A y = b and the barrier method.
   const Result& solve();
-  /// Solves from a warm start; Phase I runs only if it is not strictly feasible.
+  /// Solves from a warm start with the barrier method (under `automatic`);
+  /// Phase I runs only if the start is not strictly feasible. The
+  /// primal-dual method (`primal_dual`, or margin-only problems) has no use
+  /// for a start and ignores it.
   const Result& solve(const Eigen::Ref<const VecX>& y_start);
 
   void set_callback(Callback cb);
