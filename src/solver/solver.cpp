@@ -421,17 +421,17 @@ struct Solver::Impl {
       result.certificate.y_eq = eq_residual;
       return finish(Status::infeasible);
     }
-    const MatX& Ar = main.A();
-    const VecX& br = main.b();
-    if (start) {
-      y = *start;
-      eq_tmp = br;
-      eq_tmp.noalias() -= Ar * y;
-      y.noalias() += Ar.transpose() * eq_tmp;
-    } else {
-      y.noalias() = Ar.transpose() * br;
-    }
     using PD = detail::PrimalDual::Outcome;
+    // What both primal-dual runs report: the point, objectives, gap, duals.
+    auto take = [&](const detail::Engine& E, const detail::PrimalDual& pd, PD o) {
+      result.y = pd.x().head(p);
+      info.primal_objective = pd.primal_objective();
+      info.dual_objective = pd.dual_objective();
+      info.gap = pd.gap();
+      copy_duals(E, pd, result.s, result.y_eq);
+      if (o == PD::optimal) return Status::optimal;
+      return o == PD::max_iterations ? Status::max_iterations : Status::numerical_error;
+    };
     const bool pd_allowed = settings.method != Method::barrier;
     if (pd_allowed && settings.margin_only) {
       const PD o = primal_dual(phase1, pd_phase1, true);
@@ -443,38 +443,38 @@ struct Solver::Impl {
         info.margin = kInf;
         return finish(Status::unbounded);
       }
-      result.y = x.head(p);
-      info.margin = -x[p];
       if (o == PD::infeasible) return finish(Status::numerical_error);  // t free: cannot happen
-      info.primal_objective = pd_phase1.primal_objective();
-      info.dual_objective = pd_phase1.dual_objective();
-      info.gap = pd_phase1.gap();
-      copy_duals(phase1, pd_phase1, result.s, result.y_eq);
-      if (o == PD::optimal) {
-        if (info.dual_objective > infeasibility_tolerance(x[p]))
-          copy_duals(phase1, pd_phase1, result.certificate.s, result.certificate.y_eq);
-        return finish(Status::optimal);
-      }
-      return finish(o == PD::max_iterations ? Status::max_iterations : Status::numerical_error);
+      info.margin = -x[p];
+      const Status st = take(phase1, pd_phase1, o);
+      if (st == Status::optimal && info.dual_objective > infeasibility_tolerance(x[p]))
+        copy_duals(phase1, pd_phase1, result.certificate.s, result.certificate.y_eq);
+      return finish(st);
     }
     if (pd_allowed && !has_log_det && (!start || settings.method == Method::primal_dual)) {
       const PD o = primal_dual(main, pd_main, false);
-      switch (o) {
-        case PD::infeasible:
-          copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
-          return finish(Status::infeasible);
-        case PD::unbounded: result.ray = pd_main.x(); return finish(Status::unbounded);
-        default: break;
+      if (o == PD::infeasible) {
+        copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
+        return finish(Status::infeasible);
       }
-      result.y = pd_main.x();
-      info.primal_objective = pd_main.primal_objective();
-      info.dual_objective = pd_main.dual_objective();
-      info.gap = pd_main.gap();
-      copy_duals(main, pd_main, result.s, result.y_eq);
-      if (o == PD::optimal) return finish(Status::optimal);
-      return finish(o == PD::max_iterations ? Status::max_iterations : Status::numerical_error);
+      if (o == PD::unbounded) {
+        result.ray = pd_main.x();
+        return finish(Status::unbounded);
+      }
+      return finish(take(main, pd_main, o));
     }
 
+    // The barrier method: from the start projected onto A y = b, or the
+    // least-norm solution of A y = b.
+    const MatX& Ar = main.A();
+    const VecX& br = main.b();
+    if (start) {
+      y = *start;
+      eq_tmp = br;
+      eq_tmp.noalias() -= Ar * y;
+      y.noalias() += Ar.transpose() * eq_tmp;
+    } else {
+      y.noalias() = Ar.transpose() * br;
+    }
     double margin = main.evaluate(y);
     double gap = kInf, primal = 0;
 

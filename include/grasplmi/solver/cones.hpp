@@ -70,8 +70,6 @@ class Cone {
   /// Computes the Nesterov-Todd scaling at interior `s` (primal) and `z`
   /// (dual); false if either is not interior.
   bool nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const VecX>& z);
-  /// A scalar cone's W (sqrt(s / z)).
-  double scale_factor() const { return w_; }
   /// The scaled point `lambda = W z = W^-T s` of the last nt_scaling.
   const VecX& lambda() const { return lambda_; }
   /// `out = W v`, `W^T v`, `W^-1 v`, `W^-T v` (out must not alias v).
