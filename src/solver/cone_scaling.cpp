@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "grasplmi/solver/cones.hpp"
+#include "soc.hpp"
 
 namespace grasplmi::solver {
 
@@ -27,18 +28,7 @@ bool Cone::nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const Ve
     return true;
   }
   if (kind_ == ConeKind::arrow) {
-    const int n = q_ - 1;
-    const double sn = s.tail(n).norm(), zn = z.tail(n).norm();
-    if (!(s[0] - sn > 0) || !(z[0] - zn > 0)) return false;
-    // sqrt of the hyperbolic norms s'Js, z'Js, factored to keep digits.
-    const double ss = std::sqrt((s[0] - sn) * (s[0] + sn));
-    const double zs = std::sqrt((z[0] - zn) * (z[0] + zn));
-    const double cosh_like = s.dot(z) / (ss * zs);  // sbar' zbar >= 1
-    const double gamma = std::sqrt(0.5 * (1.0 + cosh_like));
-    wbar_.tail(n) = (s.tail(n) / ss - z.tail(n) / zs) / (2 * gamma);
-    // wbar' J wbar = 1 exactly: w0 from w1 rather than from its formula.
-    wbar_[0] = std::sqrt(1.0 + wbar_.tail(n).squaredNorm());
-    eta_ = std::sqrt(ss / zs);
+    if (!soc::nt_scaling(s.data(), z.data(), q_, wbar_.data(), eta_)) return false;
     mul_w(z, lambda_);
     return true;
   }
@@ -67,17 +57,6 @@ bool Cone::nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const Ve
 }
 
 namespace {
-/// out = W x for the second-order cone's W = f [w0, s w1'; s w1, I + w1 w1' / (1 + w0)]
-/// (W: f = eta, s = 1; W^-1: f = 1 / eta, s = -1), in plain loops: these
-/// blocks have 2-7 entries, too few for expressions.
-void arrow_product(const double* w, int q, double f, double s, const double* x, double* o) {
-  double dot = 0;
-  for (int i = 1; i < q; ++i) dot += w[i] * x[i];
-  dot *= s;
-  const double k = s * (dot / (1.0 + w[0]) + x[0]);
-  o[0] = f * (w[0] * x[0] + dot);
-  for (int i = 1; i < q; ++i) o[i] = f * (x[i] + k * w[i]);
-}
 /// out = M' V M (transpose_left) or M V M', V and out q x q column-major.
 void congruence(const MatX& M, bool transpose_left, const double* v, double* out, MatX& scratch) {
   const Eigen::Index q = M.rows();
@@ -95,7 +74,7 @@ void Cone::mul_w(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
   if (scalar()) {
     out[0] = w_ * v[0];
   } else if (kind_ == ConeKind::arrow) {
-    arrow_product(wbar_.data(), q_, eta_, 1.0, v.data(), out.data());
+    soc::scale(wbar_.data(), q_, eta_, 1.0, v.data(), out.data());
   } else {
     congruence(sdp_->R, true, v.data(), out.data(), sdp_->T1);  // R' V R
   }
@@ -115,7 +94,7 @@ void Cone::mul_w_inv_t(const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
   if (scalar()) {
     out[0] = v[0] / w_;
   } else if (kind_ == ConeKind::arrow) {
-    arrow_product(wbar_.data(), q_, 1.0 / eta_, -1.0, v.data(), out.data());
+    soc::scale(wbar_.data(), q_, 1.0 / eta_, -1.0, v.data(), out.data());
   } else {
     congruence(sdp_->Rinv, false, v.data(), out.data(), sdp_->T1);  // R^-1 V R^-T
   }
@@ -127,15 +106,7 @@ void Cone::nt_hessian(Eigen::Ref<MatX> H) const {
     return;
   }
   if (kind_ == ConeKind::arrow) {
-    // (W^T W)^-1 = W^-2 = (2 J w w' J - J) / eta^2.
-    const int n = q_ - 1;
-    const double k = 1.0 / (eta_ * eta_), w0 = wbar_[0];
-    const auto w1 = wbar_.tail(n);
-    H(0, 0) = k * (2 * w0 * w0 - 1);
-    H.block(1, 0, n, 1) = (-2 * k * w0) * w1;
-    H.block(0, 1, 1, n) = H.block(1, 0, n, 1).transpose();
-    H.bottomRightCorner(n, n).noalias() = (2 * k) * w1 * w1.transpose();
-    H.bottomRightCorner(n, n).diagonal().array() += k;
+    soc::nt_hessian(wbar_.data(), q_, eta_, H.data(), static_cast<int>(H.outerStride()));
     return;
   }
   // vec(P V P) = (P kron P) vec(V), P = R^-T R^-1.
@@ -153,10 +124,7 @@ void Cone::jordan_product(const Eigen::Ref<const VecX>& x, const Eigen::Ref<cons
     return;
   }
   if (kind_ == ConeKind::arrow) {
-    double dot = 0;
-    for (int i = 0; i < q_; ++i) dot += x[i] * y[i];
-    for (int i = 1; i < q_; ++i) out[i] = x[0] * y[i] + y[0] * x[i];
-    out[0] = dot;
+    soc::jordan_product(x.data(), y.data(), q_, out.data());
     return;
   }
   auto& X = *sdp_;
@@ -170,15 +138,7 @@ void Cone::lambda_divide(const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> out) 
     return;
   }
   if (kind_ == ConeKind::arrow) {
-    // Arw(lambda) out = y, in closed form.
-    const double* l = lambda_.data();
-    double nn = 0, dot = 0;
-    for (int i = 1; i < q_; ++i) nn += l[i] * l[i], dot += l[i] * y[i];
-    const double ln = std::sqrt(nn);
-    const double rho = (l[0] - ln) * (l[0] + ln);
-    const double o0 = (l[0] * y[0] - dot) / rho;
-    for (int i = 1; i < q_; ++i) out[i] = (y[i] - o0 * l[i]) / l[0];
-    out[0] = o0;
+    soc::divide(lambda_.data(), q_, y.data(), out.data());
     return;
   }
   // lambda is diagonal: (lambda X + X lambda) / 2 = Y entrywise.

@@ -3,25 +3,12 @@
 #include <cmath>
 #include <limits>
 
+#include "soc.hpp"
+
 namespace grasplmi::solver {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// Smallest positive root of `g a^2 + 2 b a + s` (s > 0), or +inf.
-double first_positive_root(double s, double b, double g) {
-  if (g == 0.0) return b < 0 ? -s / (2 * b) : kInf;
-  const double disc = b * b - g * s;
-  if (disc < 0) return kInf;  // only when g > 0: the quadratic stays positive
-  const double sq = std::sqrt(disc);
-  // Stable roots: r1 = (-b - sign(b) sq) / g, r2 = s / (g r1).
-  const double qq = -(b + std::copysign(sq, b));
-  double r1 = qq / g, r2 = qq != 0.0 ? s / qq : kInf;
-  double best = kInf;
-  if (r1 > 0) best = std::min(best, r1);
-  if (r2 > 0) best = std::min(best, r2);
-  return best;
-}
 }  // namespace
 
 void Cone::reset(ConeKind kind, int q) {
@@ -60,7 +47,7 @@ void Cone::identity(Eigen::Ref<VecX> e) const {
 double Cone::margin(const Eigen::Ref<const VecX>& w) {
   switch (kind_) {
     case ConeKind::nonnegative: return w[0];
-    case ConeKind::arrow: return q_ == 1 ? w[0] : w[0] - w.tail(q_ - 1).norm();
+    case ConeKind::arrow: return soc::margin(w.data(), q_);
     case ConeKind::semidefinite:
       sdp_->W = Eigen::Map<const MatX>(w.data(), q_, q_);
       sdp_->eig.compute(sdp_->W, Eigen::EigenvaluesOnly);
@@ -150,17 +137,7 @@ double Cone::max_step(const Eigen::Ref<const VecX>& w, const Eigen::Ref<const Ve
     case ConeKind::nonnegative: return d[0] < 0 ? -w[0] / d[0] : kInf;
     case ConeKind::arrow: {
       if (q_ == 1) return d[0] < 0 ? -w[0] / d[0] : kInf;
-      // (a + t da)^2 - ||u + t du||^2 stays positive up to its first positive
-      // root; the cone's a > 0 side cannot be left without crossing it.
-      double uu = 0, ud = 0, dd = 0;
-      for (int i = 1; i < q_; ++i) uu += w[i] * w[i], ud += w[i] * d[i], dd += d[i] * d[i];
-      const double un = std::sqrt(uu);
-      const double s = (w[0] - un) * (w[0] + un);
-      const double b = w[0] * d[0] - ud;
-      const double g = d[0] * d[0] - dd;
-      double t = first_positive_root(std::max(s, 0.0), b, g);
-      if (d[0] < 0) t = std::min(t, -w[0] / d[0]);
-      return t;
+      return soc::max_step(w.data(), d.data(), q_);
     }
     case ConeKind::semidefinite: {
       // Largest t with L^-1 (W + t D) L^-T >= 0, i.e. 1 / max(0, -lambda_min(L^-1 D L^-T)).

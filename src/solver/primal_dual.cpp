@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "soc.hpp"
+
 namespace grasplmi::solver::detail {
 
 namespace {
@@ -22,37 +24,149 @@ constexpr double kProximal = 1e-13;
 // A KKT solve is refined while its residual exceeds this, relative to its
 // right side (at most twice).
 constexpr double kRefineTolerance = 1e-12;
-double inf_norm(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 
-/// out = U x and out = U'v for a tall dense U of few columns: axpys and dots
-/// down its contiguous columns.
+/// max |v_i| over raw arrays: the hot loop's vectors are a few dozen long,
+/// where an expression's set-up costs more than the loop. Two running
+/// maxima and four running sums (in dot) break the dependency chains.
+double amax(const double* v, int n) {
+  double m0 = 0, m1 = 0;
+  int i = 0;
+  for (; i + 2 <= n; i += 2) {
+    m0 = std::max(m0, std::abs(v[i]));
+    m1 = std::max(m1, std::abs(v[i + 1]));
+  }
+  if (i < n) m0 = std::max(m0, std::abs(v[i]));
+  return std::max(m0, m1);
+}
+double inf_norm(const VecX& v) { return amax(v.data(), static_cast<int>(v.size())); }
+double dot(const double* a, const double* b, int n) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < n; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
+}
+
+// The dense back end's kernels, for a tall n x P column-major U of P <= 6
+// columns, with P fixed at compile time (dense_kernel picks the instance):
+// each is one pass down the rows, its P (or P(P+1)/2) sums in registers.
+
+/// o = U x.
+template <int P>
+void dense_map_p(const double* __restrict U, int n, const double* x, double* __restrict o) {
+  double xc[P];
+  for (int c = 0; c < P; ++c) xc[c] = x[c];
+  for (int i = 0; i < n; ++i) {
+    double v = U[i] * xc[0];
+    for (int c = 1; c < P; ++c) v += U[c * n + i] * xc[c];
+    o[i] = v;
+  }
+}
+/// o = U'v (two sums a column, over even and odd rows).
+template <int P>
+void dense_map_transpose_p(const double* __restrict U, int n, const double* __restrict v, double* o) {
+  double even[P] = {}, odd[P] = {};
+  int i = 0;
+  for (; i + 2 <= n; i += 2)
+    for (int c = 0; c < P; ++c) {
+      even[c] += U[c * n + i] * v[i];
+      odd[c] += U[c * n + i + 1] * v[i + 1];
+    }
+  if (i < n)
+    for (int c = 0; c < P; ++c) even[c] += U[c * n + i] * v[i];
+  for (int c = 0; c < P; ++c) o[c] = even[c] + odd[c];
+}
+/// M = U'U (both triangles; M is P x P column-major).
+template <int P>
+void gram_p(const double* __restrict U, int n, double* __restrict M) {
+  double g[P * P] = {};
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < P; ++c)
+      for (int r = c; r < P; ++r) g[c * P + r] += U[r * n + i] * U[c * n + i];
+  for (int c = 0; c < P; ++c)
+    for (int r = c; r < P; ++r) M[c * P + r] = M[r * P + c] = g[c * P + r];
+}
+
+/// Calls K<P>::run(args...) for the runtime column count p in 1..6.
+template <template <int> class K, typename... Args>
+void dense_kernel(int p, Args... args) {
+  switch (p) {
+    case 1: return K<1>::run(args...);
+    case 2: return K<2>::run(args...);
+    case 3: return K<3>::run(args...);
+    case 4: return K<4>::run(args...);
+    case 5: return K<5>::run(args...);
+    case 6: return K<6>::run(args...);
+    default: return;
+  }
+}
+template <int P>
+struct MapKernel {
+  static void run(const double* U, int n, const double* x, double* o) { dense_map_p<P>(U, n, x, o); }
+};
+template <int P>
+struct MapTransposeKernel {
+  static void run(const double* U, int n, const double* v, double* o) { dense_map_transpose_p<P>(U, n, v, o); }
+};
+template <int P>
+struct GramKernel {
+  static void run(const double* U, int n, double* M) { gram_p<P>(U, n, M); }
+};
+
+/// out = U x and out = U'v for the dense back end (p <= 6 columns).
 void dense_map(const MatX& U, const VecX& x, VecX& out) {
-  if (U.cols() == 0) {
+  const int n = static_cast<int>(U.rows()), p = static_cast<int>(U.cols());
+  if (p == 0) {
     out.setZero();
     return;
   }
-  out = x[0] * U.col(0);
-  for (Eigen::Index c = 1; c < U.cols(); ++c) out += x[c] * U.col(c);
+  dense_kernel<MapKernel>(p, U.data(), n, x.data(), out.data());
 }
 void dense_map_transpose(const MatX& U, const VecX& v, VecX& out) {
-  for (Eigen::Index c = 0; c < U.cols(); ++c) out[c] = U.col(c).dot(v);
+  dense_kernel<MapTransposeKernel>(static_cast<int>(U.cols()), U.data(), static_cast<int>(U.rows()), v.data(),
+                                   out.data());
 }
 
-/// x = (L L')^-1 x for the lower factor in L: plain loops, which for the
-/// dense back end's few variables beat the general triangular solvers.
-void cholesky_solve(const MatX& L, VecX& x) {
-  const int n = static_cast<int>(L.rows());
+/// In-place Cholesky factor L (lower triangle) of the n x n column-major
+/// positive definite matrix in a: plain loops, which for the dense back
+/// end's few variables beat the general factorizations. False if a pivot is
+/// not positive.
+bool cholesky(double* a, int n) {
+  for (int j = 0; j < n; ++j) {
+    double d = a[j * n + j];
+    for (int k = 0; k < j; ++k) d -= a[k * n + j] * a[k * n + j];
+    if (!(d > 0)) return false;
+    d = std::sqrt(d);
+    a[j * n + j] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double v = a[j * n + i];
+      for (int k = 0; k < j; ++k) v -= a[k * n + i] * a[k * n + j];
+      a[j * n + i] = v / d;
+    }
+  }
+  return true;
+}
+/// x = (L L')^-1 x with the factor of cholesky().
+void cholesky_solve(const double* L, int n, double* x) {
   for (int i = 0; i < n; ++i) {
     double v = x[i];
-    for (int k = 0; k < i; ++k) v -= L(i, k) * x[k];
-    x[i] = v / L(i, i);
+    for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
+    x[i] = v / L[i * n + i];
   }
   for (int i = n - 1; i >= 0; --i) {
     double v = x[i];
-    for (int k = i + 1; k < n; ++k) v -= L(k, i) * x[k];
-    x[i] = v / L(i, i);
+    for (int k = i + 1; k < n; ++k) v -= L[i * n + k] * x[k];
+    x[i] = v / L[i * n + i];
   }
 }
+
+using CMapV = Eigen::Map<const VecX>;
+using MapV = Eigen::Map<VecX>;
 }  // namespace
 
 void PrimalDual::setup(const Engine& E) {
@@ -61,24 +175,23 @@ void PrimalDual::setup(const Engine& E) {
   n_ = E.flat_size();
   nu_ = 0;
   n1_ = 0;
-  cone_blocks_.clear();
+  cones_.clear();
   for (int j = 0; j < E.num_blocks(); ++j) {
     const auto& bw = E.blocks()[j];
     nu_ += bw.cone.degree();
     if (bw.dim == 1) {
       ++n1_;
     } else {
-      cone_blocks_.push_back(j);
+      cones_.push_back({j, bw.flat, bw.dim, bw.cone.kind() == ConeKind::semidefinite, 1.0});
     }
   }
   for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_})
     v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
-  for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &xi_, &wids_, &bz_, &bs_,
-                  &ht_, &r3t_, &z1t_, &zo_})
+  for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &tmp_g_, &xi_, &wids_, &bz_, &bs_,
+                  &ht_, &r3t_, &z1t_, &zo_, &wbar_, &lam_})
     v->setZero(n_);
-  winv1_.setOnes(n1_);
-  lam1_.setOnes(n1_);
+  winv_.setOnes(n1_);
   dense_ = p_ <= kDenseVariables;
   if (dense_) {
     Ud_.setZero(n_, p_);
@@ -86,8 +199,49 @@ void PrimalDual::setup(const Engine& E) {
     Md_.setZero(p_, p_);
     AM_.setZero(p_, me_);
     Sd_.setZero(me_, me_);
-    llt_m_.compute(MatX::Identity(p_, p_));  // sizes it (and sets its state)
-    llt_s_.compute(MatX::Identity(me_, me_));
+  }
+  debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
+}
+
+// --- the cones --------------------------------------------------------------
+
+void PrimalDual::mul_w_inv(Engine& E, const double* v, double* out, bool transpose) {
+  const double* winv = winv_.data();
+  for (int i = 0; i < n1_; ++i) out[i] = v[i] * winv[i];
+  for (const ConeBlock& cb : cones_) {
+    if (!cb.sdp) {
+      soc::scale(wbar_.data() + cb.f, cb.d, 1.0 / cb.eta, -1.0, v + cb.f, out + cb.f);  // W symmetric
+      continue;
+    }
+    Cone& cone = E.block(cb.block).cone;
+    if (transpose) {
+      cone.mul_w_inv_t(CMapV(v + cb.f, cb.d), MapV(out + cb.f, cb.d));
+    } else {
+      cone.mul_w_inv(CMapV(v + cb.f, cb.d), MapV(out + cb.f, cb.d));
+    }
+  }
+}
+
+void PrimalDual::into_cone(Engine& E, double* v) {
+  // Blocks not well inside their cone are shifted along e to a margin of
+  // the size of v (the data's scale, not 1).
+  double ref = amax(v, n_);
+  if (!(ref > 0) || !std::isfinite(ref)) ref = 1.0;
+  const double low = 1e-2 * ref;
+  for (int i = 0; i < n1_; ++i)
+    if (v[i] < low) v[i] = ref;
+  for (const ConeBlock& cb : cones_) {
+    double* vj = v + cb.f;
+    if (!cb.sdp) {
+      const double m = soc::margin(vj, cb.d);
+      if (m < low) vj[0] += ref - m;
+      continue;
+    }
+    Cone& cone = E.block(cb.block).cone;
+    const double m = cone.margin(CMapV(vj, cb.d));
+    if (m >= low) continue;
+    const int q = cone.size();
+    for (int i = 0; i < q; ++i) vj[i * q + i] += ref - m;
   }
 }
 
@@ -155,50 +309,56 @@ bool PrimalDual::factor(Engine& E, bool unit) {
     if (unit) {
       Utd_ = Ud_;
     } else {
-      Utd_.topRows(n1_).noalias() = winv1_.asDiagonal() * Ud_.topRows(n1_);
-      for (int j : cone_blocks_) {
-        BlockWork& bw = E.block(j);
-        for (int c = 0; c < p_; ++c)
-          bw.cone.mul_w_inv_t(Ud_.col(c).segment(bw.flat, bw.dim), Utd_.col(c).segment(bw.flat, bw.dim));
-      }
+      for (int c = 0; c < p_; ++c) mul_w_inv(E, Ud_.col(c).data(), Utd_.col(c).data(), true);
     }
-    for (int c = 0; c < p_; ++c)
-      for (int r = c; r < p_; ++r) Md_(r, c) = Md_(c, r) = Utd_.col(r).dot(Utd_.col(c));
-    // With equality rows: M + rho A'A (A has orthonormal rows) is positive
-    // definite whenever the KKT matrix is nonsingular, and the Schur
-    // complement of A then completes the solve.
-    const double big = p_ > 0 ? Md_.diagonal().maxCoeff() : 0.0;
-    rho_ = me_ > 0 ? std::max(big, 1.0) : 0.0;
-    if (me_ > 0) Md_.noalias() += rho_ * E.A().transpose().lazyProduct(E.A());
-    Md_.diagonal().array() += kProximal * (1.0 + big);
-    llt_m_.compute(Md_);
-    if (llt_m_.info() != Eigen::Success) return false;
-    if (me_ > 0) {
-      AM_ = E.A().transpose();
-      llt_m_.solveInPlace(AM_);
-      Sd_.noalias() = E.A().lazyProduct(AM_);
-      llt_s_.compute(Sd_);
-      if (llt_s_.info() != Eigen::Success) return false;
-    }
-    return true;
+    return dense_factor(E);
   }
   for (int j = 0; j < E.num_blocks(); ++j) {
     BlockWork& bw = E.block(j);
+    if (!unit && bw.dim == 1) {
+      const double* u = bw.coef.data();
+      const double inv = winv_[bw.flat];
+      for (Eigen::Index a = 0; a < bw.coef.cols(); ++a) bw.Hc(0, a) = u[a] * inv;
+    }
+  }
+  for (const ConeBlock& cb : cones_) {
+    BlockWork& bw = E.block(cb.block);
+    if (unit) continue;
     const int nv = static_cast<int>(bw.vars.size());
+    if (cb.sdp) {
+      for (int a = 0; a < nv; ++a) bw.cone.mul_w_inv_t(bw.coef.col(a), bw.Hc.col(a));
+      if (bw.cls == BlockWork::wide) bw.cone.nt_hessian(bw.H);
+    } else {
+      const double* w = wbar_.data() + cb.f;
+      for (int a = 0; a < nv; ++a) soc::scale(w, cb.d, 1.0 / cb.eta, -1.0, bw.coef.col(a).data(), bw.Hc.col(a).data());
+      if (bw.cls == BlockWork::wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
+    }
+  }
+  for (int j = 0; j < E.num_blocks(); ++j) {
+    BlockWork& bw = E.block(j);
     if (unit) {
       bw.Hc = bw.coef;
       bw.H.setIdentity();
-    } else if (bw.dim == 1) {
-      const double* u = bw.coef.data();
-      const double inv = winv1_[bw.flat];
-      for (int a = 0; a < nv; ++a) bw.Hc(0, a) = u[a] * inv;
-    } else {
-      for (int a = 0; a < nv; ++a) bw.cone.mul_w_inv_t(bw.coef.col(a), bw.Hc.col(a));
-      if (bw.cls == BlockWork::wide) bw.cone.nt_hessian(bw.H);
     }
     if (bw.cls != BlockWork::wide) bw.K.noalias() = bw.Hc.transpose().lazyProduct(bw.Hc);
   }
   return E.factor(1.0, true);
+}
+bool PrimalDual::dense_factor(Engine& E) {
+  dense_kernel<GramKernel>(p_, static_cast<const double*>(Utd_.data()), n_, Md_.data());
+  // With equality rows: M + rho A'A (A has orthonormal rows) is positive
+  // definite whenever the KKT matrix is nonsingular, and the Schur
+  // complement of A then completes the solve.
+  const double big = p_ > 0 ? Md_.diagonal().maxCoeff() : 0.0;
+  rho_ = me_ > 0 ? std::max(big, 1.0) : 0.0;
+  if (me_ > 0) Md_.noalias() += rho_ * E.A().transpose().lazyProduct(E.A());
+  Md_.diagonal().array() += kProximal * (1.0 + big);
+  if (!cholesky(Md_.data(), p_)) return false;
+  if (me_ == 0) return true;
+  AM_ = E.A().transpose();
+  for (int k = 0; k < me_; ++k) cholesky_solve(Md_.data(), p_, AM_.col(k).data());
+  Sd_.noalias() = E.A().lazyProduct(AM_);
+  return cholesky(Sd_.data(), me_);
 }
 
 bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
@@ -218,45 +378,52 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
   // whole system (its rows 1 and 2; row 3 holds by construction) recovers
   // the digits that forming U~'U~, whose scales range from 1/mu to mu near
   // the end, loses.
+  double* t = tmp_p_.data();
   scaled_map_transpose(E, rz, tmp_p_);
-  rv_ = r1 - tmp_p_;
+  for (int c = 0; c < p_; ++c) rv_[c] = r1[c] - t[c];
   if (!linear_solve(E, rv_, r2, dx, dy)) return false;
   scaled_map(E, dx, dzt);
-  dzt += rz;
-  dzt = -dzt;
-  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(rz);
+  double* o = dzt.data();
+  const double* z = rz.data();
+  double nz = 0;
+  for (int i = 0; i < n_; ++i) {
+    o[i] = -(o[i] + z[i]);
+    nz = std::max(nz, std::abs(z[i]));
+  }
+  const double size = inf_norm(r1) + inf_norm(r2) + nz;
   for (int pass = 0; pass < 2; ++pass) {
     scaled_map_transpose(E, dzt, tmp_p_);
-    e1_ = r1 + tmp_p_;
-    e2_ = r2;
+    for (int c = 0; c < p_; ++c) e1_[c] = r1[c] + t[c];
     if (me_ > 0) {
+      e2_ = r2;
       e1_.noalias() -= E.A().transpose() * dy;
       e2_.noalias() -= E.A() * dx;
     }
     if (!(inf_norm(e1_) + inf_norm(e2_) > kRefineTolerance * size)) break;
     if (!linear_solve(E, e1_, e2_, ex_, ey_)) return false;
-    dx += ex_;
-    dy += ey_;
+    for (int c = 0; c < p_; ++c) dx[c] += ex_[c];
+    for (int k = 0; k < me_; ++k) dy[k] += ey_[k];
     scaled_map(E, ex_, tmp_n_);
-    dzt -= tmp_n_;
+    const double* u = tmp_n_.data();
+    for (int i = 0; i < n_; ++i) o[i] -= u[i];
   }
   return true;
 }
 
 void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
   if (me_ == 0) {
-    dx = r;
-    cholesky_solve(llt_m_.matrixLLT(), dx);
+    for (int c = 0; c < p_; ++c) dx[c] = r[c];
+    cholesky_solve(Md_.data(), p_, dx.data());
     return;
   }
   // With M_rho = M + rho A'A: M_rho dx + A'dy = r + rho A'q, so
   // t = M_rho^-1 (r + rho A'q), (A M_rho^-1 A') dy = A t - q, dx = t - M_rho^-1 A' dy.
   tp_ = r;
   tp_.noalias() += rho_ * E.A().transpose() * q;
-  cholesky_solve(llt_m_.matrixLLT(), tp_);
+  cholesky_solve(Md_.data(), p_, tp_.data());
   tq_.noalias() = E.A() * tp_;
   tq_ -= q;
-  cholesky_solve(llt_s_.matrixLLT(), tq_);
+  cholesky_solve(Sd_.data(), me_, tq_.data());
   dy = tq_;
   dx = tp_;
   dx.noalias() -= AM_ * dy;
@@ -272,9 +439,10 @@ void PrimalDual::residuals(Engine& E) {
   // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
   map_transpose(E, z_, utz_);
   map(E, x_, ux_);
-  r1_ = tau_ * E.c() - utz_;
-  r2_ = -tau_ * E.b();
+  const double* c = E.c().data();
+  for (int k = 0; k < p_; ++k) r1_[k] = tau_ * c[k] - utz_[k];
   if (me_ > 0) {
+    r2_ = -tau_ * E.b();
     r1_.noalias() += E.A().transpose() * y_;
     r2_.noalias() += E.A() * x_;
   }
@@ -292,8 +460,8 @@ void PrimalDual::residuals(Engine& E) {
   norm_r3_ = nr3;
   norm_ux_ = nux;
   norm_s_ = ns;
-  cx_ = E.c().dot(x_);
-  by_ = E.b().dot(y_);
+  cx_ = dot(c, x_.data(), p_);
+  by_ = dot(E.b().data(), y_.data(), me_);
   hz_ = hz;
   sz_ = sz;
   r4_ = kappa_ + cx_ + by_ + hz_;
@@ -319,22 +487,39 @@ PrimalDual::Measures PrimalDual::measure() const {
 
 bool PrimalDual::scale(Engine& E) {
   // The NT scaling of every cone, and with it lambda, h~ = W^-T h and
-  // r3~ = W^-T r3; then the factorization with U~ = W^-T U.
-  const double *s = s_.data(), *z = z_.data(), *h = h_.data(), *r3 = r3_.data();
-  double *winv = winv1_.data(), *lam = lam1_.data(), *ht = ht_.data(), *r3t = r3t_.data();
-  for (int i = 0; i < n1_; ++i) {
-    if (!(s[i] > 0) || !(z[i] > 0)) return false;
-    winv[i] = std::sqrt(z[i] / s[i]);  // W = sqrt(s / z)
-    lam[i] = std::sqrt(s[i] * z[i]);
-    ht[i] = h[i] * winv[i];
-    r3t[i] = r3[i] * winv[i];
+  // r3~ = W^-T r3 (one pass over the scalars); then the factorization with
+  // U~ = W^-T U.
+  {
+    const double *__restrict s = s_.data(), *__restrict z = z_.data(), *__restrict h = h_.data(),
+                             *__restrict r3 = r3_.data();
+    double *__restrict winv = winv_.data(), *__restrict lam = lam_.data(), *__restrict ht = ht_.data(),
+                       *__restrict r3t = r3t_.data();
+    bool interior = true;
+    for (int i = 0; i < n1_; ++i) {
+      interior = interior && s[i] > 0 && z[i] > 0;
+      const double wi = std::sqrt(z[i] / s[i]);  // W = sqrt(s / z)
+      winv[i] = wi;
+      lam[i] = std::sqrt(s[i] * z[i]);
+      ht[i] = h[i] * wi;
+      r3t[i] = r3[i] * wi;
+    }
+    if (!interior) return false;
   }
-  for (int j : cone_blocks_) {
-    BlockWork& bw = E.block(j);
-    const int f = bw.flat, d = bw.dim;
-    if (!bw.cone.nt_scaling(s_.segment(f, d), z_.segment(f, d))) return false;
-    bw.cone.mul_w_inv_t(h_.segment(f, d), ht_.segment(f, d));
-    bw.cone.mul_w_inv_t(r3_.segment(f, d), r3t_.segment(f, d));
+  double *wbar = wbar_.data(), *lam = lam_.data();
+  for (ConeBlock& cb : cones_) {
+    const int f = cb.f, d = cb.d;
+    if (cb.sdp) {
+      Cone& cone = E.block(cb.block).cone;
+      if (!cone.nt_scaling(s_.segment(f, d), z_.segment(f, d))) return false;
+      lam_.segment(f, d) = cone.lambda();
+      cone.mul_w_inv_t(h_.segment(f, d), ht_.segment(f, d));
+      cone.mul_w_inv_t(r3_.segment(f, d), r3t_.segment(f, d));
+      continue;
+    }
+    if (!soc::nt_scaling(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta)) return false;
+    soc::scale(wbar + f, d, cb.eta, 1.0, z_.data() + f, lam + f);
+    soc::scale(wbar + f, d, 1.0 / cb.eta, -1.0, h_.data() + f, ht_.data() + f);
+    soc::scale(wbar + f, d, 1.0 / cb.eta, -1.0, r3_.data() + f, r3t_.data() + f);
   }
   return factor(E, false);
 }
@@ -345,9 +530,10 @@ bool PrimalDual::tau_column(Engine& E) {
   // way the row itself is, so that the step satisfies the row to rounding;
   // it equals -(|W dz1|^2 + kappa / tau) in exact arithmetic, the form used
   // where rounding gives the other the wrong sign.
-  rx_ = -E.c();
+  for (int k = 0; k < p_; ++k) rx_[k] = -E.c()[k];
   if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_)) return false;
-  denom_ = E.c().dot(x1_) + E.b().dot(y1_) + ht_.dot(z1t_) - kappa_ / tau_;
+  denom_ = dot(E.c().data(), x1_.data(), p_) + dot(E.b().data(), y1_.data(), me_) +
+           dot(ht_.data(), z1t_.data(), n_) - kappa_ / tau_;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kappa_ / tau_);
   return std::isfinite(denom_) && denom_ < 0;
 }
@@ -361,91 +547,94 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   // Scalars: lambda = sqrt(s z) and o is the product. Returns the largest
   // step that keeps every cone, tau and kappa (0 on failure).
   const double keep = 1.0 - sigma, target = sigma * mu;
-  {
-    const double *lam = lam1_.data(), *wids = wids_.data(), *dzt = dzt_.data(), *r3t = r3t_.data();
-    double *xi = xi_.data(), *rz = rz_.data();
-    for (int i = 0; i < n1_; ++i) {
-      xi[i] = corrector ? (target - lam[i] * lam[i] - wids[i] * dzt[i]) / lam[i] : -lam[i];
-      rz[i] = -keep * r3t[i] - xi[i];
+  const double *lam = lam_.data(), *r3t = r3t_.data();
+  double *xi = xi_.data(), *rz = rz_.data(), *wids = wids_.data(), *dzt = dzt_.data();
+  if (corrector) {
+    for (int i = 0; i < n1_; ++i) xi[i] = (target - lam[i] * lam[i] - wids[i] * dzt[i]) / lam[i];
+    double *dc = tmp_n_.data(), *g = tmp_g_.data();
+    for (const ConeBlock& cb : cones_) {
+      const int f = cb.f, d = cb.d;
+      if (cb.sdp) {
+        Cone& cone = E.block(cb.block).cone;
+        cone.jordan_product(lam_.segment(f, d), lam_.segment(f, d), tmp_n_.segment(f, d));
+        cone.jordan_product(wids_.segment(f, d), dzt_.segment(f, d), tmp_g_.segment(f, d));
+        for (int i = 0; i < d; ++i) dc[f + i] = -dc[f + i] - g[f + i];
+        const int q = cone.size();
+        for (int i = 0; i < q; ++i) dc[f + i * q + i] += target;
+        cone.lambda_divide(tmp_n_.segment(f, d), xi_.segment(f, d));
+        continue;
+      }
+      soc::jordan_product(lam + f, lam + f, d, dc + f);
+      soc::jordan_product(wids + f, dzt + f, d, g + f);
+      for (int i = 0; i < d; ++i) dc[f + i] = -dc[f + i] - g[f + i];
+      dc[f] += target;
+      soc::divide(lam + f, d, dc + f, xi + f);
     }
+  } else {
+    for (int i = 0; i < n_; ++i) xi[i] = -lam[i];
   }
-  for (int j : cone_blocks_) {
-    BlockWork& bw = E.block(j);
-    const int f = bw.flat, d = bw.dim;
-    auto xi = xi_.segment(f, d);
-    if (corrector) {
-      auto dc = tmp_n_.segment(f, d);
-      bw.cone.jordan_product(bw.cone.lambda(), bw.cone.lambda(), dc);
-      bw.cone.jordan_product(wids_.segment(f, d), dzt_.segment(f, d), bw.g);
-      dc = -dc - bw.g;
-      bw.cone.identity(bw.wt);
-      dc += target * bw.wt;
-      bw.cone.lambda_divide(dc, xi);
-    } else {
-      xi = -bw.cone.lambda();
-    }
-    rz_.segment(f, d) = -keep * r3t_.segment(f, d) - xi;
-  }
+  for (int i = 0; i < n_; ++i) rz[i] = -keep * r3t[i] - xi[i];
   double dk = -tau_ * kappa_;
   if (corrector) dk += -dtau_ * dkappa_ + target;
 
   // The system with right side [-(1 - sigma) r1; -(1 - sigma) r2; rz].
-  rx_ = -keep * r1_;
-  ry_ = -keep * r2_;
+  for (int k = 0; k < p_; ++k) rx_[k] = -keep * r1_[k];
+  for (int k = 0; k < me_; ++k) ry_[k] = -keep * r2_[k];
   if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_)) return 0;
-  dtau_ = (-keep * r4_ - dk / tau_ - (E.c().dot(dx_) + E.b().dot(dy_) + ht_.dot(dzt_))) / denom_;
+  dtau_ = (-keep * r4_ - dk / tau_ -
+           (dot(E.c().data(), dx_.data(), p_) + dot(E.b().data(), dy_.data(), me_) + dot(ht_.data(), dzt, n_))) /
+          denom_;
   dkappa_ = (dk - kappa_ * dtau_) / tau_;
   if (!std::isfinite(dtau_) || !std::isfinite(dkappa_)) return 0;
-  dx_ += dtau_ * x1_;
-  dy_ += dtau_ * y1_;
+  for (int k = 0; k < p_; ++k) dx_[k] += dtau_ * x1_[k];
+  for (int k = 0; k < me_; ++k) dy_[k] += dtau_ * y1_[k];
   // The whole step: dz~ = dz~2 + dtau dz~1, and ds from the primal row,
   // ds = U dx + dtau h - (1 - sigma) r3 (rather than W^T (xi - dz~): the
   // linear row keeps the primal residual shrinking by exactly (1 - alpha));
   // dz = W^-1 dz~ and ds~ = W^-T ds.
   map(E, dx_, ds_);
+  const double dtau = dtau_;
   double a = kInf;
-  if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
-  if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
   {
-    const double *z1t = z1t_.data(), *h = h_.data(), *r3 = r3_.data(), *winv = winv1_.data(), *s = s_.data(),
-                 *z = z_.data();
-    double *dzt = dzt_.data(), *ds = ds_.data(), *dz = dz_.data(), *wids = wids_.data();
+    // One pass over the scalars (the signs of ds and dz are as good as
+    // random: the ratio tests have no branch).
+    const double *__restrict z1t = z1t_.data(), *__restrict h = h_.data(), *__restrict r3 = r3_.data(),
+                             *__restrict winv = winv_.data(), *__restrict s = s_.data(), *__restrict z = z_.data();
+    double *__restrict ds = ds_.data(), *__restrict dz = dz_.data(), *__restrict wd = wids, *__restrict zt = dzt;
     for (int i = 0; i < n1_; ++i) {
-      dzt[i] += dtau_ * z1t[i];
-      ds[i] += dtau_ * h[i] - keep * r3[i];
-      dz[i] = dzt[i] * winv[i];
-      wids[i] = ds[i] * winv[i];
-      if (ds[i] < 0) a = std::min(a, -s[i] / ds[i]);
-      if (dz[i] < 0) a = std::min(a, -z[i] / dz[i]);
+      const double dzi = (zt[i] += dtau * z1t[i]) * winv[i];
+      const double dsi = (ds[i] += dtau * h[i] - keep * r3[i]);
+      dz[i] = dzi;
+      wd[i] = dsi * winv[i];
+      const double ts = dsi < 0 ? -s[i] / dsi : kInf;
+      const double tz = dzi < 0 ? -z[i] / dzi : kInf;
+      a = std::min(a, std::min(ts, tz));
     }
   }
-  for (int j : cone_blocks_) {
-    BlockWork& bw = E.block(j);
-    const int f = bw.flat, d = bw.dim;
-    auto dzt = dzt_.segment(f, d), ds = ds_.segment(f, d);
-    dzt += dtau_ * z1t_.segment(f, d);
-    ds += dtau_ * h_.segment(f, d) - keep * r3_.segment(f, d);
-    bw.cone.mul_w_inv(dzt, dz_.segment(f, d));
-    bw.cone.mul_w_inv_t(ds, wids_.segment(f, d));
-    a = std::min(a, bw.cone.max_step(s_.segment(f, d), ds));
-    a = std::min(a, bw.cone.max_step(z_.segment(f, d), dz_.segment(f, d)));
+  double *ds = ds_.data(), *dz = dz_.data();
+  const double *s = s_.data(), *z = z_.data();
+  for (const ConeBlock& cb : cones_) {
+    const int f = cb.f, d = cb.d;
+    for (int i = f; i < f + d; ++i) {
+      dzt[i] += dtau * z1t_[i];
+      ds[i] += dtau * h_[i] - keep * r3_[i];
+    }
+    if (cb.sdp) {
+      Cone& cone = E.block(cb.block).cone;
+      cone.mul_w_inv(dzt_.segment(f, d), dz_.segment(f, d));
+      cone.mul_w_inv_t(ds_.segment(f, d), wids_.segment(f, d));
+      a = std::min({a, cone.max_step(s_.segment(f, d), ds_.segment(f, d)),
+                    cone.max_step(z_.segment(f, d), dz_.segment(f, d))});
+      continue;
+    }
+    const double* w = wbar_.data() + f;
+    soc::scale(w, d, 1.0 / cb.eta, -1.0, dzt + f, dz + f);  // W^-1 = W^-T
+    soc::scale(w, d, 1.0 / cb.eta, -1.0, ds + f, wids + f);
+    a = std::min({a, soc::max_step(s + f, ds + f, d), soc::max_step(z + f, dz + f, d)});
   }
+  if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
+  if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
   return std::isfinite(a) || a == kInf ? a : 0;
-}
-
-void PrimalDual::into_cone(Engine& E, VecX& v) {
-  // Blocks not well inside their cone are shifted along e to a margin of
-  // the size of v (the data's scale, not 1).
-  double ref = inf_norm(v);
-  if (!(ref > 0) || !std::isfinite(ref)) ref = 1.0;
-  for (int j = 0; j < E.num_blocks(); ++j) {
-    BlockWork& bw = E.block(j);
-    auto vj = v.segment(bw.flat, bw.dim);
-    const double m = bw.cone.margin(vj);
-    if (m >= 1e-2 * ref) continue;
-    bw.cone.identity(bw.wt);
-    vj += (ref - m) * bw.wt;
-  }
 }
 
 void PrimalDual::keep_best(const Measures& m) {
@@ -493,8 +682,8 @@ bool PrimalDual::start(Engine& E) {
   if (!linear_solve(E, rv_, ry_, dx_, y_)) return false;
   map(E, dx_, z_);
   z_ = -z_;
-  into_cone(E, s_);
-  into_cone(E, z_);
+  into_cone(E, s_.data());
+  into_cone(E, z_.data());
   tau_ = kappa_ = 1.0;
   return s_.allFinite() && z_.allFinite() && x_.allFinite() && y_.allFinite();
 }
@@ -511,7 +700,6 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   cnorm_ = inf_norm(E.c());
   anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
   bscore_ = kInf;
-  debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
   // What a run that fails before its first iterate reports.
   xo_.setZero();
   yo_.setZero();

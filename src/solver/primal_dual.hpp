@@ -55,6 +55,23 @@ class PrimalDual {
   struct Measures {
     double pres, dres, pcost, dcost, gap, mu;
   };
+  /// A block that is not a scalar, in flat order: a second-order cone (its
+  /// NT scaling in wbar_ over [f, f + d) and eta) or a semidefinite block
+  /// (its scaling kept by its Cone).
+  struct ConeBlock {
+    int block, f, d;
+    bool sdp;
+    double eta;
+  };
+
+  // The cones over whole flat vectors. Scalars are one array, second-order
+  // cones run in the plain loops of soc.hpp; only semidefinite blocks go
+  // through their Cone.
+  /// out = W^-1 v, or W^-T v (out must not alias v).
+  void mul_w_inv(Engine& E, const double* v, double* out, bool transpose);
+  /// Per block: shifts v along the identity until it is well inside its cone.
+  void into_cone(Engine& E, double* v);
+
   // Back end: U x, U'z, U~ x, U~'v, factoring U~'U~ (+ A), and solving with it.
   void map(Engine& E, const VecX& x, VecX& out);
   void map_transpose(Engine& E, const VecX& z, VecX& out);
@@ -62,6 +79,7 @@ class PrimalDual {
   void scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const;
   /// Factors with U~ = W^-T U at the current scaling (unit: W = I).
   bool factor(Engine& E, bool unit);
+  bool dense_factor(Engine& E);
   bool linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
   /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
   /// in scaled form (rz = W^-T r3 in, dzt = W dz out), refined.
@@ -80,30 +98,29 @@ class PrimalDual {
   /// corrector), in dx, dy, dz, dz~, ds, ds~, dtau, dkappa; returns the
   /// largest step that keeps the cones, tau and kappa (0 on failure).
   double direction(Engine& E, double sigma, double mu, bool corrector);
-  /// Per block: shifts v along the identity until it is well inside its cone.
-  void into_cone(Engine& E, VecX& v);
   void keep_best(const Measures& m);
   void set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau);
 
   int p_ = 0, me_ = 0, n_ = 0, n1_ = 0;  // n1_: length of the scalar stretch
-  std::vector<int> cone_blocks_;        // the blocks that are not scalars
+  std::vector<ConeBlock> cones_;        // the blocks that are not scalars
   double nu_ = 0;
   VecX x_, y_, s_, z_, h_;
   double tau_ = 1, kappa_ = 1;
   VecX r1_, r2_, r3_, utz_, ux_, tmp_ax_;
   double r4_ = 0, cx_ = 0, by_ = 0, hz_ = 0, sz_ = 0;
   double norm_r3_ = 0, norm_ux_ = 0, norm_s_ = 0;
-  VecX winv1_, lam1_;  // scalars' inverse NT scaling sqrt(z / s), and lambda = sqrt(s z)
+  // The NT scaling: scalars' inverse sqrt(z / s) (the first n1_ entries),
+  // second-order cones' wbar; lambda = W z of every cone.
+  VecX winv_, wbar_, lam_;
   // The tau column (x1, y1, z1t) and the direction; names ending in t are
   // scaled (W dz, W^-T h, W^-T r3), wids = W^-T ds.
-  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, r3t_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
+  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, r3t_, rx_, ry_, rz_, tmp_n_, tmp_g_, tmp_p_, rv_, xi_, wids_;
   VecX e1_, e2_, ex_, ey_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
-  // Dense back end: U, U~, M = U~'U~ (+ rho A'A), its factor, and the Schur
-  // complement of the equality rows.
+  // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) and its Cholesky
+  // factor, M^-1 A' and the factor of the Schur complement A M^-1 A'.
   bool dense_ = false;
   MatX Ud_, Utd_, Md_, AM_, Sd_;
-  Eigen::LLT<MatX> llt_m_, llt_s_;
   VecX tp_, tq_;
   double rho_ = 0;
   // The best iterate so far (by its worst relative measure), for a run

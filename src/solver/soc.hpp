@@ -1,0 +1,119 @@
+#pragma once
+// The second-order cone {[a; u] : a >= |u|} (the arrow block) in plain loops
+// over raw arrays. Its blocks have 2-7 entries, too few for expression
+// templates to pay their set-up; Cone and the primal-dual method's hot loop
+// share these kernels. Private to the solver.
+//
+// Nesterov-Todd scaling: W = eta [w0, w1'; w1, I + w1 w1' / (1 + w0)] with
+// w0^2 - |w1|^2 = 1 (Vandenberghe, "The CVXOPT linear and quadratic cone
+// program solvers", 2010); W is symmetric and W^-1 = J W J / eta^2 with
+// J = diag(1, -1, ..., -1).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace grasplmi::solver::soc {
+
+inline double tail_norm(const double* v, int d) {
+  double s = 0;
+  for (int i = 1; i < d; ++i) s += v[i] * v[i];
+  return std::sqrt(s);
+}
+
+/// a - |u|: the smallest eigenvalue of the arrow block.
+inline double margin(const double* v, int d) { return v[0] - tail_norm(v, d); }
+
+/// Smallest positive root of `g t^2 + 2 b t + s` (s >= 0), or +inf.
+inline double first_positive_root(double s, double b, double g) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (g == 0.0) return b < 0 ? -s / (2 * b) : inf;
+  const double disc = b * b - g * s;
+  if (disc < 0) return inf;  // only when g > 0: the quadratic stays positive
+  const double sq = std::sqrt(disc);
+  // Stable roots: r1 = (-b - sign(b) sq) / g, r2 = s / (g r1).
+  const double qq = -(b + std::copysign(sq, b));
+  const double r1 = qq / g, r2 = qq != 0.0 ? s / qq : inf;
+  double best = inf;
+  if (r1 > 0) best = std::min(best, r1);
+  if (r2 > 0) best = std::min(best, r2);
+  return best;
+}
+
+/// Largest t with w + t dw in the closed cone (+inf if none).
+inline double max_step(const double* w, const double* dw, int d) {
+  // (a + t da)^2 - |u + t du|^2 stays positive up to its first positive
+  // root; the cone's a > 0 side cannot be left without crossing it.
+  double uu = 0, ud = 0, dd = 0;
+  for (int i = 1; i < d; ++i) uu += w[i] * w[i], ud += w[i] * dw[i], dd += dw[i] * dw[i];
+  const double un = std::sqrt(uu);
+  const double s = (w[0] - un) * (w[0] + un);
+  double t = first_positive_root(std::max(s, 0.0), w[0] * dw[0] - ud, dw[0] * dw[0] - dd);
+  if (dw[0] < 0) t = std::min(t, -w[0] / dw[0]);
+  return t;
+}
+
+/// The NT scaling at interior s (primal) and z (dual): wbar (d entries) and
+/// eta. False if either point is not interior.
+inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta) {
+  const double sn = tail_norm(s, d), zn = tail_norm(z, d);
+  if (!(s[0] - sn > 0) || !(z[0] - zn > 0)) return false;
+  // sqrt of the hyperbolic norms s'Js, z'Jz, factored to keep digits.
+  const double ss = std::sqrt((s[0] - sn) * (s[0] + sn));
+  const double zs = std::sqrt((z[0] - zn) * (z[0] + zn));
+  double sz = 0;
+  for (int i = 0; i < d; ++i) sz += s[i] * z[i];
+  const double gamma = std::sqrt(0.5 * (1.0 + sz / (ss * zs)));  // sbar'zbar >= 1
+  const double ks = 1.0 / (2 * gamma * ss), kz = 1.0 / (2 * gamma * zs);
+  double w1 = 0;
+  for (int i = 1; i < d; ++i) {
+    wbar[i] = s[i] * ks - z[i] * kz;
+    w1 += wbar[i] * wbar[i];
+  }
+  // wbar' J wbar = 1 exactly: w0 from w1 rather than from its own formula.
+  wbar[0] = std::sqrt(1.0 + w1);
+  eta = std::sqrt(ss / zs);
+  return true;
+}
+
+/// o = f [w0, g w1'; g w1, I + w1 w1' / (1 + w0)] x: W x with (f, g) =
+/// (eta, 1), W^-1 x with (1 / eta, -1). o must not alias x.
+inline void scale(const double* w, int d, double f, double g, const double* x, double* o) {
+  double dot = 0;
+  for (int i = 1; i < d; ++i) dot += w[i] * x[i];
+  dot *= g;
+  const double k = g * (dot / (1.0 + w[0]) + x[0]);
+  o[0] = f * (w[0] * x[0] + dot);
+  for (int i = 1; i < d; ++i) o[i] = f * (x[i] + k * w[i]);
+}
+
+/// (W'W)^-1 = W^-2 = (2 J w w' J - J) / eta^2 into the column-major d x d
+/// array H of leading dimension ld.
+inline void nt_hessian(const double* w, int d, double eta, double* H, int ld) {
+  const double k = 1.0 / (eta * eta);
+  H[0] = k * (2 * w[0] * w[0] - 1);
+  for (int i = 1; i < d; ++i) H[i] = H[i * ld] = -2 * k * w[0] * w[i];
+  for (int j = 1; j < d; ++j)
+    for (int i = 1; i < d; ++i) H[j * ld + i] = 2 * k * w[i] * w[j] + (i == j ? k : 0.0);
+}
+
+/// The Jordan product o = x o y = [x'y; x0 y1 + y0 x1] (o must not alias x or y).
+inline void jordan_product(const double* x, const double* y, int d, double* o) {
+  double dot = 0;
+  for (int i = 0; i < d; ++i) dot += x[i] * y[i];
+  for (int i = 1; i < d; ++i) o[i] = x[0] * y[i] + y[0] * x[i];
+  o[0] = dot;
+}
+
+/// o with l o o = y, for interior l, in closed form (o must not alias y).
+inline void divide(const double* l, int d, const double* y, double* o) {
+  double nn = 0, dot = 0;
+  for (int i = 1; i < d; ++i) nn += l[i] * l[i], dot += l[i] * y[i];
+  const double ln = std::sqrt(nn);
+  const double rho = (l[0] - ln) * (l[0] + ln);
+  const double o0 = (l[0] * y[0] - dot) / rho;
+  for (int i = 1; i < d; ++i) o[i] = (y[i] - o0 * l[i]) / l[0];
+  o[0] = o0;
+}
+
+}  // namespace grasplmi::solver::soc
