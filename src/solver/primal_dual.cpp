@@ -22,8 +22,11 @@ constexpr int kDenseVariables = 6;
 // entry): keeps variables no block sees solvable; refinement removes it.
 constexpr double kProximal = 1e-13;
 // A KKT solve is refined while its residual exceeds this, relative to its
-// right side (at most twice).
+// right side, and halves with each pass (at most kRefineMax passes: at the
+// end of large problems the block elimination's factor is far off, and
+// each pass gains a few digits).
 constexpr double kRefineTolerance = 1e-12;
+constexpr int kRefineMax = 8;
 
 /// max |v_i| over raw arrays: the hot loop's vectors are a few dozen long,
 /// where an expression's set-up costs more than the loop. Two running
@@ -56,30 +59,22 @@ double dot(const double* a, const double* b, int n) {
 // columns, with P fixed at compile time (dense_kernel picks the instance):
 // each is one pass down the rows, its P (or P(P+1)/2) sums in registers.
 
-/// o = U x.
+/// o = U x, or o = -(U x + z) where z is given.
 template <int P>
-void dense_map_p(const double* __restrict U, int n, const double* x, double* __restrict o) {
+void dense_map_p(const double* __restrict U, int n, const double* x, double* __restrict o,
+                 const double* __restrict z) {
   double xc[P];
   for (int c = 0; c < P; ++c) xc[c] = x[c];
   for (int i = 0; i < n; ++i) {
     double v = U[i] * xc[0];
     for (int c = 1; c < P; ++c) v += U[c * n + i] * xc[c];
-    o[i] = v;
+    o[i] = z ? -(v + z[i]) : v;
   }
 }
-/// o = U'v (two sums a column, over even and odd rows).
+/// o = U'v: a dot product down each contiguous column.
 template <int P>
-void dense_map_transpose_p(const double* __restrict U, int n, const double* __restrict v, double* o) {
-  double even[P] = {}, odd[P] = {};
-  int i = 0;
-  for (; i + 2 <= n; i += 2)
-    for (int c = 0; c < P; ++c) {
-      even[c] += U[c * n + i] * v[i];
-      odd[c] += U[c * n + i + 1] * v[i + 1];
-    }
-  if (i < n)
-    for (int c = 0; c < P; ++c) even[c] += U[c * n + i] * v[i];
-  for (int c = 0; c < P; ++c) o[c] = even[c] + odd[c];
+void dense_map_transpose_p(const double* U, int n, const double* v, double* o) {
+  for (int c = 0; c < P; ++c) o[c] = dot(U + c * n, v, n);
 }
 /// M = U'U (both triangles; M is P x P column-major).
 template <int P>
@@ -107,7 +102,9 @@ void dense_kernel(int p, Args... args) {
 }
 template <int P>
 struct MapKernel {
-  static void run(const double* U, int n, const double* x, double* o) { dense_map_p<P>(U, n, x, o); }
+  static void run(const double* U, int n, const double* x, double* o, const double* z) {
+    dense_map_p<P>(U, n, x, o, z);
+  }
 };
 template <int P>
 struct MapTransposeKernel {
@@ -118,14 +115,16 @@ struct GramKernel {
   static void run(const double* U, int n, double* M) { gram_p<P>(U, n, M); }
 };
 
-/// out = U x and out = U'v for the dense back end (p <= 6 columns).
-void dense_map(const MatX& U, const VecX& x, VecX& out) {
+/// out = U x (or -(U x + z)) and out = U'v for the dense back end (p <= 6
+/// columns).
+void dense_map(const MatX& U, const VecX& x, VecX& out, const VecX* z = nullptr) {
   const int n = static_cast<int>(U.rows()), p = static_cast<int>(U.cols());
   if (p == 0) {
     out.setZero();
+    if (z) out = -*z;
     return;
   }
-  dense_kernel<MapKernel>(p, U.data(), n, x.data(), out.data());
+  dense_kernel<MapKernel>(p, U.data(), n, x.data(), out.data(), z ? z->data() : nullptr);
 }
 void dense_map_transpose(const MatX& U, const VecX& v, VecX& out) {
   dense_kernel<MapTransposeKernel>(static_cast<int>(U.cols()), U.data(), static_cast<int>(U.rows()), v.data(),
@@ -173,6 +172,7 @@ void PrimalDual::setup(const Engine& E) {
   p_ = E.num_variables();
   me_ = E.num_equalities();
   n_ = E.flat_size();
+  prepared_ = false;
   nu_ = 0;
   n1_ = 0;
   cones_.clear();
@@ -193,6 +193,26 @@ void PrimalDual::setup(const Engine& E) {
     v->setZero(n_);
   winv_.setOnes(n1_);
   dense_ = p_ <= kDenseVariables;
+  spans_.clear();
+  span_vars_.clear();
+  if (!dense_) {
+    // Blocks in flat order, their coefficients and variables packed.
+    std::vector<int> cone_of(E.num_blocks(), -1), order(E.num_blocks());
+    for (size_t k = 0; k < cones_.size(); ++k) cone_of[cones_[k].block] = static_cast<int>(k);
+    for (int j = 0; j < E.num_blocks(); ++j) order[j] = j;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return E.blocks()[a].flat < E.blocks()[b].flat; });
+    int len = 0;
+    for (int j : order) {
+      const auto& bw = E.blocks()[j];
+      const int nv = static_cast<int>(bw.vars.size());
+      spans_.push_back({j, cone_of[j], bw.flat, bw.dim, nv, static_cast<int>(span_vars_.size()), len,
+                        bw.cls == BlockWork::wide});
+      span_vars_.insert(span_vars_.end(), bw.vars.begin(), bw.vars.end());
+      len += bw.dim * nv;
+    }
+    ucoef_.setZero(len);
+    uscaled_.setZero(len);
+  }
   if (dense_) {
     Ud_.setZero(n_, p_);
     Utd_.setZero(n_, p_);
@@ -201,6 +221,25 @@ void PrimalDual::setup(const Engine& E) {
     Sd_.setZero(me_, me_);
   }
   debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
+}
+
+void PrimalDual::prepare(Engine& E) {
+  for (const auto& bw : E.blocks()) h_.segment(bw.flat, bw.dim) = bw.offset;
+  if (dense_) {
+    Ud_.setZero();
+    for (const auto& bw : E.blocks())
+      for (size_t a = 0; a < bw.vars.size(); ++a) Ud_.col(bw.vars[a]).segment(bw.flat, bw.dim) += bw.coef.col(a);
+  } else {
+    for (const Span& sp : spans_) {
+      const MatX& coef = E.blocks()[sp.block].coef;
+      std::copy(coef.data(), coef.data() + coef.size(), ucoef_.data() + sp.coef);
+    }
+  }
+  bnorm_ = inf_norm(E.b());
+  hnorm_ = inf_norm(h_);
+  cnorm_ = inf_norm(E.c());
+  anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
+  prepared_ = true;
 }
 
 // --- the cones --------------------------------------------------------------
@@ -247,56 +286,76 @@ void PrimalDual::into_cone(Engine& E, double* v) {
 
 // --- back end ---------------------------------------------------------------
 
-void PrimalDual::map(Engine& E, const VecX& x, VecX& out) {
+void PrimalDual::span_map(const VecX& coef, const VecX& x, VecX& out) const {
+  const double* U = coef.data();
+  const int* V = span_vars_.data();
+  double* o = out.data();
+  for (const Span& sp : spans_) {
+    const double* u = U + sp.coef;
+    const int* v = V + sp.var;
+    if (sp.dim == 1) {
+      double acc = 0;
+      for (int a = 0; a < sp.nv; ++a) acc += u[a] * x[v[a]];
+      o[sp.flat] = acc;
+      continue;
+    }
+    double* oj = o + sp.flat;
+    for (int r = 0; r < sp.dim; ++r) oj[r] = 0;
+    for (int a = 0; a < sp.nv; ++a) {
+      const double xa = x[v[a]];
+      const double* ua = u + a * sp.dim;
+      for (int r = 0; r < sp.dim; ++r) oj[r] += ua[r] * xa;
+    }
+  }
+}
+
+void PrimalDual::span_map_transpose(const VecX& coef, const VecX& z, VecX& out) const {
+  const double* U = coef.data();
+  const int* V = span_vars_.data();
+  const double* zz = z.data();
+  out.setZero();
+  for (const Span& sp : spans_) {
+    const double* u = U + sp.coef;
+    const int* v = V + sp.var;
+    const double* zj = zz + sp.flat;
+    for (int a = 0; a < sp.nv; ++a) out[v[a]] += dot(u + a * sp.dim, zj, sp.dim);
+  }
+}
+
+void PrimalDual::map(const VecX& x, VecX& out) const {
   if (dense_) {
     dense_map(Ud_, x, out);
   } else {
-    E.map_blocks(x, out);
+    span_map(ucoef_, x, out);
   }
 }
 
-void PrimalDual::map_transpose(Engine& E, const VecX& z, VecX& out) {
+void PrimalDual::map_transpose(const VecX& z, VecX& out) const {
   if (dense_) {
     dense_map_transpose(Ud_, z, out);
   } else {
-    E.map_blocks_transpose(z, out);
+    span_map_transpose(ucoef_, z, out);
   }
 }
 
-void PrimalDual::scaled_map(const Engine& E, const VecX& x, VecX& out) const {
+void PrimalDual::scaled_map(const VecX& x, VecX& out, const VecX* z) const {
   if (dense_) {
-    dense_map(Utd_, x, out);
+    dense_map(Utd_, x, out, z);
     return;
   }
-  for (const auto& bw : E.blocks()) {
-    const int nv = static_cast<int>(bw.vars.size());
-    if (bw.dim == 1) {
-      double v = 0;
-      for (int a = 0; a < nv; ++a) v += x[bw.vars[a]] * bw.Hc(0, a);
-      out[bw.flat] = v;
-      continue;
-    }
-    auto o = out.segment(bw.flat, bw.dim);
-    o.setZero();
-    for (int a = 0; a < nv; ++a) o.noalias() += x[bw.vars[a]] * bw.Hc.col(a);
+  span_map(uscaled_, x, out);
+  if (z) {
+    double* o = out.data();
+    const double* zz = z->data();
+    for (int i = 0; i < n_; ++i) o[i] = -(o[i] + zz[i]);
   }
 }
 
-void PrimalDual::scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const {
+void PrimalDual::scaled_map_transpose(const VecX& v, VecX& out) const {
   if (dense_) {
     dense_map_transpose(Utd_, v, out);
-    return;
-  }
-  out.setZero();
-  for (const auto& bw : E.blocks()) {
-    const int nv = static_cast<int>(bw.vars.size());
-    if (bw.dim == 1) {
-      const double vj = v[bw.flat];
-      for (int a = 0; a < nv; ++a) out[bw.vars[a]] += bw.Hc(0, a) * vj;
-      continue;
-    }
-    const auto vj = v.segment(bw.flat, bw.dim);
-    for (int a = 0; a < nv; ++a) out[bw.vars[a]] += bw.Hc.col(a).dot(vj);
+  } else {
+    span_map_transpose(uscaled_, v, out);
   }
 }
 
@@ -313,37 +372,35 @@ bool PrimalDual::factor(Engine& E, bool unit) {
     }
     return dense_factor(E);
   }
-  for (int j = 0; j < E.num_blocks(); ++j) {
-    BlockWork& bw = E.block(j);
-    if (!unit && bw.dim == 1) {
-      const double* u = bw.coef.data();
-      const double inv = winv_[bw.flat];
-      for (Eigen::Index a = 0; a < bw.coef.cols(); ++a) bw.Hc(0, a) = u[a] * inv;
-    }
-  }
-  for (const ConeBlock& cb : cones_) {
-    BlockWork& bw = E.block(cb.block);
-    if (unit) continue;
-    const int nv = static_cast<int>(bw.vars.size());
-    if (cb.sdp) {
-      for (int a = 0; a < nv; ++a) bw.cone.mul_w_inv_t(bw.coef.col(a), bw.Hc.col(a));
-      if (bw.cls == BlockWork::wide) bw.cone.nt_hessian(bw.H);
+  // Sparse back end: U~_j span by span, then K_j = U~_j'U~_j (or the NT
+  // Hessian, for blocks the Engine keeps wide) into the Engine's blocks.
+  const double* winv = winv_.data();
+  for (const Span& sp : spans_) {
+    const double* u = ucoef_.data() + sp.coef;
+    double* us = uscaled_.data() + sp.coef;
+    BlockWork& bw = E.block(sp.block);
+    const int len = sp.dim * sp.nv;
+    if (unit || sp.cone < 0) {
+      const double f = unit ? 1.0 : winv[sp.flat];
+      for (int k = 0; k < len; ++k) us[k] = u[k] * f;
+      if (unit && sp.wide) bw.H.setIdentity();
+    } else if (const ConeBlock& cb = cones_[sp.cone]; cb.sdp) {
+      for (int a = 0; a < sp.nv; ++a)
+        bw.cone.mul_w_inv_t(CMapV(u + a * sp.dim, sp.dim), MapV(us + a * sp.dim, sp.dim));
+      if (sp.wide) bw.cone.nt_hessian(bw.H);
     } else {
       const double* w = wbar_.data() + cb.f;
-      for (int a = 0; a < nv; ++a) soc::scale(w, cb.d, 1.0 / cb.eta, -1.0, bw.coef.col(a).data(), bw.Hc.col(a).data());
-      if (bw.cls == BlockWork::wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
+      for (int a = 0; a < sp.nv; ++a) soc::scale(w, cb.d, 1.0 / cb.eta, -1.0, u + a * sp.dim, us + a * sp.dim);
+      if (sp.wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
     }
-  }
-  for (int j = 0; j < E.num_blocks(); ++j) {
-    BlockWork& bw = E.block(j);
-    if (unit) {
-      bw.Hc = bw.coef;
-      bw.H.setIdentity();
-    }
-    if (bw.cls != BlockWork::wide) bw.K.noalias() = bw.Hc.transpose().lazyProduct(bw.Hc);
+    if (sp.wide) continue;
+    double* K = bw.K.data();
+    for (int c = 0; c < sp.nv; ++c)
+      for (int r = c; r < sp.nv; ++r) K[c * sp.nv + r] = K[r * sp.nv + c] = dot(us + r * sp.dim, us + c * sp.dim, sp.dim);
   }
   return E.factor(1.0, true);
 }
+
 bool PrimalDual::dense_factor(Engine& E) {
   dense_kernel<GramKernel>(p_, static_cast<const double*>(Utd_.data()), n_, Md_.data());
   // With equality rows: M + rho A'A (A has orthonormal rows) is positive
@@ -379,31 +436,31 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
   // the digits that forming U~'U~, whose scales range from 1/mu to mu near
   // the end, loses.
   double* t = tmp_p_.data();
-  scaled_map_transpose(E, rz, tmp_p_);
+  scaled_map_transpose(rz, tmp_p_);
   for (int c = 0; c < p_; ++c) rv_[c] = r1[c] - t[c];
   if (!linear_solve(E, rv_, r2, dx, dy)) return false;
-  scaled_map(E, dx, dzt);
+  scaled_map(dx, dzt, &rz);
   double* o = dzt.data();
-  const double* z = rz.data();
-  double nz = 0;
-  for (int i = 0; i < n_; ++i) {
-    o[i] = -(o[i] + z[i]);
-    nz = std::max(nz, std::abs(z[i]));
-  }
-  const double size = inf_norm(r1) + inf_norm(r2) + nz;
-  for (int pass = 0; pass < 2; ++pass) {
-    scaled_map_transpose(E, dzt, tmp_p_);
+  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(rz);
+  double last = kInf;
+  for (int pass = 0; pass <= kRefineMax; ++pass) {
+    scaled_map_transpose(dzt, tmp_p_);
     for (int c = 0; c < p_; ++c) e1_[c] = r1[c] + t[c];
     if (me_ > 0) {
       e2_ = r2;
       e1_.noalias() -= E.A().transpose() * dy;
       e2_.noalias() -= E.A() * dx;
     }
-    if (!(inf_norm(e1_) + inf_norm(e2_) > kRefineTolerance * size)) break;
+    const double res = inf_norm(e1_) + inf_norm(e2_);
+    if (debug_) std::fprintf(stderr, "      refine %d: %.2e\n", pass, res / size);
+    // Done, out of passes, or stalled (the factorization is too far off
+    // for refinement to converge).
+    if (!(res > kRefineTolerance * size) || pass == kRefineMax || !(res < 0.5 * last)) break;
+    last = res;
     if (!linear_solve(E, e1_, e2_, ex_, ey_)) return false;
     for (int c = 0; c < p_; ++c) dx[c] += ex_[c];
     for (int k = 0; k < me_; ++k) dy[k] += ey_[k];
-    scaled_map(E, ex_, tmp_n_);
+    scaled_map(ex_, tmp_n_);
     const double* u = tmp_n_.data();
     for (int i = 0; i < n_; ++i) o[i] -= u[i];
   }
@@ -437,8 +494,8 @@ void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, 
 void PrimalDual::residuals(Engine& E) {
   // r1 = A'y - U'z + tau c, r2 = A x - tau b, r3 = s - U x - tau h,
   // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
-  map_transpose(E, z_, utz_);
-  map(E, x_, ux_);
+  map_transpose(z_, utz_);
+  map(x_, ux_);
   const double* c = E.c().data();
   for (int k = 0; k < p_; ++k) r1_[k] = tau_ * c[k] - utz_[k];
   if (me_ > 0) {
@@ -592,7 +649,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   // ds = U dx + dtau h - (1 - sigma) r3 (rather than W^T (xi - dz~): the
   // linear row keeps the primal residual shrinking by exactly (1 - alpha));
   // dz = W^-1 dz~ and ds~ = W^-T ds.
-  map(E, dx_, ds_);
+  map(dx_, ds_);
   const double dtau = dtau_;
   double a = kInf;
   {
@@ -671,16 +728,16 @@ bool PrimalDual::start(Engine& E) {
   // ECOS's start: least-squares points for W = I, pushed into the cones.
   // Primal: [0 A' -U'; A 0 0; -U 0 -I] [x; y; z~] = [0; b; h], s = -z~ = h + U x.
   if (!factor(E, true)) return false;
-  scaled_map_transpose(E, h_, tmp_p_);
+  scaled_map_transpose(h_, tmp_p_);
   rv_ = -tmp_p_;
   if (!linear_solve(E, rv_, E.b(), x_, y_)) return false;
-  map(E, x_, s_);
+  map(x_, s_);
   s_ += h_;
   // Dual: right side [-c; 0; 0], z = -U x'.
   rv_ = -E.c();
   ry_.setZero();
   if (!linear_solve(E, rv_, ry_, dx_, y_)) return false;
-  map(E, dx_, z_);
+  map(dx_, z_);
   z_ = -z_;
   into_cone(E, s_.data());
   into_cone(E, z_.data());
@@ -689,16 +746,7 @@ bool PrimalDual::start(Engine& E) {
 }
 
 PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterations) {
-  for (const auto& bw : E.blocks()) h_.segment(bw.flat, bw.dim) = bw.offset;
-  if (dense_) {
-    Ud_.setZero();
-    for (const auto& bw : E.blocks())
-      for (size_t a = 0; a < bw.vars.size(); ++a) Ud_.col(bw.vars[a]).segment(bw.flat, bw.dim) += bw.coef.col(a);
-  }
-  bnorm_ = inf_norm(E.b());
-  hnorm_ = inf_norm(h_);
-  cnorm_ = inf_norm(E.c());
-  anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
+  if (!prepared_) prepare(E);
   bscore_ = kInf;
   // What a run that fails before its first iterate reports.
   xo_.setZero();

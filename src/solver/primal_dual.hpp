@@ -30,9 +30,11 @@ class PrimalDual {
   /// Called after each iteration with (x / tau, objective, gap, mu).
   using Observer = std::function<void(const VecX& x, double objective, double gap, double mu)>;
 
-  /// Sizes the workspace for the engine's problem (its block structure;
-  /// coefficients are read again by each solve).
+  /// Sizes the workspace for the engine's problem (its block structure).
   void setup(const Engine& E);
+  /// To be called when the engine's c, A, b or blocks' data change: the
+  /// next solve reads them again.
+  void data_changed() { prepared_ = false; }
   /// Solves the engine's problem from the embedding's standard start.
   /// `iterations` counts up (shared with other phases) and stops the run
   /// at `settings.max_iterations`.
@@ -72,11 +74,17 @@ class PrimalDual {
   /// Per block: shifts v along the identity until it is well inside its cone.
   void into_cone(Engine& E, double* v);
 
+  /// Reads the problem's data (h, U, norms) from the engine.
+  void prepare(Engine& E);
   // Back end: U x, U'z, U~ x, U~'v, factoring U~'U~ (+ A), and solving with it.
-  void map(Engine& E, const VecX& x, VecX& out);
-  void map_transpose(Engine& E, const VecX& z, VecX& out);
-  void scaled_map(const Engine& E, const VecX& x, VecX& out) const;
-  void scaled_map_transpose(const Engine& E, const VecX& v, VecX& out) const;
+  void map(const VecX& x, VecX& out) const;
+  void map_transpose(const VecX& z, VecX& out) const;
+  /// out = U~ x, or -(U~ x + z) where z is given.
+  void scaled_map(const VecX& x, VecX& out, const VecX* z = nullptr) const;
+  void scaled_map_transpose(const VecX& v, VecX& out) const;
+  /// The sparse back end's maps, through the packed spans (coef: U or U~).
+  void span_map(const VecX& coef, const VecX& x, VecX& out) const;
+  void span_map_transpose(const VecX& coef, const VecX& z, VecX& out) const;
   /// Factors with U~ = W^-T U at the current scaling (unit: W = I).
   bool factor(Engine& E, bool unit);
   bool dense_factor(Engine& E);
@@ -120,9 +128,21 @@ class PrimalDual {
   // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) and its Cholesky
   // factor, M^-1 A' and the factor of the Schur complement A M^-1 A'.
   bool dense_ = false;
+  bool prepared_ = false;
   MatX Ud_, Utd_, Md_, AM_, Sd_;
   VecX tp_, tq_;
   double rho_ = 0;
+  // Sparse back end: each block's U_j and U~_j = W_j^-T U_j (column-major)
+  // packed into one array each, blocks in flat order, so that the maps
+  // stream through memory rather than visit each block's own allocations.
+  struct Span {
+    int block, cone;  // cone: index in cones_, -1 for a scalar
+    int flat, dim, nv, var, coef;  // var, coef: offsets in span_vars_, ucoef_
+    bool wide;                     // the Engine keeps it wide: wants its NT Hessian, not K
+  };
+  std::vector<Span> spans_;
+  std::vector<int> span_vars_;
+  VecX ucoef_, uscaled_;
   // The best iterate so far (by its worst relative measure), for a run
   // that ends early.
   VecX bx_, bs_, by_v_, bz_;

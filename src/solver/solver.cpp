@@ -563,6 +563,7 @@ void Solver::update_linear_cost(const Eigen::Ref<const VecX>& c) {
   if (c.size() != impl_->p) throw std::invalid_argument("update_linear_cost: wrong size");
   impl_->problem.c = c;
   impl_->main.c() = c;
+  impl_->pd_main.data_changed();
 }
 
 void Solver::update_equality(const Eigen::Ref<const MatX>& A, const Eigen::Ref<const VecX>& b) {
@@ -571,6 +572,8 @@ void Solver::update_equality(const Eigen::Ref<const MatX>& A, const Eigen::Ref<c
   impl_->problem.A = A;
   impl_->problem.b = b;
   impl_->reduce_equality();
+  impl_->pd_main.data_changed();
+  impl_->pd_phase1.data_changed();
 }
 
 void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset) {
@@ -583,6 +586,8 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
   impl_->main.block(j).offset = offset;
   impl_->phase1.block(j).coef.leftCols(coef.cols()) = coef;
   impl_->phase1.block(j).offset = offset;
+  impl_->pd_main.data_changed();
+  impl_->pd_phase1.data_changed();
 }
 
 void Solver::update_settings(const Settings& settings) {
