@@ -45,6 +45,7 @@ add_library(grasplmi
   src/solver/cones.cpp
   src/solver/cone_scaling.cpp
   src/solver/primal_dual.cpp
+  src/solver/grouped_kkt.cpp
   src/solver/engine.cpp
   src/solver/solver.cpp
 )

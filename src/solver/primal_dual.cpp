@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "small_dense.hpp"
 #include "soc.hpp"
 
 namespace grasplmi::solver::detail {
@@ -18,6 +19,9 @@ constexpr double kStepFraction = 0.99;
 constexpr double kAccuracyLimit = 1e-6;
 // Problems of at most this many variables use the dense back end.
 constexpr int kDenseVariables = 6;
+// Larger ones use the grouped elimination where no group of variables tied
+// together by blocks is larger than this (the Engine's otherwise).
+constexpr int kGroupVariables = 16;
 // Proximal term of the dense back end (relative to M's largest diagonal
 // entry): keeps variables no block sees solvable; refinement removes it.
 constexpr double kProximal = 1e-13;
@@ -28,32 +32,7 @@ constexpr double kProximal = 1e-13;
 constexpr double kRefineTolerance = 1e-12;
 constexpr int kRefineMax = 8;
 
-/// max |v_i| over raw arrays: the hot loop's vectors are a few dozen long,
-/// where an expression's set-up costs more than the loop. Two running
-/// maxima and four running sums (in dot) break the dependency chains.
-double amax(const double* v, int n) {
-  double m0 = 0, m1 = 0;
-  int i = 0;
-  for (; i + 2 <= n; i += 2) {
-    m0 = std::max(m0, std::abs(v[i]));
-    m1 = std::max(m1, std::abs(v[i + 1]));
-  }
-  if (i < n) m0 = std::max(m0, std::abs(v[i]));
-  return std::max(m0, m1);
-}
 double inf_norm(const VecX& v) { return amax(v.data(), static_cast<int>(v.size())); }
-double dot(const double* a, const double* b, int n) {
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  int i = 0;
-  for (; i + 4 <= n; i += 4) {
-    s0 += a[i] * b[i];
-    s1 += a[i + 1] * b[i + 1];
-    s2 += a[i + 2] * b[i + 2];
-    s3 += a[i + 3] * b[i + 3];
-  }
-  for (; i < n; ++i) s0 += a[i] * b[i];
-  return (s0 + s1) + (s2 + s3);
-}
 
 // The dense back end's kernels, for a tall n x P column-major U of P <= 6
 // columns, with P fixed at compile time (dense_kernel picks the instance):
@@ -131,39 +110,6 @@ void dense_map_transpose(const MatX& U, const VecX& v, VecX& out) {
                                    out.data());
 }
 
-/// In-place Cholesky factor L (lower triangle) of the n x n column-major
-/// positive definite matrix in a: plain loops, which for the dense back
-/// end's few variables beat the general factorizations. False if a pivot is
-/// not positive.
-bool cholesky(double* a, int n) {
-  for (int j = 0; j < n; ++j) {
-    double d = a[j * n + j];
-    for (int k = 0; k < j; ++k) d -= a[k * n + j] * a[k * n + j];
-    if (!(d > 0)) return false;
-    d = std::sqrt(d);
-    a[j * n + j] = d;
-    for (int i = j + 1; i < n; ++i) {
-      double v = a[j * n + i];
-      for (int k = 0; k < j; ++k) v -= a[k * n + i] * a[k * n + j];
-      a[j * n + i] = v / d;
-    }
-  }
-  return true;
-}
-/// x = (L L')^-1 x with the factor of cholesky().
-void cholesky_solve(const double* L, int n, double* x) {
-  for (int i = 0; i < n; ++i) {
-    double v = x[i];
-    for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
-    x[i] = v / L[i * n + i];
-  }
-  for (int i = n - 1; i >= 0; --i) {
-    double v = x[i];
-    for (int k = i + 1; k < n; ++k) v -= L[i * n + k] * x[k];
-    x[i] = v / L[i * n + i];
-  }
-}
-
 using CMapV = Eigen::Map<const VecX>;
 using MapV = Eigen::Map<VecX>;
 }  // namespace
@@ -195,12 +141,25 @@ void PrimalDual::setup(const Engine& E) {
   dense_ = p_ <= kDenseVariables;
   spans_.clear();
   span_vars_.clear();
+  grouped_ = false;
   if (!dense_) {
-    // Blocks in flat order, their coefficients and variables packed.
+    // Blocks in flat order, their coefficients and variables packed; the
+    // scalars of one variable (bounds, most of a grasp's blocks) first.
     std::vector<int> cone_of(E.num_blocks(), -1), order(E.num_blocks());
     for (size_t k = 0; k < cones_.size(); ++k) cone_of[cones_[k].block] = static_cast<int>(k);
     for (int j = 0; j < E.num_blocks(); ++j) order[j] = j;
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return E.blocks()[a].flat < E.blocks()[b].flat; });
+    auto single = [&](int j) { return E.blocks()[j].dim == 1 && E.blocks()[j].vars.size() == 1; };
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      if (single(a) != single(b)) return single(a);
+      return E.blocks()[a].flat < E.blocks()[b].flat;
+    });
+    singles_ = 0;
+    single_flat_.clear();
+    for (int j : order)
+      if (single(j)) {
+        ++singles_;
+        single_flat_.push_back(E.blocks()[j].flat);
+      }
     int len = 0;
     for (int j : order) {
       const auto& bw = E.blocks()[j];
@@ -212,6 +171,14 @@ void PrimalDual::setup(const Engine& E) {
     }
     ucoef_.setZero(len);
     uscaled_.setZero(len);
+    std::vector<int> offsets{0};
+    int widest = 0;
+    for (const Span& sp : spans_) {
+      offsets.push_back(sp.var + sp.nv);
+      widest = std::max(widest, sp.nv);
+    }
+    grouped_ = grouped_kkt_.setup(p_, me_, span_vars_, offsets, kGroupVariables);
+    kblock_.setZero(widest * widest);
   }
   if (dense_) {
     Ud_.setZero(n_, p_);
@@ -289,8 +256,11 @@ void PrimalDual::into_cone(Engine& E, double* v) {
 void PrimalDual::span_map(const VecX& coef, const VecX& x, VecX& out) const {
   const double* U = coef.data();
   const int* V = span_vars_.data();
+  const int* F = single_flat_.data();
   double* o = out.data();
-  for (const Span& sp : spans_) {
+  for (int k = 0; k < singles_; ++k) o[F[k]] = U[k] * x[V[k]];  // (their coef and var offsets are k)
+  for (size_t k = singles_; k < spans_.size(); ++k) {
+    const Span& sp = spans_[k];
     const double* u = U + sp.coef;
     const int* v = V + sp.var;
     if (sp.dim == 1) {
@@ -312,13 +282,21 @@ void PrimalDual::span_map(const VecX& coef, const VecX& x, VecX& out) const {
 void PrimalDual::span_map_transpose(const VecX& coef, const VecX& z, VecX& out) const {
   const double* U = coef.data();
   const int* V = span_vars_.data();
+  const int* F = single_flat_.data();
   const double* zz = z.data();
-  out.setZero();
-  for (const Span& sp : spans_) {
+  double* o = out.data();
+  std::fill(o, o + p_, 0.0);
+  for (int k = 0; k < singles_; ++k) o[V[k]] += U[k] * zz[F[k]];
+  for (size_t k = singles_; k < spans_.size(); ++k) {
+    const Span& sp = spans_[k];
     const double* u = U + sp.coef;
     const int* v = V + sp.var;
     const double* zj = zz + sp.flat;
-    for (int a = 0; a < sp.nv; ++a) out[v[a]] += dot(u + a * sp.dim, zj, sp.dim);
+    if (sp.dim == 1) {
+      for (int a = 0; a < sp.nv; ++a) o[v[a]] += u[a] * zj[0];
+      continue;
+    }
+    for (int a = 0; a < sp.nv; ++a) o[v[a]] += dot(u + a * sp.dim, zj, sp.dim);
   }
 }
 
@@ -373,32 +351,37 @@ bool PrimalDual::factor(Engine& E, bool unit) {
     return dense_factor(E);
   }
   // Sparse back end: U~_j span by span, then K_j = U~_j'U~_j (or the NT
-  // Hessian, for blocks the Engine keeps wide) into the Engine's blocks.
+  // Hessian, for blocks the Engine keeps wide) into the grouped elimination
+  // or the Engine's blocks.
   const double* winv = winv_.data();
-  for (const Span& sp : spans_) {
+  if (grouped_) grouped_kkt_.begin();
+  for (size_t k = 0; k < spans_.size(); ++k) {
+    const Span& sp = spans_[k];
     const double* u = ucoef_.data() + sp.coef;
     double* us = uscaled_.data() + sp.coef;
     BlockWork& bw = E.block(sp.block);
     const int len = sp.dim * sp.nv;
+    const bool wide = sp.wide && !grouped_;
     if (unit || sp.cone < 0) {
       const double f = unit ? 1.0 : winv[sp.flat];
-      for (int k = 0; k < len; ++k) us[k] = u[k] * f;
-      if (unit && sp.wide) bw.H.setIdentity();
+      for (int i = 0; i < len; ++i) us[i] = u[i] * f;
+      if (unit && wide) bw.H.setIdentity();
     } else if (const ConeBlock& cb = cones_[sp.cone]; cb.sdp) {
       for (int a = 0; a < sp.nv; ++a)
         bw.cone.mul_w_inv_t(CMapV(u + a * sp.dim, sp.dim), MapV(us + a * sp.dim, sp.dim));
-      if (sp.wide) bw.cone.nt_hessian(bw.H);
+      if (wide) bw.cone.nt_hessian(bw.H);
     } else {
       const double* w = wbar_.data() + cb.f;
       for (int a = 0; a < sp.nv; ++a) soc::scale(w, cb.d, 1.0 / cb.eta, -1.0, u + a * sp.dim, us + a * sp.dim);
-      if (sp.wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
+      if (wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
     }
-    if (sp.wide) continue;
-    double* K = bw.K.data();
+    if (wide) continue;
+    double* K = grouped_ ? kblock_.data() : bw.K.data();
     for (int c = 0; c < sp.nv; ++c)
       for (int r = c; r < sp.nv; ++r) K[c * sp.nv + r] = K[r * sp.nv + c] = dot(us + r * sp.dim, us + c * sp.dim, sp.dim);
+    if (grouped_) grouped_kkt_.add(static_cast<int>(k), K);
   }
-  return E.factor(1.0, true);
+  return grouped_ ? grouped_kkt_.factor(E.A()) : E.factor(1.0, true);
 }
 
 bool PrimalDual::dense_factor(Engine& E) {
@@ -421,8 +404,13 @@ bool PrimalDual::dense_factor(Engine& E) {
 bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
   // [M A'; A 0] [dx; dy] = [r; q] with the factor of a regularized M, once:
   // kkt_solve refines against the whole system.
-  if (!dense_) return E.solve(r, q, dx, dy, 1.0, 0);
-  dense_solve(E, r, q, dx, dy);
+  if (grouped_) {
+    grouped_kkt_.solve(r, q, dx, dy);
+  } else if (!dense_) {
+    return E.solve(r, q, dx, dy, 1.0, 0);
+  } else {
+    dense_solve(E, r, q, dx, dy);
+  }
   return true;  // (a NaN is caught where the step meets the cones)
 }
 

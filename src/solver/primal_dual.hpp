@@ -21,6 +21,7 @@
 #include <functional>
 
 #include "engine.hpp"
+#include "grouped_kkt.hpp"
 
 namespace grasplmi::solver::detail {
 
@@ -140,9 +141,15 @@ class PrimalDual {
     int flat, dim, nv, var, coef;  // var, coef: offsets in span_vars_, ucoef_
     bool wide;                     // the Engine keeps it wide: wants its NT Hessian, not K
   };
-  std::vector<Span> spans_;
-  std::vector<int> span_vars_;
+  std::vector<Span> spans_;  // the first singles_ are scalars of one variable
+  std::vector<int> span_vars_, single_flat_;
+  int singles_ = 0;
   VecX ucoef_, uscaled_;
+  // Where the variables fall into small groups (a grasp's contacts), the
+  // grouped elimination rather than the Engine's; kblock_: one block's K.
+  bool grouped_ = false;
+  GroupedKkt grouped_kkt_;
+  VecX kblock_;
   // The best iterate so far (by its worst relative measure), for a run
   // that ends early.
   VecX bx_, bs_, by_v_, bz_;

@@ -1,0 +1,267 @@
+#include "grouped_kkt.hpp"
+
+#include <numeric>
+
+#include "small_dense.hpp"
+
+namespace grasplmi::solver::detail {
+
+namespace {
+// A variable in more blocks than this is global (a margin, a shared bound).
+constexpr int kGlobalBlocks = 32;
+// Proximal term on the diagonal, relative to its largest entry: keeps
+// variables that no block determines solvable (refinement removes it).
+constexpr double kProximal = 1e-13;
+
+/// Loops over a group's n variables, with n fixed at compile time for the
+/// sizes contacts give (N > 0) so that they unroll; N = 0: n at run time.
+template <int N>
+struct Group {
+  int n;
+  int size() const { return N > 0 ? N : n; }
+  /// x = (L L')^-1 x.
+  void cholesky_solve(const double* L, double* x) const {
+    const int m = size();
+    for (int i = 0; i < m; ++i) {
+      double v = x[i];
+      for (int k = 0; k < i; ++k) v -= L[k * m + i] * x[k];
+      x[i] = v / L[i * m + i];
+    }
+    for (int i = m - 1; i >= 0; --i) {
+      double v = x[i];
+      for (int k = i + 1; k < m; ++k) v -= L[i * m + k] * x[k];
+      x[i] = v / L[i * m + i];
+    }
+  }
+  double dot(const double* a, const double* b) const {
+    double s = 0;
+    for (int i = 0; i < size(); ++i) s += a[i] * b[i];
+    return s;
+  }
+  /// t = H^-1 r[gv]; rc -= E't.
+  void forward(const double* L, const double* E, const int* gv, const double* r, double* t, double* rc,
+               int nc) const {
+    for (int i = 0; i < size(); ++i) t[i] = r[gv[i]];
+    cholesky_solve(L, t);
+    for (int c = 0; c < nc; ++c) rc[c] -= dot(E + c * size(), t);
+  }
+  /// dx[gv] = t - X u.
+  void back(const double* X, const int* gv, const double* t, const double* u, double* dx, int nc) const {
+    double v[N > 0 ? N : 1];
+    double* o = N > 0 ? v : dx;  // (N = 0: straight into dx, gathered below)
+    for (int i = 0; i < size(); ++i) {
+      double a = t[i];
+      for (int c = 0; c < nc; ++c) a -= X[c * size() + i] * u[c];
+      if (N > 0) {
+        o[i] = a;
+      } else {
+        dx[gv[i]] = a;
+      }
+    }
+    if (N > 0)
+      for (int i = 0; i < size(); ++i) dx[gv[i]] = o[i];
+  }
+};
+
+/// Calls f(Group<N>{n}) with N = n for the common sizes, 0 otherwise.
+template <typename F>
+void with_group(int n, F&& f) {
+  switch (n) {
+    case 1: return f(Group<1>{1});
+    case 2: return f(Group<2>{2});
+    case 3: return f(Group<3>{3});
+    case 4: return f(Group<4>{4});
+    case 6: return f(Group<6>{6});
+    default: return f(Group<0>{n});
+  }
+}
+
+int find(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+}  // namespace
+
+bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets,
+                       int max_group) {
+  p_ = p;
+  me_ = me;
+  offsets_ = offsets;
+  const int nb = static_cast<int>(offsets.size()) - 1;
+  std::vector<int> count(p, 0);
+  for (int v : vars) ++count[v];
+  std::vector<char> global(p);
+  for (int v = 0; v < p; ++v) global[v] = count[v] > kGlobalBlocks || count[v] == 0;
+  // Groups: the variables that blocks tie together (globals aside).
+  std::vector<int> parent(p);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int j = 0; j < nb; ++j) {
+    int first = -1;
+    for (int k = offsets[j]; k < offsets[j + 1]; ++k) {
+      const int v = vars[k];
+      if (global[v]) continue;
+      if (first < 0) {
+        first = v;
+      } else {
+        parent[find(parent, v)] = find(parent, first);
+      }
+    }
+  }
+  std::vector<int> group_of_root(p, -1), var_group(p, -1), var_local(p, -1), global_index(p, -1);
+  group_size_.clear();
+  globals_.clear();
+  for (int v = 0; v < p; ++v) {
+    if (global[v]) {
+      global_index[v] = static_cast<int>(globals_.size());
+      globals_.push_back(v);
+      continue;
+    }
+    int& g = group_of_root[find(parent, v)];
+    if (g < 0) {
+      g = static_cast<int>(group_size_.size());
+      group_size_.push_back(0);
+    }
+    var_group[v] = g;
+    var_local[v] = group_size_[g]++;
+    if (group_size_[g] > max_group) return false;
+  }
+  ng_ = static_cast<int>(globals_.size());
+  nc_ = ng_ + me;
+  const int G = num_groups();
+  var_off_.assign(G + 1, 0);
+  h_off_.assign(G + 1, 0);
+  e_off_.assign(G + 1, 0);
+  for (int g = 0; g < G; ++g) {
+    const int n = group_size_[g];
+    var_off_[g + 1] = var_off_[g] + n;
+    h_off_[g + 1] = h_off_[g] + n * n;
+    e_off_[g + 1] = e_off_[g] + n * nc_;
+  }
+  group_var_.assign(var_off_[G], 0);
+  for (int v = 0; v < p; ++v)
+    if (var_group[v] >= 0) group_var_[var_off_[var_group[v]] + var_local[v]] = v;
+  block_group_.assign(nb, -1);
+  code_.assign(vars.size(), 0);
+  for (int j = 0; j < nb; ++j)
+    for (int k = offsets[j]; k < offsets[j + 1]; ++k) {
+      const int v = vars[k];
+      if (global[v]) {
+        code_[k] = -1 - global_index[v];
+      } else {
+        code_[k] = var_local[v];
+        block_group_[j] = var_group[v];
+      }
+    }
+  H_.setZero(h_off_[G]);
+  L_.setZero(h_off_[G]);
+  E_.setZero(e_off_[G]);
+  X_.setZero(e_off_[G]);
+  t_.setZero(var_off_[G]);
+  C_.setZero(ng_, ng_);
+  S_.setZero(nc_, nc_);
+  rc_.setZero(nc_);
+  u_.setZero(nc_);
+  if (nc_ > 0) lu_.compute(MatX::Identity(nc_, nc_));  // sizes it (and sets its state)
+  return true;
+}
+
+void GroupedKkt::begin() {
+  H_.setZero();
+  C_.setZero();
+  // (E's coupling to the globals accumulates; its equality columns are set
+  // by factor.)
+  for (int g = 0; g < num_groups(); ++g) {
+    const int n = group_size_[g];
+    std::fill(E_.data() + e_off_[g], E_.data() + e_off_[g] + n * ng_, 0.0);
+  }
+}
+
+void GroupedKkt::add(int j, const double* K) {
+  const int off = offsets_[j], nv = offsets_[j + 1] - off, g = block_group_[j];
+  const int* code = code_.data() + off;
+  const int n = g >= 0 ? group_size_[g] : 0;
+  double* H = g >= 0 ? H_.data() + h_off_[g] : nullptr;
+  double* E = g >= 0 ? E_.data() + e_off_[g] : nullptr;
+  for (int b = 0; b < nv; ++b) {
+    const int cb = code[b];
+    for (int a = 0; a < nv; ++a) {
+      const int ca = code[a];
+      const double k = K[b * nv + a];
+      if (ca >= 0 && cb >= 0) {
+        H[cb * n + ca] += k;
+      } else if (ca >= 0) {
+        E[(-1 - cb) * n + ca] += k;  // M_gG: the group's rows, a global's column
+      } else if (cb < 0) {
+        C_(-1 - ca, -1 - cb) += k;
+      }
+    }
+  }
+}
+
+bool GroupedKkt::factor(const MatX& A) {
+  // S = D - sum_g E_g' H_g^-1 E_g, with D = [M_GG, A_G'; A_G, 0].
+  S_.setZero();
+  for (int a = 0; a < ng_; ++a) {
+    for (int b = 0; b < ng_; ++b) S_(a, b) = C_(a, b);
+    S_(a, a) += kProximal * (1.0 + std::abs(C_(a, a)));
+    for (int k = 0; k < me_; ++k) S_(a, ng_ + k) = S_(ng_ + k, a) = A(k, globals_[a]);
+  }
+  for (int g = 0; g < num_groups(); ++g) {
+    const int n = group_size_[g];
+    const double* H = H_.data() + h_off_[g];
+    double* L = L_.data() + h_off_[g];
+    double big = 0;
+    for (int i = 0; i < n; ++i) big = std::max(big, std::abs(H[i * n + i]));
+    // Near the boundary a group's matrix can lose definiteness to rounding: a
+    // larger shift then restores it, and refinement works against the
+    // unshifted system.
+    bool ok = false;
+    for (double shift = kProximal; !ok && shift < 1e-4; shift *= 100) {
+      std::copy(H, H + n * n, L);
+      for (int i = 0; i < n; ++i) L[i * n + i] += shift * (1.0 + big);
+      ok = cholesky(L, n);
+    }
+    if (!ok) return false;
+    double* E = E_.data() + e_off_[g];
+    const int* gv = group_var_.data() + var_off_[g];
+    for (int k = 0; k < me_; ++k)
+      for (int i = 0; i < n; ++i) E[(ng_ + k) * n + i] = A(k, gv[i]);
+    double* X = X_.data() + e_off_[g];
+    std::copy(E, E + n * nc_, X);
+    for (int c = 0; c < nc_; ++c) cholesky_solve(L, n, X + c * n);
+    for (int c = 0; c < nc_; ++c)
+      for (int r = c; r < nc_; ++r) {
+        const double v = dot(E + r * n, X + c * n, n);
+        S_(r, c) -= v;
+        if (r != c) S_(c, r) -= v;
+      }
+  }
+  if (nc_ > 0) {
+    lu_.compute(S_);
+    if (!std::isfinite(lu_.matrixLU().diagonal().cwiseAbs().minCoeff())) return false;
+  }
+  return true;
+}
+
+void GroupedKkt::solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
+  for (int a = 0; a < ng_; ++a) rc_[a] = r[globals_[a]];
+  for (int k = 0; k < me_; ++k) rc_[ng_ + k] = q[k];
+  const double* R = r.data();
+  double* rc = rc_.data();
+  for (int g = 0; g < num_groups(); ++g)
+    with_group(group_size_[g], [&](auto grp) {
+      grp.forward(L_.data() + h_off_[g], E_.data() + e_off_[g], group_var_.data() + var_off_[g], R,
+                  t_.data() + var_off_[g], rc, nc_);
+    });
+  if (nc_ > 0) u_ = lu_.solve(rc_);
+  double* DX = dx.data();
+  for (int g = 0; g < num_groups(); ++g)
+    with_group(group_size_[g], [&](auto grp) {
+      grp.back(X_.data() + e_off_[g], group_var_.data() + var_off_[g], t_.data() + var_off_[g], u_.data(), DX,
+               nc_);
+    });
+  for (int a = 0; a < ng_; ++a) dx[globals_[a]] = u_[a];
+  for (int k = 0; k < me_; ++k) dy[k] = u_[ng_ + k];
+}
+
+}  // namespace grasplmi::solver::detail

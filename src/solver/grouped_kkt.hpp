@@ -1,0 +1,56 @@
+#pragma once
+// The reduced KKT system [M A'; A 0] [dx; dy] = [r; q] of the primal-dual
+// method for problems whose variables fall into small groups: M = sum_j K_j,
+// each block's K_j coupling the variables of one group (a contact's forces)
+// and perhaps a few global variables (a margin t, a force bound) that many
+// blocks share. The groups are eliminated one by one onto the global
+// variables and the equality rows, whose small Schur complement is solved
+// densely; the cost of a factorization or a solve is linear in the number
+// of groups. All storage is packed into a handful of arrays, so that a
+// pass streams through memory. Knows nothing of cones. Private to the solver.
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <vector>
+
+namespace grasplmi::solver::detail {
+
+class GroupedKkt {
+ public:
+  using VecX = Eigen::VectorXd;
+  using MatX = Eigen::MatrixXd;
+
+  /// The structure: p variables, block j touching vars[offsets[j] ..
+  /// offsets[j + 1]), me equality rows. False (and unusable) when a group
+  /// would be larger than max_group variables.
+  bool setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets, int max_group);
+
+  /// Starts a factorization: M = 0.
+  void begin();
+  /// M += K for block j (K: its nv x nv matrix, column-major).
+  void add(int j, const double* K);
+  /// Factors [M A'; A 0] (A: me x p with orthonormal rows). False when the
+  /// system is singular.
+  bool factor(const MatX& A);
+  /// Solves with the last factorization.
+  void solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy);
+
+  int num_groups() const { return static_cast<int>(group_size_.size()); }
+  int num_globals() const { return ng_; }
+
+ private:
+  int p_ = 0, me_ = 0, ng_ = 0, nc_ = 0;  // nc_ = globals + equality rows
+  // Per block: its group (-1: globals only) and, per variable, its index in
+  // the group (>= 0) or -1 - its index among the globals.
+  std::vector<int> block_group_, code_, offsets_;
+  // Per group: size, its variables (packed), and offsets of its packed
+  // matrices H (n x n), E = [M_gG, A_g'] and X = H^-1 E (n x nc).
+  std::vector<int> group_size_, group_var_, var_off_, h_off_, e_off_;
+  std::vector<int> globals_;  // the global variables, in order
+  VecX H_, L_, E_, X_, t_;  // L: the groups' Cholesky factors
+  MatX C_, S_;                // M_GG; the Schur complement D - sum E'X
+  VecX rc_, u_;
+  Eigen::PartialPivLU<MatX> lu_;
+};
+
+}  // namespace grasplmi::solver::detail

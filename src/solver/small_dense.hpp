@@ -1,0 +1,73 @@
+#pragma once
+// Plain loops over raw arrays for the primal-dual method's small dense
+// pieces: vectors of a few dozen entries and matrices of a few rows, where
+// an expression's or a general factorization's set-up costs more than the
+// arithmetic. Private to the solver.
+
+#include <algorithm>
+#include <cmath>
+
+namespace grasplmi::solver::detail {
+
+/// max |v_i|. Two running maxima and four running sums (in dot) break the
+/// dependency chains.
+inline double amax(const double* v, int n) {
+  double m0 = 0, m1 = 0;
+  int i = 0;
+  for (; i + 2 <= n; i += 2) {
+    m0 = std::max(m0, std::abs(v[i]));
+    m1 = std::max(m1, std::abs(v[i + 1]));
+  }
+  if (i < n) m0 = std::max(m0, std::abs(v[i]));
+  return std::max(m0, m1);
+}
+inline double dot(const double* a, const double* b, int n) {
+  if (n < 8) {  // (a block's few entries: the running sums would not pay)
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += a[i] * b[i];
+    return s;
+  }
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < n; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
+}
+
+/// In-place Cholesky factor L (lower triangle) of the n x n column-major
+/// positive definite matrix in a. False if a pivot is not positive.
+inline bool cholesky(double* a, int n) {
+  for (int j = 0; j < n; ++j) {
+    double d = a[j * n + j];
+    for (int k = 0; k < j; ++k) d -= a[k * n + j] * a[k * n + j];
+    if (!(d > 0)) return false;
+    d = std::sqrt(d);
+    a[j * n + j] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double v = a[j * n + i];
+      for (int k = 0; k < j; ++k) v -= a[k * n + i] * a[k * n + j];
+      a[j * n + i] = v / d;
+    }
+  }
+  return true;
+}
+/// x = (L L')^-1 x with the factor of cholesky().
+inline void cholesky_solve(const double* L, int n, double* x) {
+  for (int i = 0; i < n; ++i) {
+    double v = x[i];
+    for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
+    x[i] = v / L[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double v = x[i];
+    for (int k = i + 1; k < n; ++k) v -= L[i * n + k] * x[k];
+    x[i] = v / L[i * n + i];
+  }
+}
+
+}  // namespace grasplmi::solver::detail
