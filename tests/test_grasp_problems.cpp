@@ -12,6 +12,7 @@
 #include "csdp_reference.hpp"
 #include "example_files.hpp"
 #include "grasplmi/analysis.hpp"
+#include "grasplmi/batch.hpp"
 
 using namespace grasplmi;
 
@@ -353,4 +354,74 @@ TEST(GraspProblems, RandomGraspsVerdictsAgreeAndSolutionsCheckOut) {
   }
   EXPECT_GT(yes, 10);
   EXPECT_GT(no, 10);
+}
+
+TEST(GraspProblems, PrimalDualLinearSolversAgree) {
+  // The grouped elimination (a group per contact; the margin's t in every
+  // block, a group member on small grasps and a global variable on large
+  // ones) against the block elimination and the barrier method, on random
+  // x-space grasps of 3 to 40 contacts.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0, 1);
+  const ContactModel models[] = {ContactModel::point_friction, ContactModel::soft_elliptic, ContactModel::soft_linear};
+  int optimal = 0;
+  for (int k : {3, 8, 24, 40}) {
+    GraspProblem p;
+    for (int i = 0; i < k; ++i) {
+      Contact c;
+      c.model = models[i % 3];
+      const SpherePoint s = sphere_contact(1.0, 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
+      c.position = s.position;
+      c.frame = s.frame;
+      c.mu = 0.3 + 0.7 * U(rng);
+      c.mu_torsion = 0.1 + 0.5 * U(rng);
+      p.contacts.push_back(c);
+    }
+    p.wrench << 0, 0, 0.05 * k, 0, 0, 0;
+    const int m = p.wrench_size();
+    p.force_bounds = ForceBounds{VecX::Constant(m, -10), VecX::Constant(m, 10)};
+    const std::vector<double> d(k, 1.0);
+    const std::pair<Analysis, Objective> cases[] = {
+        {Analysis::feasibility, Objective{}},
+        {Analysis::closure, Objective{}},
+        {Analysis::optimize, Objective{ObjectiveType::min_normal, d}},
+        {Analysis::optimize, Objective{ObjectiveType::min_max_force, d}},
+        {Analysis::optimize, Objective{ObjectiveType::max_margin, d}}};
+    for (const auto& [analysis, objective] : cases) {
+      SCOPED_TRACE(std::to_string(k) + " contacts, " + std::string(to_string(analysis)) + " " +
+                   std::string(to_string(objective.type)));
+      const ConicForm form = conic_form(p, analysis, objective);
+      auto run = [&](solver::Method method, solver::LinearSolver ls) {
+        solver::Settings s;
+        s.margin_only = form.margin_only;
+        s.method = method;
+        s.linear_solver = ls;
+        return solver::solve(form.problem, s);
+      };
+      const auto grouped = run(solver::Method::primal_dual, solver::LinearSolver::grouped);
+      const auto eliminated = run(solver::Method::primal_dual, solver::LinearSolver::block_elimination);
+      const auto barrier = run(solver::Method::barrier, solver::LinearSolver::automatic);
+      EXPECT_EQ(grouped.info.linear_solver, solver::LinearSolver::grouped);
+      EXPECT_EQ(eliminated.info.linear_solver, solver::LinearSolver::block_elimination);
+      if (std::getenv("GRASPLMI_TEST_VERBOSE"))
+        std::fprintf(stderr, "%d %s %s: grouped %s (%d) eliminated %s (%d) barrier %s (%d)\n", k,
+                     std::string(to_string(analysis)).c_str(), std::string(to_string(objective.type)).c_str(),
+                     std::string(solver::to_string(grouped.info.status)).c_str(), grouped.info.iterations,
+                     std::string(solver::to_string(eliminated.info.status)).c_str(), eliminated.info.iterations,
+                     std::string(solver::to_string(barrier.info.status)).c_str(), barrier.info.iterations);
+      // The same verdict (a small grasp may be unable to hold the load;
+      // the barrier method may stop without one there)...
+      EXPECT_EQ(grouped.info.status, eliminated.info.status);
+      if (barrier.info.status == solver::Status::optimal || barrier.info.status == solver::Status::infeasible)
+        EXPECT_EQ(grouped.info.status, barrier.info.status);
+      if (grouped.info.status != solver::Status::optimal) continue;
+      ++optimal;
+      // ... and the same optimum.
+      auto value = [&](const solver::Result& r) { return form.margin_only ? r.info.margin : r.info.primal_objective; };
+      const double scale = 1 + std::abs(value(eliminated));
+      EXPECT_NEAR(value(grouped), value(eliminated), 1e-7 * scale);
+      if (barrier.info.status == solver::Status::optimal) EXPECT_NEAR(value(grouped), value(barrier), 1e-7 * scale);
+    }
+  }
+  EXPECT_GE(optimal, 16);
 }

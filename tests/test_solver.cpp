@@ -465,6 +465,7 @@ TEST(Solver, PrimalDualAndBarrierAgree) {
   std::mt19937 rng(77);
   std::normal_distribution<double> g;
   int pd_iterations = 0, barrier_iterations = 0;
+  int linear_solvers_run[4] = {0, 0, 0, 0};
   for (int trial = 0; trial < 45; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     const int kind = trial % 3;
@@ -492,8 +493,30 @@ TEST(Solver, PrimalDualAndBarrierAgree) {
     if (P.A.rows()) EXPECT_LT((P.A * a.y - P.b).norm(), 1e-12 * (1 + a.y.norm()));
     pd_iterations += a.info.iterations;
     barrier_iterations += b.info.iterations;
+    EXPECT_EQ(a.info.method, Method::primal_dual);
+    EXPECT_EQ(b.info.method, Method::barrier);
+    // Every linear solver of the primal-dual method (where the structure
+    // allows it) reaches the same optimum.
+    for (auto ls : {LinearSolver::dense, LinearSolver::grouped, LinearSolver::block_elimination}) {
+      Settings s = pd;
+      s.linear_solver = ls;
+      const Result c = solve(P, s);
+      SCOPED_TRACE(std::string(to_string(ls)) + " ran as " + std::string(to_string(c.info.linear_solver)));
+      ASSERT_EQ(c.info.status, Status::optimal);
+      EXPECT_NEAR(c.info.primal_objective, b.info.primal_objective, 1e-8 * scale);
+      EXPECT_LE(c.info.gap, 1e-9 * scale);
+      ++linear_solvers_run[static_cast<int>(c.info.linear_solver)];
+      // The asked-for one runs unless the structure rules it out.
+      if (ls != LinearSolver::dense || p <= 6) {
+        EXPECT_EQ(c.info.linear_solver, ls);
+      } else {
+        EXPECT_EQ(c.info.linear_solver, LinearSolver::grouped);
+      }
+    }
   }
   EXPECT_LT(2 * pd_iterations, barrier_iterations);
+  for (auto ls : {LinearSolver::dense, LinearSolver::grouped, LinearSolver::block_elimination})
+    EXPECT_GT(linear_solvers_run[static_cast<int>(ls)], 10) << to_string(ls);
 }
 
 TEST(Solver, SettingsAreValidated) {

@@ -9,6 +9,8 @@ namespace grasplmi::solver::detail {
 namespace {
 // A variable in more blocks than this is global (a margin, a shared bound).
 constexpr int kGlobalBlocks = 32;
+// At most this many global variables (they are eliminated densely).
+constexpr int kMaxGlobals = 16;
 // Proximal term on the diagonal, relative to its largest entry: keeps
 // variables that no block determines solvable (refinement removes it).
 constexpr double kProximal = 1e-13;
@@ -92,20 +94,37 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
   for (int v : vars) ++count[v];
   std::vector<char> global(p);
   for (int v = 0; v < p; ++v) global[v] = count[v] > kGlobalBlocks || count[v] == 0;
-  // Groups: the variables that blocks tie together (globals aside).
-  std::vector<int> parent(p);
-  std::iota(parent.begin(), parent.end(), 0);
-  for (int j = 0; j < nb; ++j) {
-    int first = -1;
-    for (int k = offsets[j]; k < offsets[j + 1]; ++k) {
-      const int v = vars[k];
-      if (global[v]) continue;
-      if (first < 0) {
-        first = v;
-      } else {
-        parent[find(parent, v)] = find(parent, first);
+  // Groups: the variables that blocks tie together (globals aside). While a
+  // group is too large, its variable in the most blocks (a shared bound, a
+  // small grasp's margin) goes global, up to kMaxGlobals of them.
+  std::vector<int> parent(p), size(p);
+  for (int tries = 0;; ++tries) {
+    std::iota(parent.begin(), parent.end(), 0);
+    for (int j = 0; j < nb; ++j) {
+      int first = -1;
+      for (int k = offsets[j]; k < offsets[j + 1]; ++k) {
+        const int v = vars[k];
+        if (global[v]) continue;
+        if (first < 0) {
+          first = v;
+        } else {
+          parent[find(parent, v)] = find(parent, first);
+        }
       }
     }
+    std::fill(size.begin(), size.end(), 0);
+    for (int v = 0; v < p; ++v)
+      if (!global[v]) ++size[find(parent, v)];
+    int worst = -1;  // the most shared variable of a group that is too large
+    for (int v = 0; v < p; ++v)
+      if (!global[v] && size[find(parent, v)] > max_group && (worst < 0 || count[v] > count[worst])) worst = v;
+    if (worst < 0) break;
+    int globals = 0;
+    for (int v = 0; v < p; ++v) globals += global[v];
+    // (A variable in two blocks does not tie groups together more than any
+    // other: the structure is not grouped.)
+    if (globals >= kMaxGlobals || count[worst] <= 2) return false;
+    global[worst] = 1;
   }
   std::vector<int> group_of_root(p, -1), var_group(p, -1), var_local(p, -1), global_index(p, -1);
   group_size_.clear();
@@ -123,7 +142,6 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
     }
     var_group[v] = g;
     var_local[v] = group_size_[g]++;
-    if (group_size_[g] > max_group) return false;
   }
   ng_ = static_cast<int>(globals_.size());
   nc_ = ng_ + me;

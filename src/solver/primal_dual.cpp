@@ -114,7 +114,7 @@ using CMapV = Eigen::Map<const VecX>;
 using MapV = Eigen::Map<VecX>;
 }  // namespace
 
-void PrimalDual::setup(const Engine& E) {
+void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
   p_ = E.num_variables();
   me_ = E.num_equalities();
   n_ = E.flat_size();
@@ -138,7 +138,8 @@ void PrimalDual::setup(const Engine& E) {
                   &ht_, &r3t_, &z1t_, &zo_, &wbar_, &lam_})
     v->setZero(n_);
   winv_.setOnes(n1_);
-  dense_ = p_ <= kDenseVariables;
+  using LS = LinearSolver;
+  dense_ = p_ <= kDenseVariables && (linear_solver == LS::automatic || linear_solver == LS::dense);
   spans_.clear();
   span_vars_.clear();
   grouped_ = false;
@@ -177,7 +178,8 @@ void PrimalDual::setup(const Engine& E) {
       offsets.push_back(sp.var + sp.nv);
       widest = std::max(widest, sp.nv);
     }
-    grouped_ = grouped_kkt_.setup(p_, me_, span_vars_, offsets, kGroupVariables);
+    grouped_ = linear_solver != LS::block_elimination &&
+               grouped_kkt_.setup(p_, me_, span_vars_, offsets, kGroupVariables);
     kblock_.setZero(widest * widest);
   }
   if (dense_) {

@@ -31,8 +31,13 @@ class PrimalDual {
   /// Called after each iteration with (x / tau, objective, gap, mu).
   using Observer = std::function<void(const VecX& x, double objective, double gap, double mu)>;
 
-  /// Sizes the workspace for the engine's problem (its block structure).
-  void setup(const Engine& E);
+  /// Sizes the workspace for the engine's problem (its block structure),
+  /// with the linear solver asked for where the structure allows it.
+  void setup(const Engine& E, LinearSolver linear_solver = LinearSolver::automatic);
+  /// The linear solver setup chose.
+  LinearSolver linear_solver() const {
+    return dense_ ? LinearSolver::dense : grouped_ ? LinearSolver::grouped : LinearSolver::block_elimination;
+  }
   /// To be called when the engine's c, A, b or blocks' data change: the
   /// next solve reads them again.
   void data_changed() { prepared_ = false; }

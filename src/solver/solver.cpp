@@ -44,6 +44,16 @@ std::string_view to_string(Method method) {
   return "unknown";
 }
 
+std::string_view to_string(LinearSolver linear_solver) {
+  switch (linear_solver) {
+    case LinearSolver::automatic: return "automatic";
+    case LinearSolver::dense: return "dense";
+    case LinearSolver::grouped: return "grouped";
+    case LinearSolver::block_elimination: return "block_elimination";
+  }
+  return "unknown";
+}
+
 void Settings::validate() const {
   auto bad = [](const std::string& field, const std::string& what) {
     throw std::invalid_argument("solver settings: " + field + " " + what);
@@ -127,8 +137,8 @@ struct Solver::Impl {
     MatX A1 = MatX::Zero(Ar.rows(), p + 1);
     A1.leftCols(p) = Ar;
     phase1.setup(p + 1, c1, A1, br, phase1_blocks());
-    pd_main.setup(main);
-    pd_phase1.setup(phase1);
+    pd_main.setup(main, settings.linear_solver);
+    pd_phase1.setup(phase1, settings.linear_solver);
     // (Impl lives behind a pointer that moves of Solver swap: this stays valid.)
     pd_main.observe = [this](const VecX& x, double obj, double gap, double mu) {
       notify(result.info.iterations, false, x, 0.0, obj, gap, mu);
@@ -142,6 +152,8 @@ struct Solver::Impl {
 
   /// Runs the primal-dual method on one engine, reporting each iterate.
   detail::PrimalDual::Outcome primal_dual(detail::Engine& E, detail::PrimalDual& pd, bool ph1) {
+    result.info.method = Method::primal_dual;
+    result.info.linear_solver = pd.linear_solver();
     const int before = result.info.iterations;
     const auto o = pd.solve(E, settings, result.info.iterations);
     if (ph1) result.info.phase1_iterations += result.info.iterations - before;
@@ -463,6 +475,8 @@ struct Solver::Impl {
       return finish(take(main, pd_main, o));
     }
 
+    info.method = Method::barrier;
+    info.linear_solver = LinearSolver::block_elimination;
     // The barrier method: from the start projected onto A y = b, or the
     // least-norm solution of A y = b.
     const MatX& Ar = main.A();
@@ -592,7 +606,12 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
 
 void Solver::update_settings(const Settings& settings) {
   settings.validate();
+  const bool relinear = settings.linear_solver != impl_->settings.linear_solver;
   impl_->settings = settings;
+  if (relinear) {  // (sizes the new back end's workspace)
+    impl_->pd_main.setup(impl_->main, settings.linear_solver);
+    impl_->pd_phase1.setup(impl_->phase1, settings.linear_solver);
+  }
 }
 
 const Result& Solver::solve() { return impl_->run(nullptr); }

@@ -71,6 +71,24 @@ enum class Method {
 };
 std::string_view to_string(Method method);
 
+/// How the primal-dual method solves its reduced Newton (KKT) systems. A
+/// choice the problem's structure does not allow falls back to the next
+/// general one (dense, then grouped, then block elimination);
+/// `Info::linear_solver` says which ran.
+enum class LinearSolver {
+  /// dense for at most 6 variables, else grouped where the variables fall
+  /// into groups of at most 16 (a grasp's contacts), else block elimination
+  automatic,
+  /// one dense Cholesky factor (at most 6 variables)
+  dense,
+  /// each group of variables that blocks tie together eliminated onto the
+  /// shared (global) variables and the equality rows (groups of at most 16)
+  grouped,
+  /// the barrier method's block elimination, for any structure
+  block_elimination,
+};
+std::string_view to_string(LinearSolver linear_solver);
+
 /// Solver settings, each with its default. `validate()` throws
 /// std::invalid_argument naming a bad field.
 struct Settings {
@@ -79,6 +97,7 @@ struct Settings {
   /// primal-dual method: relative residuals of the equations at most this
   double feastol = 1e-9;
   Method method = Method::automatic;
+  LinearSolver linear_solver = LinearSolver::automatic;  ///< primal-dual method only
   int max_iterations = 500;    ///< iterations of either method, Phase I included
   double mu_factor = 30.0;     ///< barrier reduction per centering
   /// Centered enough to reduce mu when the Newton decrement of F_mu / mu is
@@ -129,6 +148,10 @@ struct Info {
   bool margin_unbounded = false;
   double setup_time_us = 0;
   double solve_time_us = 0;
+  Method method = Method::automatic;  ///< the method that ran: primal_dual or barrier
+  /// the primal-dual method's linear solver (the barrier method's is always
+  /// block_elimination)
+  LinearSolver linear_solver = LinearSolver::automatic;
 };
 
 /// A Farkas certificate of infeasibility: `s_j` in the dual cones,
