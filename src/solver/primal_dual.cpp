@@ -55,6 +55,22 @@ template <int P>
 void dense_map_transpose_p(const double* U, int n, const double* v, double* o) {
   for (int c = 0; c < P; ++c) o[c] = dot(U + c * n, v, n);
 }
+/// o = -(U x + z) (z given) or o -= U x (z null), and with it t = U'o, in one
+/// pass.
+template <int P>
+void dense_step_p(const double* __restrict U, int n, const double* x, double* __restrict o,
+                  const double* __restrict z, double* t) {
+  double xc[P], acc[P] = {};
+  for (int c = 0; c < P; ++c) xc[c] = x[c];
+  for (int i = 0; i < n; ++i) {
+    double v = U[i] * xc[0];
+    for (int c = 1; c < P; ++c) v += U[c * n + i] * xc[c];
+    const double oi = z ? -(v + z[i]) : o[i] - v;
+    o[i] = oi;
+    for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * oi;
+  }
+  for (int c = 0; c < P; ++c) t[c] = acc[c];
+}
 /// M = U'U (both triangles; M is P x P column-major).
 template <int P>
 void gram_p(const double* __restrict U, int n, double* __restrict M) {
@@ -88,6 +104,12 @@ struct MapKernel {
 template <int P>
 struct MapTransposeKernel {
   static void run(const double* U, int n, const double* v, double* o) { dense_map_transpose_p<P>(U, n, v, o); }
+};
+template <int P>
+struct StepKernel {
+  static void run(const double* U, int n, const double* x, double* o, const double* z, double* t) {
+    dense_step_p<P>(U, n, x, o, z, t);
+  }
 };
 template <int P>
 struct GramKernel {
@@ -331,6 +353,21 @@ void PrimalDual::scaled_map(const VecX& x, VecX& out, const VecX* z) const {
   }
 }
 
+void PrimalDual::scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t) const {
+  if (dense_ && p_ > 0) {
+    dense_kernel<StepKernel>(p_, static_cast<const double*>(Utd_.data()), n_, x.data(), o.data(),
+                             z ? z->data() : nullptr, t.data());
+    return;
+  }
+  if (z) {
+    scaled_map(x, o, z);
+  } else {
+    scaled_map(x, tmp_g_);
+    o -= tmp_g_;
+  }
+  scaled_map_transpose(o, t);
+}
+
 void PrimalDual::scaled_map_transpose(const VecX& v, VecX& out) const {
   if (dense_) {
     dense_map_transpose(Utd_, v, out);
@@ -429,12 +466,10 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
   scaled_map_transpose(rz, tmp_p_);
   for (int c = 0; c < p_; ++c) rv_[c] = r1[c] - t[c];
   if (!linear_solve(E, rv_, r2, dx, dy)) return false;
-  scaled_map(dx, dzt, &rz);
-  double* o = dzt.data();
+  scaled_step(dx, dzt, &rz, tmp_p_);  // dz~ and U~'dz~
   const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(rz);
   double last = kInf;
-  for (int pass = 0; pass <= kRefineMax; ++pass) {
-    scaled_map_transpose(dzt, tmp_p_);
+  for (int pass = 0;; ++pass) {
     for (int c = 0; c < p_; ++c) e1_[c] = r1[c] + t[c];
     if (me_ > 0) {
       e2_ = r2;
@@ -450,9 +485,7 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
     if (!linear_solve(E, e1_, e2_, ex_, ey_)) return false;
     for (int c = 0; c < p_; ++c) dx[c] += ex_[c];
     for (int k = 0; k < me_; ++k) dy[k] += ey_[k];
-    scaled_map(ex_, tmp_n_);
-    const double* u = tmp_n_.data();
-    for (int i = 0; i < n_; ++i) o[i] -= u[i];
+    scaled_step(ex_, dzt, nullptr, tmp_p_);
   }
   return true;
 }

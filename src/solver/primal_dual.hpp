@@ -88,6 +88,9 @@ class PrimalDual {
   /// out = U~ x, or -(U~ x + z) where z is given.
   void scaled_map(const VecX& x, VecX& out, const VecX* z = nullptr) const;
   void scaled_map_transpose(const VecX& v, VecX& out) const;
+  /// o = -(U~ x + z) (z given) or o -= U~ x (z null), then t = U~'o: one
+  /// pass on the dense back end.
+  void scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t) const;
   /// The sparse back end's maps, through the packed spans (coef: U or U~).
   void span_map(const VecX& coef, const VecX& x, VecX& out) const;
   void span_map_transpose(const VecX& coef, const VecX& z, VecX& out) const;
@@ -128,7 +131,8 @@ class PrimalDual {
   VecX winv_, wbar_, lam_;
   // The tau column (x1, y1, z1t) and the direction; names ending in t are
   // scaled (W dz, W^-T h, W^-T r3), wids = W^-T ds.
-  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, r3t_, rx_, ry_, rz_, tmp_n_, tmp_g_, tmp_p_, rv_, xi_, wids_;
+  VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, r3t_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
+  mutable VecX tmp_g_;  // scratch of direction() and scaled_step()
   VecX e1_, e2_, ex_, ey_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
   // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) and its Cholesky
