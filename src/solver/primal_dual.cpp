@@ -240,7 +240,9 @@ void PrimalDual::mul_w_inv(Engine& E, const double* v, double* out, bool transpo
   for (int i = 0; i < n1_; ++i) out[i] = v[i] * winv[i];
   for (const ConeBlock& cb : cones_) {
     if (!cb.sdp) {
-      soc::scale(wbar_.data() + cb.f, cb.d, 1.0 / cb.eta, -1.0, v + cb.f, out + cb.f);  // W symmetric
+      soc::with_dim(cb.d, [&](auto D) {  // (W is symmetric)
+        soc::scale<decltype(D)::value>(wbar_.data() + cb.f, cb.d, 1.0 / cb.eta, -1.0, v + cb.f, out + cb.f);
+      });
       continue;
     }
     Cone& cone = E.block(cb.block).cone;
@@ -411,7 +413,10 @@ bool PrimalDual::factor(Engine& E, bool unit) {
       if (wide) bw.cone.nt_hessian(bw.H);
     } else {
       const double* w = wbar_.data() + cb.f;
-      for (int a = 0; a < sp.nv; ++a) soc::scale(w, cb.d, 1.0 / cb.eta, -1.0, u + a * sp.dim, us + a * sp.dim);
+      soc::with_dim(cb.d, [&](auto D) {
+        for (int a = 0; a < sp.nv; ++a)
+          soc::scale<decltype(D)::value>(w, cb.d, 1.0 / cb.eta, -1.0, u + a * sp.dim, us + a * sp.dim);
+      });
       if (wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
     }
     if (wide) continue;
@@ -596,10 +601,16 @@ bool PrimalDual::scale(Engine& E) {
       cone.mul_w_inv_t(r3_.segment(f, d), r3t_.segment(f, d));
       continue;
     }
-    if (!soc::nt_scaling(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta)) return false;
-    soc::scale(wbar + f, d, cb.eta, 1.0, z_.data() + f, lam + f);
-    soc::scale(wbar + f, d, 1.0 / cb.eta, -1.0, h_.data() + f, ht_.data() + f);
-    soc::scale(wbar + f, d, 1.0 / cb.eta, -1.0, r3_.data() + f, r3t_.data() + f);
+    bool interior = true;
+    soc::with_dim(d, [&](auto D) {
+      constexpr int k = decltype(D)::value;
+      interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta);
+      if (!interior) return;
+      soc::scale<k>(wbar + f, d, cb.eta, 1.0, z_.data() + f, lam + f);
+      soc::scale<k>(wbar + f, d, 1.0 / cb.eta, -1.0, h_.data() + f, ht_.data() + f);
+      soc::scale<k>(wbar + f, d, 1.0 / cb.eta, -1.0, r3_.data() + f, r3t_.data() + f);
+    });
+    if (!interior) return false;
   }
   return factor(E, false);
 }
@@ -644,11 +655,14 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
         cone.lambda_divide(tmp_n_.segment(f, d), xi_.segment(f, d));
         continue;
       }
-      soc::jordan_product(lam + f, lam + f, d, dc + f);
-      soc::jordan_product(wids + f, dzt + f, d, g + f);
-      for (int i = 0; i < d; ++i) dc[f + i] = -dc[f + i] - g[f + i];
-      dc[f] += target;
-      soc::divide(lam + f, d, dc + f, xi + f);
+      soc::with_dim(d, [&](auto D) {
+        constexpr int k = decltype(D)::value;
+        soc::jordan_product<k>(lam + f, lam + f, d, dc + f);
+        soc::jordan_product<k>(wids + f, dzt + f, d, g + f);
+        for (int i = 0; i < (k > 0 ? k : d); ++i) dc[f + i] = -dc[f + i] - g[f + i];
+        dc[f] += target;
+        soc::divide<k>(lam + f, d, dc + f, xi + f);
+      });
     }
   } else {
     for (int i = 0; i < n_; ++i) xi[i] = -lam[i];
@@ -708,9 +722,12 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       continue;
     }
     const double* w = wbar_.data() + f;
-    soc::scale(w, d, 1.0 / cb.eta, -1.0, dzt + f, dz + f);  // W^-1 = W^-T
-    soc::scale(w, d, 1.0 / cb.eta, -1.0, ds + f, wids + f);
-    a = std::min({a, soc::max_step(s + f, ds + f, d), soc::max_step(z + f, dz + f, d)});
+    soc::with_dim(d, [&](auto D) {
+      constexpr int k = decltype(D)::value;
+      soc::scale<k>(w, d, 1.0 / cb.eta, -1.0, dzt + f, dz + f);  // W^-1 = W^-T
+      soc::scale<k>(w, d, 1.0 / cb.eta, -1.0, ds + f, wids + f);
+      a = std::min({a, soc::max_step<k>(s + f, ds + f, d), soc::max_step<k>(z + f, dz + f, d)});
+    });
   }
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
   if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);

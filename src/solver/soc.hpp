@@ -12,17 +12,27 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace grasplmi::solver::soc {
 
+// Each kernel takes the block's length d; with D > 0 it is d, fixed at
+// compile time (with_dim picks it for the lengths contacts give), so that
+// its loops unroll.
+
+template <int D = 0>
 inline double tail_norm(const double* v, int d) {
+  if (D > 0) d = D;
   double s = 0;
   for (int i = 1; i < d; ++i) s += v[i] * v[i];
   return std::sqrt(s);
 }
 
 /// a - |u|: the smallest eigenvalue of the arrow block.
-inline double margin(const double* v, int d) { return v[0] - tail_norm(v, d); }
+template <int D = 0>
+inline double margin(const double* v, int d) {
+  return v[0] - tail_norm<D>(v, d);
+}
 
 /// Smallest positive root of `g t^2 + 2 b t + s` (s >= 0), or +inf.
 inline double first_positive_root(double s, double b, double g) {
@@ -41,7 +51,9 @@ inline double first_positive_root(double s, double b, double g) {
 }
 
 /// Largest t with w + t dw in the closed cone (+inf if none).
+template <int D = 0>
 inline double max_step(const double* w, const double* dw, int d) {
+  if (D > 0) d = D;
   // (a + t da)^2 - |u + t du|^2 stays positive up to its first positive
   // root; the cone's a > 0 side cannot be left without crossing it.
   double uu = 0, ud = 0, dd = 0;
@@ -55,8 +67,10 @@ inline double max_step(const double* w, const double* dw, int d) {
 
 /// The NT scaling at interior s (primal) and z (dual): wbar (d entries) and
 /// eta. False if either point is not interior.
+template <int D = 0>
 inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta) {
-  const double sn = tail_norm(s, d), zn = tail_norm(z, d);
+  if (D > 0) d = D;
+  const double sn = tail_norm<D>(s, d), zn = tail_norm<D>(z, d);
   if (!(s[0] - sn > 0) || !(z[0] - zn > 0)) return false;
   // sqrt of the hyperbolic norms s'Js, z'Jz, factored to keep digits.
   const double ss = std::sqrt((s[0] - sn) * (s[0] + sn));
@@ -78,7 +92,9 @@ inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, do
 
 /// o = f [w0, g w1'; g w1, I + w1 w1' / (1 + w0)] x: W x with (f, g) =
 /// (eta, 1), W^-1 x with (1 / eta, -1). o must not alias x.
+template <int D = 0>
 inline void scale(const double* w, int d, double f, double g, const double* x, double* o) {
+  if (D > 0) d = D;
   double dot = 0;
   for (int i = 1; i < d; ++i) dot += w[i] * x[i];
   dot *= g;
@@ -98,7 +114,9 @@ inline void nt_hessian(const double* w, int d, double eta, double* H, int ld) {
 }
 
 /// The Jordan product o = x o y = [x'y; x0 y1 + y0 x1] (o must not alias x or y).
+template <int D = 0>
 inline void jordan_product(const double* x, const double* y, int d, double* o) {
+  if (D > 0) d = D;
   double dot = 0;
   for (int i = 0; i < d; ++i) dot += x[i] * y[i];
   for (int i = 1; i < d; ++i) o[i] = x[0] * y[i] + y[0] * x[i];
@@ -106,7 +124,9 @@ inline void jordan_product(const double* x, const double* y, int d, double* o) {
 }
 
 /// o with l o o = y, for interior l, in closed form (o must not alias y).
+template <int D = 0>
 inline void divide(const double* l, int d, const double* y, double* o) {
+  if (D > 0) d = D;
   double nn = 0, dot = 0;
   for (int i = 1; i < d; ++i) nn += l[i] * l[i], dot += l[i] * y[i];
   const double ln = std::sqrt(nn);
@@ -114,6 +134,21 @@ inline void divide(const double* l, int d, const double* y, double* o) {
   const double o0 = (l[0] * y[0] - dot) / rho;
   for (int i = 1; i < d; ++i) o[i] = (y[i] - o0 * l[i]) / l[0];
   o[0] = o0;
+}
+
+/// Calls f(std::integral_constant<int, D>) with D = d for the lengths of
+/// contacts' cones (2-7), 0 (any length) otherwise.
+template <typename F>
+inline void with_dim(int d, F&& f) {
+  switch (d) {
+    case 2: return f(std::integral_constant<int, 2>{});
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 4: return f(std::integral_constant<int, 4>{});
+    case 5: return f(std::integral_constant<int, 5>{});
+    case 6: return f(std::integral_constant<int, 6>{});
+    case 7: return f(std::integral_constant<int, 7>{});
+    default: return f(std::integral_constant<int, 0>{});
+  }
 }
 
 }  // namespace grasplmi::solver::soc
