@@ -160,6 +160,8 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
                   &ht_, &r3t_, &z1t_, &zo_, &wbar_, &lam_})
     v->setZero(n_);
   winv_.setOnes(n1_);
+  inv_s_.setOnes(n1_);
+  inv_z_.setOnes(n1_);
   using LS = LinearSolver;
   dense_ = p_ <= kDenseVariables && (linear_solver == LS::automatic || linear_solver == LS::dense);
   spans_.clear();
@@ -578,11 +580,15 @@ bool PrimalDual::scale(Engine& E) {
     const double *__restrict s = s_.data(), *__restrict z = z_.data(), *__restrict h = h_.data(),
                              *__restrict r3 = r3_.data();
     double *__restrict winv = winv_.data(), *__restrict lam = lam_.data(), *__restrict ht = ht_.data(),
-                       *__restrict r3t = r3t_.data();
+                       *__restrict r3t = r3t_.data(), *__restrict inv_s = inv_s_.data(), *__restrict inv_z = inv_z_.data();
     bool interior = true;
     for (int i = 0; i < n1_; ++i) {
       interior = interior && s[i] > 0 && z[i] > 0;
-      const double wi = std::sqrt(z[i] / s[i]);  // W = sqrt(s / z)
+      // 1/s and 1/z once: the two ratio tests and lambda \ of each
+      // iteration then multiply (divisions are slow).
+      inv_s[i] = 1.0 / s[i];
+      inv_z[i] = 1.0 / z[i];
+      const double wi = std::sqrt(z[i] * inv_s[i]);  // W = sqrt(s / z)
       winv[i] = wi;
       lam[i] = std::sqrt(s[i] * z[i]);
       ht[i] = h[i] * wi;
@@ -641,7 +647,9 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   const double *lam = lam_.data(), *r3t = r3t_.data();
   double *xi = xi_.data(), *rz = rz_.data(), *wids = wids_.data(), *dzt = dzt_.data();
   if (corrector) {
-    for (int i = 0; i < n1_; ++i) xi[i] = (target - lam[i] * lam[i] - wids[i] * dzt[i]) / lam[i];
+    // (1 / lambda = sqrt(z / s) / z.)
+    const double *winv = winv_.data(), *inv_z = inv_z_.data();
+    for (int i = 0; i < n1_; ++i) xi[i] = (target - lam[i] * lam[i] - wids[i] * dzt[i]) * (winv[i] * inv_z[i]);
     double *dc = tmp_n_.data(), *g = tmp_g_.data();
     for (const ConeBlock& cb : cones_) {
       const int f = cb.f, d = cb.d;
@@ -690,20 +698,22 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   const double dtau = dtau_;
   double a = kInf;
   {
-    // One pass over the scalars (the signs of ds and dz are as good as
-    // random: the ratio tests have no branch).
+    // One pass over the scalars. The ratio tests keep the largest -ds/s and
+    // -dz/z (inverse steps, negative where the entry grows): no branch (the
+    // signs are as good as random) and no division.
     const double *__restrict z1t = z1t_.data(), *__restrict h = h_.data(), *__restrict r3 = r3_.data(),
-                             *__restrict winv = winv_.data(), *__restrict s = s_.data(), *__restrict z = z_.data();
+                             *__restrict winv = winv_.data(), *__restrict inv_s = inv_s_.data(),
+                             *__restrict inv_z = inv_z_.data();
     double *__restrict ds = ds_.data(), *__restrict dz = dz_.data(), *__restrict wd = wids, *__restrict zt = dzt;
+    double inverse = 0;
     for (int i = 0; i < n1_; ++i) {
       const double dzi = (zt[i] += dtau * z1t[i]) * winv[i];
       const double dsi = (ds[i] += dtau * h[i] - keep * r3[i]);
       dz[i] = dzi;
       wd[i] = dsi * winv[i];
-      const double ts = dsi < 0 ? -s[i] / dsi : kInf;
-      const double tz = dzi < 0 ? -z[i] / dzi : kInf;
-      a = std::min(a, std::min(ts, tz));
+      inverse = std::max(inverse, std::max(-dsi * inv_s[i], -dzi * inv_z[i]));
     }
+    if (inverse > 0) a = 1.0 / inverse;
   }
   double *ds = ds_.data(), *dz = dz_.data();
   const double *s = s_.data(), *z = z_.data();

@@ -129,6 +129,7 @@ class PrimalDual {
   // The NT scaling: scalars' inverse sqrt(z / s) (the first n1_ entries),
   // second-order cones' wbar; lambda = W z of every cone.
   VecX winv_, wbar_, lam_;
+  VecX inv_s_, inv_z_;  // scalars' 1 / s and 1 / z
   // The tau column (x1, y1, z1t) and the direction; names ending in t are
   // scaled (W dz, W^-T h, W^-T r3), wids = W^-T ds.
   VecX x1_, y1_, z1t_, dx_, dy_, dz_, dzt_, ds_, ht_, r3t_, rx_, ry_, rz_, tmp_n_, tmp_p_, rv_, xi_, wids_;
