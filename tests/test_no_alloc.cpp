@@ -82,11 +82,36 @@ TEST(NoAllocation, GraspFormsEveryObjective) {
   GraspProblem x_space = p;
   x_space.internal_basis.reset();
   const ConicForm form = conic_form(x_space, Analysis::optimize, Objective{ObjectiveType::min_normal, {1, 1, 1, 1}});
-  EXPECT_EQ(allocations_during_solve(form.problem), 0);  // the block-elimination back end
   const ConicForm closure = conic_form(x_space, Analysis::closure);
+  // Every linear solver of the primal-dual method that this structure allows.
+  for (auto ls : {solver::LinearSolver::automatic, solver::LinearSolver::grouped,
+                  solver::LinearSolver::block_elimination}) {
+    solver::Settings s;
+    s.linear_solver = ls;
+    EXPECT_EQ(allocations_during_solve(form.problem, s), 0) << to_string(ls);
+    s.margin_only = true;
+    EXPECT_EQ(allocations_during_solve(closure.problem, s), 0) << to_string(ls);
+  }
+  // A grasp of 12 contacts: the closure margin's t is in more than 32 blocks,
+  // a global variable of the grouped elimination.
+  GraspProblem many = x_space;
+  many.contacts.clear();
+  for (int i = 0; i < 12; ++i) {
+    Contact c = x_space.contacts[i % 4];
+    c.position = Vec3(std::cos(0.5 * i), std::sin(0.5 * i), 0.3 * (i % 3) - 0.3);
+    c.frame = frame_from_normal(-c.position.normalized());
+    many.contacts.push_back(c);
+  }
+  many.hand.reset();  // (its Jacobian has the four contacts' columns)
+  many.force_bounds.reset();
+  many.admissible_basis.reset();
   solver::Settings s;
   s.margin_only = true;
-  EXPECT_EQ(allocations_during_solve(closure.problem, s), 0);
+  const ConicForm many_closure = conic_form(many, Analysis::closure);
+  EXPECT_EQ(allocations_during_solve(many_closure.problem, s), 0);
+  const auto r = solver::solve(many_closure.problem, s);
+  EXPECT_EQ(r.info.status, solver::Status::optimal);
+  EXPECT_EQ(r.info.linear_solver, solver::LinearSolver::grouped);
 }
 
 TEST(NoAllocation, SemidefiniteBlock) {
