@@ -44,10 +44,12 @@ GraspProblem random_grasp(int k, unsigned seed) {
 }
 
 void run_grasplmi(benchmark::State& state, const ConicForm& form,
-                  solver::Method method = solver::Method::automatic) {
+                  solver::Method method = solver::Method::automatic,
+                  solver::LinearSolver linear_solver = solver::LinearSolver::automatic) {
   solver::Settings s;
   s.margin_only = form.margin_only;
   s.method = method;
+  s.linear_solver = linear_solver;
   solver::Solver solver;
   solver.setup(form.problem, s);
   int iterations = 0;
@@ -141,6 +143,13 @@ void register_paper() {
     if (k <= 16)
       benchmark::RegisterBenchmark(("grasplmi_barrier/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                    [&form = form](benchmark::State& s) { run_grasplmi(s, form, solver::Method::barrier); });
+    // The primal-dual method with the general block elimination rather than
+    // the grouped one: the grouped elimination's own peer.
+    benchmark::RegisterBenchmark(("grasplmi_elimination/random_min_normal/contacts:" + std::to_string(k)).c_str(),
+                                 [&form = form](benchmark::State& s) {
+                                   run_grasplmi(s, form, solver::Method::primal_dual,
+                                                solver::LinearSolver::block_elimination);
+                                 });
   }
   // The same grasps as 8-facet LPs: GLPK, and grasplmi's own solver.
   static std::vector<std::pair<int, GraspProblem>> lps;

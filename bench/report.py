@@ -169,11 +169,14 @@ def main():
           f"{traj / 1000:.2f} ms in all; the paper's `maxdet` took 945.3 ms in 1999 ({945300 / traj:.0f}x).")
     w("")
     w("Random grasps of k point contacts with friction (force bounds, min_normal), x-space form "
-      "(G x = F as equality rows); GLPK's simplex on the 8-facet LP of the same grasp, from its standard basis:")
+      "(G x = F as equality rows), primal-dual method with the grouped elimination (a group per contact); "
+      "its peers: the same method with the general block elimination, the barrier method, and GLPK's simplex "
+      "on the 8-facet LP of the same grasp, from its standard basis:")
     w("")
     w("| contacts | iterations | grasplmi exact (us) | us per contact | per contact / at 16 | "
-      "barrier method (us) | GLPK 8-facet LP (us) | grasplmi 8-facet LP (us) | GLPK LP / grasplmi exact |")
-    w("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+      "block elimination (us) | barrier method (us) | GLPK 8-facet LP (us) | grasplmi 8-facet LP (us) | "
+      "GLPK LP / grasplmi exact |")
+    w("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     base = med.get("grasplmi/random_min_normal/contacts:16")
     for k in (4, 16, 64, 256, 1000):
         g = f"grasplmi/random_min_normal/contacts:{k}"
@@ -181,7 +184,9 @@ def main():
         per = f"{med[g] / k:.1f}" if g in med else "-"
         b = f"grasplmi_barrier/random_min_normal/contacts:{k}"
         bcell = f"{cell(med, errors, b)} ({ratio(med, b, g)})" if b in med else "-"
-        w(f"| {k} | {iters.get(g, '-')} | {cell(med, errors, g)} | {per} | {rel} | {bcell} | "
+        e = f"grasplmi_elimination/random_min_normal/contacts:{k}"
+        ecell = f"{cell(med, errors, e)} ({ratio(med, e, g)})" if e in med else "-"
+        w(f"| {k} | {iters.get(g, '-')} | {cell(med, errors, g)} | {per} | {rel} | {ecell} | {bcell} | "
           f"{cell(med, errors, f'glpk/random_lp8/contacts:{k}')} | "
           f"{cell(med, errors, f'grasplmi/random_lp8/contacts:{k}')} | {ratio(med, f'glpk/random_lp8/contacts:{k}', g)} |")
     w("")
