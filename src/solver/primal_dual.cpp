@@ -71,15 +71,20 @@ void dense_step_p(const double* __restrict U, int n, const double* x, double* __
   }
   for (int c = 0; c < P; ++c) t[c] = acc[c];
 }
-/// M = U'U (both triangles; M is P x P column-major).
+/// M = U'U (both triangles; M is P x P column-major) and u = U'v, in one pass.
 template <int P>
-void gram_p(const double* __restrict U, int n, double* __restrict M) {
-  double g[P * P] = {};
+void gram_p(const double* __restrict U, int n, double* __restrict M, const double* __restrict v,
+            double* __restrict u) {
+  double g[P * P] = {}, a[P] = {};
   for (int i = 0; i < n; ++i)
-    for (int c = 0; c < P; ++c)
+    for (int c = 0; c < P; ++c) {
       for (int r = c; r < P; ++r) g[c * P + r] += U[r * n + i] * U[c * n + i];
-  for (int c = 0; c < P; ++c)
+      a[c] += U[c * n + i] * v[i];
+    }
+  for (int c = 0; c < P; ++c) {
     for (int r = c; r < P; ++r) M[c * P + r] = M[r * P + c] = g[c * P + r];
+    u[c] = a[c];
+  }
 }
 
 /// Calls K<P>::run(args...) for the runtime column count p in 1..6.
@@ -113,7 +118,7 @@ struct StepKernel {
 };
 template <int P>
 struct GramKernel {
-  static void run(const double* U, int n, double* M) { gram_p<P>(U, n, M); }
+  static void run(const double* U, int n, double* M, const double* v, double* u) { gram_p<P>(U, n, M, v, u); }
 };
 
 /// out = U x (or -(U x + z)) and out = U'v for the dense back end (p <= 6
@@ -153,7 +158,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
       cones_.push_back({j, bw.flat, bw.dim, bw.cone.kind() == ConeKind::semidefinite, 1.0});
     }
   }
-  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_})
+  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_, &uht_})
     v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
   for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &tmp_g_, &xi_, &wids_, &bz_, &bs_,
@@ -431,7 +436,9 @@ bool PrimalDual::factor(Engine& E, bool unit) {
 }
 
 bool PrimalDual::dense_factor(Engine& E) {
-  dense_kernel<GramKernel>(p_, static_cast<const double*>(Utd_.data()), n_, Md_.data());
+  // (With U~'h~, the tau column's projection, in the same pass.)
+  dense_kernel<GramKernel>(p_, static_cast<const double*>(Utd_.data()), n_, Md_.data(),
+                           static_cast<const double*>(ht_.data()), uht_.data());
   // With equality rows: M + rho A'A (A has orthonormal rows) is positive
   // definite whenever the KKT matrix is nonsingular, and the Schur
   // complement of A then completes the solve.
@@ -461,7 +468,7 @@ bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx,
 }
 
 bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy,
-                           VecX& dzt) {
+                           VecX& dzt, const VecX* projected) {
   // (Inputs must not be rv_, tmp_p_, tmp_n_ or e*_: they are its scratch.)
   // In scaled variables dz~ = W dz the system [0 A' -U'; A 0 0; -U 0 -W'W]
   // [dx; dy; dz] = [r1; r2; r3] reads dz~ = -(U~ dx + rz) with rz = W^-T r3,
@@ -470,7 +477,11 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
   // the digits that forming U~'U~, whose scales range from 1/mu to mu near
   // the end, loses.
   double* t = tmp_p_.data();
-  scaled_map_transpose(rz, tmp_p_);
+  if (projected) {
+    tmp_p_ = *projected;
+  } else {
+    scaled_map_transpose(rz, tmp_p_);
+  }
   for (int c = 0; c < p_; ++c) rv_[c] = r1[c] - t[c];
   if (!linear_solve(E, rv_, r2, dx, dy)) return false;
   scaled_step(dx, dzt, &rz, tmp_p_);  // dz~ and U~'dz~
@@ -628,7 +639,7 @@ bool PrimalDual::tau_column(Engine& E) {
   // it equals -(|W dz1|^2 + kappa / tau) in exact arithmetic, the form used
   // where rounding gives the other the wrong sign.
   for (int k = 0; k < p_; ++k) rx_[k] = -E.c()[k];
-  if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_)) return false;
+  if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_, dense_ ? &uht_ : nullptr)) return false;
   denom_ = dot(E.c().data(), x1_.data(), p_) + dot(E.b().data(), y1_.data(), me_) +
            dot(ht_.data(), z1t_.data(), n_) - kappa_ / tau_;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kappa_ / tau_);

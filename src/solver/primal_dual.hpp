@@ -100,7 +100,9 @@ class PrimalDual {
   bool linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
   /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
   /// in scaled form (rz = W^-T r3 in, dzt = W dz out), refined.
-  bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt);
+  /// (projected: U~'rz where the caller has it.)
+  bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt,
+                 const VecX* projected = nullptr);
   void dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
 
   // The method's phases.
@@ -142,6 +144,7 @@ class PrimalDual {
   bool prepared_ = false;
   MatX Ud_, Utd_, Md_, AM_, Sd_;
   VecX tp_, tq_;
+  VecX uht_;  // U~'h~, from the factorization's pass
   double rho_ = 0;
   // Sparse back end: each block's U_j and U~_j = W_j^-T U_j (column-major)
   // packed into one array each, blocks in flat order, so that the maps
