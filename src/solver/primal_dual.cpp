@@ -71,6 +71,54 @@ void dense_step_p(const double* __restrict U, int n, const double* x, double* __
   }
   for (int c = 0; c < P; ++c) t[c] = acc[c];
 }
+/// The residual pass of the dense back end: ux = U x, r3 = s - ux - tau h,
+/// utz = U'z, and the sums and maxima the measures need, in one pass.
+struct ResidualSums {
+  double hz = 0, sz = 0, nr3 = 0, nux = 0, ns = 0;
+};
+template <int P>
+void residual_p(const double* __restrict U, int n, const double* x, const double* __restrict s,
+                const double* __restrict z, const double* __restrict h, double tau, double* __restrict ux,
+                double* __restrict r3, double* utz, ResidualSums* sums) {
+  double xc[P], acc[P] = {};
+  for (int c = 0; c < P; ++c) xc[c] = x[c];
+  ResidualSums m;
+  for (int i = 0; i < n; ++i) {
+    double v = U[i] * xc[0];
+    for (int c = 1; c < P; ++c) v += U[c * n + i] * xc[c];
+    for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * z[i];
+    const double r = s[i] - v - tau * h[i];
+    ux[i] = v;
+    r3[i] = r;
+    m.hz += h[i] * z[i];
+    m.sz += s[i] * z[i];
+    m.nr3 = std::max(m.nr3, std::abs(r));
+    m.nux = std::max(m.nux, std::abs(v));
+    m.ns = std::max(m.ns, std::abs(s[i]));
+  }
+  for (int c = 0; c < P; ++c) utz[c] = acc[c];
+  *sums = m;
+}
+template <int P>
+struct ResidualKernel {
+  static void run(const double* U, int n, const double* x, const double* s, const double* z, const double* h,
+                  double tau, double* ux, double* r3, double* utz, ResidualSums* sums) {
+    residual_p<P>(U, n, x, s, z, h, tau, ux, r3, utz, sums);
+  }
+};
+
+/// rz = -keep r3~ - xi and t = U'rz, in one pass.
+template <int P>
+void rhs_p(const double* __restrict U, int n, double keep, const double* __restrict r3t,
+           const double* __restrict xi, double* __restrict rz, double* t) {
+  double acc[P] = {};
+  for (int i = 0; i < n; ++i) {
+    const double v = -keep * r3t[i] - xi[i];
+    rz[i] = v;
+    for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * v;
+  }
+  for (int c = 0; c < P; ++c) t[c] = acc[c];
+}
 /// M = U'U (both triangles; M is P x P column-major) and u = U'v, in one pass.
 template <int P>
 void gram_p(const double* __restrict U, int n, double* __restrict M, const double* __restrict v,
@@ -117,6 +165,12 @@ struct StepKernel {
   }
 };
 template <int P>
+struct RhsKernel {
+  static void run(const double* U, int n, double keep, const double* r3t, const double* xi, double* rz, double* t) {
+    rhs_p<P>(U, n, keep, r3t, xi, rz, t);
+  }
+};
+template <int P>
 struct GramKernel {
   static void run(const double* U, int n, double* M, const double* v, double* u) { gram_p<P>(U, n, M, v, u); }
 };
@@ -158,7 +212,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
       cones_.push_back({j, bw.flat, bw.dim, bw.cone.kind() == ConeKind::semidefinite, 1.0});
     }
   }
-  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_, &uht_})
+  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_, &uht_, &urz_})
     v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
   for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &tmp_g_, &xi_, &wids_, &bz_, &bs_,
@@ -535,33 +589,39 @@ void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, 
 void PrimalDual::residuals(Engine& E) {
   // r1 = A'y - U'z + tau c, r2 = A x - tau b, r3 = s - U x - tau h,
   // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
-  map_transpose(z_, utz_);
-  map(x_, ux_);
   const double* c = E.c().data();
+  ResidualSums m;
+  if (dense_ && p_ > 0) {
+    dense_kernel<ResidualKernel>(p_, static_cast<const double*>(Ud_.data()), n_, static_cast<const double*>(x_.data()),
+                                 static_cast<const double*>(s_.data()), static_cast<const double*>(z_.data()),
+                                 static_cast<const double*>(h_.data()), tau_, ux_.data(), r3_.data(), utz_.data(), &m);
+  } else {
+    map_transpose(z_, utz_);
+    map(x_, ux_);
+    const double *s = s_.data(), *ux = ux_.data(), *h = h_.data(), *z = z_.data();
+    double* r3 = r3_.data();
+    for (int i = 0; i < n_; ++i) {
+      r3[i] = s[i] - ux[i] - tau_ * h[i];
+      m.hz += h[i] * z[i];
+      m.sz += s[i] * z[i];
+      m.nr3 = std::max(m.nr3, std::abs(r3[i]));
+      m.nux = std::max(m.nux, std::abs(ux[i]));
+      m.ns = std::max(m.ns, std::abs(s[i]));
+    }
+  }
   for (int k = 0; k < p_; ++k) r1_[k] = tau_ * c[k] - utz_[k];
   if (me_ > 0) {
     r2_ = -tau_ * E.b();
     r1_.noalias() += E.A().transpose() * y_;
     r2_.noalias() += E.A() * x_;
   }
-  const double *s = s_.data(), *ux = ux_.data(), *h = h_.data(), *z = z_.data();
-  double* r3 = r3_.data();
-  double hz = 0, sz = 0, nr3 = 0, nux = 0, ns = 0;
-  for (int i = 0; i < n_; ++i) {
-    r3[i] = s[i] - ux[i] - tau_ * h[i];
-    hz += h[i] * z[i];
-    sz += s[i] * z[i];
-    nr3 = std::max(nr3, std::abs(r3[i]));
-    nux = std::max(nux, std::abs(ux[i]));
-    ns = std::max(ns, std::abs(s[i]));
-  }
-  norm_r3_ = nr3;
-  norm_ux_ = nux;
-  norm_s_ = ns;
+  norm_r3_ = m.nr3;
+  norm_ux_ = m.nux;
+  norm_s_ = m.ns;
   cx_ = dot(c, x_.data(), p_);
   by_ = dot(E.b().data(), y_.data(), me_);
-  hz_ = hz;
-  sz_ = sz;
+  hz_ = m.hz;
+  sz_ = m.sz;
   r4_ = kappa_ + cx_ + by_ + hz_;
 }
 
@@ -686,14 +746,20 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   } else {
     for (int i = 0; i < n_; ++i) xi[i] = -lam[i];
   }
-  for (int i = 0; i < n_; ++i) rz[i] = -keep * r3t[i] - xi[i];
+  const bool fused = dense_ && p_ > 0;  // rz with its projection U~'rz
+  if (fused) {
+    dense_kernel<RhsKernel>(p_, static_cast<const double*>(Utd_.data()), n_, keep, r3t,
+                            static_cast<const double*>(xi), rz, urz_.data());
+  } else {
+    for (int i = 0; i < n_; ++i) rz[i] = -keep * r3t[i] - xi[i];
+  }
   double dk = -tau_ * kappa_;
   if (corrector) dk += -dtau_ * dkappa_ + target;
 
   // The system with right side [-(1 - sigma) r1; -(1 - sigma) r2; rz].
   for (int k = 0; k < p_; ++k) rx_[k] = -keep * r1_[k];
   for (int k = 0; k < me_; ++k) ry_[k] = -keep * r2_[k];
-  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_)) return 0;
+  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_, fused ? &urz_ : nullptr)) return 0;
   dtau_ = (-keep * r4_ - dk / tau_ -
            (dot(E.c().data(), dx_.data(), p_) + dot(E.b().data(), dy_.data(), me_) + dot(ht_.data(), dzt, n_))) /
           denom_;

@@ -144,7 +144,7 @@ class PrimalDual {
   bool prepared_ = false;
   MatX Ud_, Utd_, Md_, AM_, Sd_;
   VecX tp_, tq_;
-  VecX uht_;  // U~'h~, from the factorization's pass
+  VecX uht_, urz_;  // U~'h~ (from the factorization's pass), U~'rz
   double rho_ = 0;
   // Sparse back end: each block's U_j and U~_j = W_j^-T U_j (column-major)
   // packed into one array each, blocks in flat order, so that the maps
