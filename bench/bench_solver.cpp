@@ -45,11 +45,12 @@ GraspProblem random_grasp(int k, unsigned seed) {
 
 void run_grasplmi(benchmark::State& state, const ConicForm& form,
                   solver::Method method = solver::Method::automatic,
-                  solver::LinearSolver linear_solver = solver::LinearSolver::automatic) {
+                  solver::LinearSolver linear_solver = solver::LinearSolver::automatic, double tolerance = 0) {
   solver::Settings s;
   s.margin_only = form.margin_only;
   s.method = method;
   s.linear_solver = linear_solver;
+  if (tolerance > 0) s.abstol = s.reltol = s.feastol = tolerance;
   solver::Solver solver;
   solver.setup(form.problem, s);
   int iterations = 0;
@@ -119,6 +120,11 @@ void register_paper() {
       });
     if (form.problem.A.rows() == 0 && !form.margin_only && linear) {
       benchmark::RegisterBenchmark(("csdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
+      // grasplmi at CSDP's tolerances (1e-8 on the gap and the residuals;
+      // grasplmi's defaults are 1e-9): the two at equal accuracy.
+      benchmark::RegisterBenchmark(("grasplmi_tol8/" + name).c_str(), [&form = form](benchmark::State& s) {
+        run_grasplmi(s, form, solver::Method::automatic, solver::LinearSolver::automatic, 1e-8);
+      });
       benchmark::RegisterBenchmark(("dsdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_dsdp(s, form); });
     }
   }

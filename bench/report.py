@@ -159,6 +159,15 @@ def main():
         bcell = f"{cell(med, errors, b)} ({iters.get(b, '-')})" if b in med else "-"
         w(f"| {name} | {method} | {iters.get(g, '-')} | {cell(med, errors, g)} | {cell(med, errors, c)} | "
           f"{cell(med, errors, d)} | {ratio(med, c, g)} | {ratio(med, d, g)} | {bcell} | {ratio(med, b, g)} |")
+    eq = []
+    for name in ["min_normal", "min_max_force"]:
+        g8, c = "grasplmi_tol8/paper/" + name, "csdp/paper/" + name
+        if g8 in med:
+            eq.append(f"{name} {cell(med, errors, g8)} us ({iters.get(g8, '-')} iterations), "
+                      f"CSDP / grasplmi {ratio(med, c, g8)}")
+    if eq:
+        w(f"| at CSDP's tolerances (1e-8 on the gap and the residuals; grasplmi's default is 1e-9): "
+          f"{'; '.join(eq)} | | | | | | | | | |")
     w(f"| min_normal, 8-facet LP: GLPK simplex {cell(med, errors, 'glpk/paper_lp8/min_normal')} us, "
       f"grasplmi on that LP {cell(med, errors, 'grasplmi/paper_lp8/min_normal')} us | | | | "
       f"GLPK LP / grasplmi exact: {ratio(med, 'glpk/paper_lp8/min_normal', 'grasplmi/paper/min_normal')} | |")
