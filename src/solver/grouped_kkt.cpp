@@ -40,6 +40,18 @@ struct Group {
     for (int i = 0; i < size(); ++i) s += a[i] * b[i];
     return s;
   }
+  /// X = H^-1 E (nc columns) and S -= E'X (S: nc x nc, column-major).
+  void eliminate(const double* L, const double* E, double* X, int nc, double* S) const {
+    const int m = size();
+    std::copy(E, E + m * nc, X);
+    for (int c = 0; c < nc; ++c) cholesky_solve(L, X + c * m);
+    for (int c = 0; c < nc; ++c)
+      for (int r = c; r < nc; ++r) {
+        const double v = dot(E + r * m, X + c * m);
+        S[c * nc + r] -= v;
+        if (r != c) S[r * nc + c] -= v;
+      }
+  }
   /// t = H^-1 r[gv]; rc -= E't.
   void forward(const double* L, const double* E, const int* gv, const double* r, double* t, double* rc,
                int nc) const {
@@ -179,7 +191,7 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
   S_.setZero(nc_, nc_);
   rc_.setZero(nc_);
   u_.setZero(nc_);
-  if (nc_ > 0) lu_.compute(MatX::Identity(nc_, nc_));  // sizes it (and sets its state)
+  pivots_.assign(nc_, 0);
   return true;
 }
 
@@ -242,23 +254,12 @@ bool GroupedKkt::factor(const MatX& A) {
     if (!ok) return false;
     double* E = E_.data() + e_off_[g];
     const int* gv = group_var_.data() + var_off_[g];
+    const double* a = A.data();  // (me x p, column-major)
     for (int k = 0; k < me_; ++k)
-      for (int i = 0; i < n; ++i) E[(ng_ + k) * n + i] = A(k, gv[i]);
-    double* X = X_.data() + e_off_[g];
-    std::copy(E, E + n * nc_, X);
-    for (int c = 0; c < nc_; ++c) cholesky_solve(L, n, X + c * n);
-    for (int c = 0; c < nc_; ++c)
-      for (int r = c; r < nc_; ++r) {
-        const double v = dot(E + r * n, X + c * n, n);
-        S_(r, c) -= v;
-        if (r != c) S_(c, r) -= v;
-      }
+      for (int i = 0; i < n; ++i) E[(ng_ + k) * n + i] = a[gv[i] * me_ + k];
+    with_group(n, [&](auto grp) { grp.eliminate(L, E, X_.data() + e_off_[g], nc_, S_.data()); });
   }
-  if (nc_ > 0) {
-    lu_.compute(S_);
-    if (!std::isfinite(lu_.matrixLU().diagonal().cwiseAbs().minCoeff())) return false;
-  }
-  return true;
+  return nc_ == 0 || lu_factor(S_.data(), nc_, pivots_.data());
 }
 
 void GroupedKkt::solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
@@ -271,7 +272,8 @@ void GroupedKkt::solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
       grp.forward(L_.data() + h_off_[g], E_.data() + e_off_[g], group_var_.data() + var_off_[g], R,
                   t_.data() + var_off_[g], rc, nc_);
     });
-  if (nc_ > 0) u_ = lu_.solve(rc_);
+  u_ = rc_;
+  if (nc_ > 0) lu_solve(S_.data(), nc_, pivots_.data(), u_.data());
   double* DX = dx.data();
   for (int g = 0; g < num_groups(); ++g)
     with_group(group_size_[g], [&](auto grp) {

@@ -10,7 +10,6 @@
 // pass streams through memory. Knows nothing of cones. Private to the solver.
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <vector>
 
 namespace grasplmi::solver::detail {
@@ -48,9 +47,9 @@ class GroupedKkt {
   std::vector<int> group_size_, group_var_, var_off_, h_off_, e_off_;
   std::vector<int> globals_;  // the global variables, in order
   VecX H_, L_, E_, X_, t_;  // L: the groups' Cholesky factors
-  MatX C_, S_;                // M_GG; the Schur complement D - sum E'X
+  MatX C_, S_;  // M_GG; the Schur complement D - sum E'X, then its LU factor
+  std::vector<int> pivots_;
   VecX rc_, u_;
-  Eigen::PartialPivLU<MatX> lu_;
 };
 
 }  // namespace grasplmi::solver::detail

@@ -70,4 +70,37 @@ inline void cholesky_solve(const double* L, int n, double* x) {
   }
 }
 
+/// In-place LU factor with partial pivoting of the n x n column-major a (L
+/// unit lower, U upper; row k swapped with piv[k]). False at a zero pivot.
+inline bool lu_factor(double* a, int n, int* piv) {
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    double best = std::abs(a[k * n + k]);
+    for (int i = k + 1; i < n; ++i)
+      if (std::abs(a[k * n + i]) > best) best = std::abs(a[k * n + i]), p = i;
+    piv[k] = p;
+    if (!(best > 0)) return false;
+    if (p != k)
+      for (int j = 0; j < n; ++j) std::swap(a[j * n + k], a[j * n + p]);
+    const double inv = 1.0 / a[k * n + k];
+    for (int i = k + 1; i < n; ++i) a[k * n + i] *= inv;
+    for (int j = k + 1; j < n; ++j) {
+      const double f = a[j * n + k];
+      for (int i = k + 1; i < n; ++i) a[j * n + i] -= a[k * n + i] * f;
+    }
+  }
+  return true;
+}
+/// x = A^-1 x with the factor of lu_factor().
+inline void lu_solve(const double* a, int n, const int* piv, double* x) {
+  for (int k = 0; k < n; ++k)
+    if (piv[k] != k) std::swap(x[k], x[piv[k]]);
+  for (int k = 0; k < n; ++k)
+    for (int i = k + 1; i < n; ++i) x[i] -= a[k * n + i] * x[k];
+  for (int k = n - 1; k >= 0; --k) {
+    x[k] /= a[k * n + k];
+    for (int i = 0; i < k; ++i) x[i] -= a[k * n + i] * x[k];
+  }
+}
+
 }  // namespace grasplmi::solver::detail
