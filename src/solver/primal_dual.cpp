@@ -171,6 +171,10 @@ struct RhsKernel {
   }
 };
 template <int P>
+struct SolveKernel {
+  static void run(const double* L, double* x) { cholesky_solve(L, P, x); }  // (P fixed: the loops unroll)
+};
+template <int P>
 struct GramKernel {
   static void run(const double* U, int n, double* M, const double* v, double* u) { gram_p<P>(U, n, M, v, u); }
 };
@@ -565,7 +569,7 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
 void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
   if (me_ == 0) {
     for (int c = 0; c < p_; ++c) dx[c] = r[c];
-    cholesky_solve(Md_.data(), p_, dx.data());
+    dense_kernel<SolveKernel>(p_, static_cast<const double*>(Md_.data()), dx.data());
     return;
   }
   // With M_rho = M + rho A'A: M_rho dx + A'dy = r + rho A'q, so

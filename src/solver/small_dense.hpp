@@ -12,6 +12,11 @@ namespace grasplmi::solver::detail {
 /// max |v_i|. Two running maxima and four running sums (in dot) break the
 /// dependency chains.
 inline double amax(const double* v, int n) {
+  if (n < 8) {
+    double m = 0;
+    for (int i = 0; i < n; ++i) m = std::max(m, std::abs(v[i]));
+    return m;
+  }
   double m0 = 0, m1 = 0;
   int i = 0;
   for (; i + 2 <= n; i += 2) {
