@@ -7,8 +7,9 @@
 namespace grasplmi::solver::detail {
 
 namespace {
-// A variable in more blocks than this is global (a margin, a shared bound).
-constexpr int kGlobalBlocks = 32;
+// A variable in more blocks than this is global (a margin, a shared bound;
+// a contact's forces are in 3-5 blocks).
+constexpr int kGlobalBlocks = 8;
 // At most this many global variables (they are eliminated densely).
 constexpr int kMaxGlobals = 16;
 // Proximal term on the diagonal, relative to its largest entry: keeps
@@ -105,7 +106,12 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
   std::vector<int> count(p, 0);
   for (int v : vars) ++count[v];
   std::vector<char> global(p);
-  for (int v = 0; v < p; ++v) global[v] = count[v] > kGlobalBlocks || count[v] == 0;
+  int shared = 0;
+  for (int v = 0; v < p; ++v) {
+    global[v] = count[v] > kGlobalBlocks || count[v] == 0;
+    shared += global[v];
+  }
+  if (shared > kMaxGlobals) return false;  // (not a grouped structure)
   // Groups: the variables that blocks tie together (globals aside). While a
   // group is too large, its variable in the most blocks (a shared bound, a
   // small grasp's margin) goes global, up to kMaxGlobals of them.
