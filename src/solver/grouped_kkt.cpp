@@ -22,20 +22,7 @@ template <int N>
 struct Group {
   int n;
   int size() const { return N > 0 ? N : n; }
-  /// x = (L L')^-1 x.
-  void cholesky_solve(const double* L, double* x) const {
-    const int m = size();
-    for (int i = 0; i < m; ++i) {
-      double v = x[i];
-      for (int k = 0; k < i; ++k) v -= L[k * m + i] * x[k];
-      x[i] = v / L[i * m + i];
-    }
-    for (int i = m - 1; i >= 0; --i) {
-      double v = x[i];
-      for (int k = i + 1; k < m; ++k) v -= L[i * m + k] * x[k];
-      x[i] = v / L[i * m + i];
-    }
-  }
+  void cholesky_solve(const double* L, double* x) const { detail::cholesky_solve<N>(L, n, x); }
   double dot(const double* a, const double* b) const {
     double s = 0;
     for (int i = 0; i < size(); ++i) s += a[i] * b[i];

@@ -172,7 +172,7 @@ struct RhsKernel {
 };
 template <int P>
 struct SolveKernel {
-  static void run(const double* L, double* x) { cholesky_solve(L, P, x); }  // (P fixed: the loops unroll)
+  static void run(const double* L, double* x) { cholesky_solve<P>(L, P, x); }
 };
 template <int P>
 struct GramKernel {

@@ -61,8 +61,11 @@ inline bool cholesky(double* a, int n) {
   }
   return true;
 }
-/// x = (L L')^-1 x with the factor of cholesky().
+/// x = (L L')^-1 x with the factor of cholesky(); N > 0 fixes n = N at
+/// compile time (the loops unroll).
+template <int N = 0>
 inline void cholesky_solve(const double* L, int n, double* x) {
+  if (N > 0) n = N;
   for (int i = 0; i < n; ++i) {
     double v = x[i];
     for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
