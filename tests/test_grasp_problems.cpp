@@ -425,3 +425,43 @@ TEST(GraspProblems, PrimalDualLinearSolversAgree) {
   }
   EXPECT_GE(optimal, 16);
 }
+
+TEST(GraspProblems, DenseZFormTakesTheDenseBackEnd) {
+  // The paper's form x = G# F + V z of a 12-contact grasp: 30 variables in
+  // every block. The automatic choice is the dense back end (wide kernels),
+  // and it agrees with the block elimination and the barrier method.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> U(0, 1);
+  GraspProblem p;
+  for (int i = 0; i < 12; ++i) {
+    Contact c;
+    c.model = ContactModel::point_friction;
+    const SpherePoint s = sphere_contact(1.0, 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
+    c.position = s.position;
+    c.frame = s.frame;
+    c.mu = 0.5;
+    p.contacts.push_back(c);
+  }
+  p.wrench << 0, 0, 0.3, 0, 0, 0;
+  p.force_bounds = ForceBounds{VecX::Constant(36, -10), VecX::Constant(36, 10)};
+  p.internal_basis = analyze_grasp_map(grasp_map(p.contacts)).null_space;
+  for (auto t : {ObjectiveType::min_normal, ObjectiveType::min_max_force}) {
+    SCOPED_TRACE(std::string(to_string(t)));
+    const ConicForm form = conic_form(p, Analysis::optimize, Objective{t, std::vector<double>(12, 1.0)});
+    EXPECT_EQ(form.problem.num_variables, 30 + (t == ObjectiveType::min_max_force ? 1 : 0));
+    solver::Settings s;
+    const auto dense = solver::solve(form.problem, s);
+    s.linear_solver = solver::LinearSolver::block_elimination;
+    const auto eliminated = solver::solve(form.problem, s);
+    s.method = solver::Method::barrier;
+    const auto barrier = solver::solve(form.problem, s);
+    EXPECT_EQ(dense.info.linear_solver, solver::LinearSolver::dense);
+    ASSERT_EQ(dense.info.status, solver::Status::optimal);
+    ASSERT_EQ(eliminated.info.status, solver::Status::optimal);
+    ASSERT_EQ(barrier.info.status, solver::Status::optimal);
+    const double scale = 1 + std::abs(barrier.info.primal_objective);
+    EXPECT_NEAR(dense.info.primal_objective, eliminated.info.primal_objective, 1e-7 * scale);
+    EXPECT_NEAR(dense.info.primal_objective, barrier.info.primal_objective, 1e-7 * scale);
+    expect_admissible(p, form.force(dense.y), 1e-6);
+  }
+}

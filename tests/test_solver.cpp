@@ -506,12 +506,7 @@ TEST(Solver, PrimalDualAndBarrierAgree) {
       EXPECT_NEAR(c.info.primal_objective, b.info.primal_objective, 1e-8 * scale);
       EXPECT_LE(c.info.gap, 1e-9 * scale);
       ++linear_solvers_run[static_cast<int>(c.info.linear_solver)];
-      // The asked-for one runs unless the structure rules it out.
-      if (ls != LinearSolver::dense || p <= 6) {
-        EXPECT_EQ(c.info.linear_solver, ls);
-      } else {
-        EXPECT_EQ(c.info.linear_solver, LinearSolver::grouped);
-      }
+      EXPECT_EQ(c.info.linear_solver, ls);  // (these structures allow each)
     }
   }
   EXPECT_LT(2 * pd_iterations, barrier_iterations);

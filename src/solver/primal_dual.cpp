@@ -17,8 +17,11 @@ constexpr double kStepFraction = 0.99;
 // A run stopped short still counts as solved when every measure is within
 // this (reduced accuracy); its true gap is reported.
 constexpr double kAccuracyLimit = 1e-6;
-// Problems of at most this many variables use the dense back end.
+// Problems of at most this many variables use the dense back end (its
+// kernels compiled for each width); so do dense problems of at most
+// kDenseMax that the grouped elimination does not take.
 constexpr int kDenseVariables = 6;
+constexpr int kDenseMax = 256;
 // Larger ones use the grouped elimination where no group of variables tied
 // together by blocks is larger than this (the Engine's otherwise).
 constexpr int kGroupVariables = 16;
@@ -37,6 +40,7 @@ double inf_norm(const VecX& v) { return amax(v.data(), static_cast<int>(v.size()
 // The dense back end's kernels, for a tall n x P column-major U of P <= 6
 // columns, with P fixed at compile time (dense_kernel picks the instance):
 // each is one pass down the rows, its P (or P(P+1)/2) sums in registers.
+// Wider ones (P = 0) follow dense_kernel.
 
 /// o = U x, or o = -(U x + z) where z is given.
 template <int P>
@@ -101,9 +105,29 @@ void residual_p(const double* __restrict U, int n, const double* x, const double
 }
 template <int P>
 struct ResidualKernel {
-  static void run(const double* U, int n, const double* x, const double* s, const double* z, const double* h,
+  static void run(int, const double* U, int n, const double* x, const double* s, const double* z, const double* h,
                   double tau, double* ux, double* r3, double* utz, ResidualSums* sums) {
     residual_p<P>(U, n, x, s, z, h, tau, ux, r3, utz, sums);
+  }
+};
+void columns_map(const double* U, int n, int p, const double* x, double* o, const double* z);
+void columns_map_transpose(const double* U, int n, int p, const double* v, double* o);
+template <>
+struct ResidualKernel<0> {
+  static void run(int p, const double* U, int n, const double* x, const double* s, const double* z, const double* h,
+                  double tau, double* ux, double* r3, double* utz, ResidualSums* sums) {
+    columns_map(U, n, p, x, ux, nullptr);
+    columns_map_transpose(U, n, p, z, utz);
+    ResidualSums m;
+    for (int i = 0; i < n; ++i) {
+      r3[i] = s[i] - ux[i] - tau * h[i];
+      m.hz += h[i] * z[i];
+      m.sz += s[i] * z[i];
+      m.nr3 = std::max(m.nr3, std::abs(r3[i]));
+      m.nux = std::max(m.nux, std::abs(ux[i]));
+      m.ns = std::max(m.ns, std::abs(s[i]));
+    }
+    *sums = m;
   }
 };
 
@@ -139,48 +163,107 @@ void gram_p(const double* __restrict U, int n, double* __restrict M, const doubl
 template <template <int> class K, typename... Args>
 void dense_kernel(int p, Args... args) {
   switch (p) {
-    case 1: return K<1>::run(args...);
-    case 2: return K<2>::run(args...);
-    case 3: return K<3>::run(args...);
-    case 4: return K<4>::run(args...);
-    case 5: return K<5>::run(args...);
-    case 6: return K<6>::run(args...);
-    default: return;
+    case 1: return K<1>::run(p, args...);
+    case 2: return K<2>::run(p, args...);
+    case 3: return K<3>::run(p, args...);
+    case 4: return K<4>::run(p, args...);
+    case 5: return K<5>::run(p, args...);
+    case 6: return K<6>::run(p, args...);
+    default: return K<0>::run(p, args...);
   }
 }
+
+// The same for p columns known at run time (P = 0: wide dense problems such
+// as large grasps in the paper's z-form): axpys down the columns for U x,
+// a dot product a column for U'v.
+void columns_map(const double* U, int n, int p, const double* x, double* o, const double* z) {
+  for (int i = 0; i < n; ++i) o[i] = z ? -z[i] : 0.0;
+  const double sign = z ? -1.0 : 1.0;
+  for (int c = 0; c < p; ++c) {
+    const double xc = sign * x[c];
+    const double* uc = U + static_cast<Eigen::Index>(c) * n;
+    for (int i = 0; i < n; ++i) o[i] += xc * uc[i];
+  }
+}
+void columns_map_transpose(const double* U, int n, int p, const double* v, double* o) {
+  for (int c = 0; c < p; ++c) o[c] = dot(U + static_cast<Eigen::Index>(c) * n, v, n);
+}
+
 template <int P>
 struct MapKernel {
-  static void run(const double* U, int n, const double* x, double* o, const double* z) {
+  static void run(int, const double* U, int n, const double* x, double* o, const double* z) {
     dense_map_p<P>(U, n, x, o, z);
+  }
+};
+template <>
+struct MapKernel<0> {
+  static void run(int p, const double* U, int n, const double* x, double* o, const double* z) {
+    columns_map(U, n, p, x, o, z);
   }
 };
 template <int P>
 struct MapTransposeKernel {
-  static void run(const double* U, int n, const double* v, double* o) { dense_map_transpose_p<P>(U, n, v, o); }
+  static void run(int p, const double* U, int n, const double* v, double* o) {
+    if (P == 0) return columns_map_transpose(U, n, p, v, o);
+    dense_map_transpose_p<P>(U, n, v, o);
+  }
 };
 template <int P>
 struct StepKernel {
-  static void run(const double* U, int n, const double* x, double* o, const double* z, double* t) {
+  static void run(int, const double* U, int n, const double* x, double* o, const double* z, double* t) {
     dense_step_p<P>(U, n, x, o, z, t);
+  }
+};
+template <>
+struct StepKernel<0> {
+  static void run(int p, const double* U, int n, const double* x, double* o, const double* z, double* t) {
+    if (z) {
+      columns_map(U, n, p, x, o, z);
+    } else {
+      for (int c = 0; c < p; ++c) {
+        const double xc = x[c];
+        const double* uc = U + static_cast<Eigen::Index>(c) * n;
+        for (int i = 0; i < n; ++i) o[i] -= xc * uc[i];
+      }
+    }
+    columns_map_transpose(U, n, p, o, t);
   }
 };
 template <int P>
 struct RhsKernel {
-  static void run(const double* U, int n, double keep, const double* r3t, const double* xi, double* rz, double* t) {
+  static void run(int, const double* U, int n, double keep, const double* r3t, const double* xi, double* rz,
+                  double* t) {
     rhs_p<P>(U, n, keep, r3t, xi, rz, t);
+  }
+};
+template <>
+struct RhsKernel<0> {
+  static void run(int p, const double* U, int n, double keep, const double* r3t, const double* xi, double* rz,
+                  double* t) {
+    for (int i = 0; i < n; ++i) rz[i] = -keep * r3t[i] - xi[i];
+    columns_map_transpose(U, n, p, rz, t);
   }
 };
 template <int P>
 struct SolveKernel {
-  static void run(const double* L, double* x) { cholesky_solve<P>(L, P, x); }
+  static void run(int p, const double* L, double* x) { cholesky_solve<P>(L, p, x); }
 };
 template <int P>
 struct GramKernel {
-  static void run(const double* U, int n, double* M, const double* v, double* u) { gram_p<P>(U, n, M, v, u); }
+  static void run(int, const double* U, int n, double* M, const double* v, double* u) { gram_p<P>(U, n, M, v, u); }
+};
+template <>
+struct GramKernel<0> {
+  static void run(int p, const double* U, int n, double* M, const double* v, double* u) {
+    for (int c = 0; c < p; ++c) {
+      const double* uc = U + static_cast<Eigen::Index>(c) * n;
+      for (int r = c; r < p; ++r) M[c * p + r] = M[r * p + c] = dot(U + static_cast<Eigen::Index>(r) * n, uc, n);
+    }
+    columns_map_transpose(U, n, p, v, u);
+  }
 };
 
-/// out = U x (or -(U x + z)) and out = U'v for the dense back end (p <= 6
-/// columns).
+/// out = U x (or -(U x + z)) and out = U'v for the dense back end.
 void dense_map(const MatX& U, const VecX& x, VecX& out, const VecX* z = nullptr) {
   const int n = static_cast<int>(U.rows()), p = static_cast<int>(U.cols());
   if (p == 0) {
@@ -226,7 +309,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
   inv_s_.setOnes(n1_);
   inv_z_.setOnes(n1_);
   using LS = LinearSolver;
-  dense_ = p_ <= kDenseVariables && (linear_solver == LS::automatic || linear_solver == LS::dense);
+  dense_ = (linear_solver == LS::dense && p_ <= kDenseMax) || (linear_solver == LS::automatic && p_ <= kDenseVariables);
   spans_.clear();
   span_vars_.clear();
   grouped_ = false;
@@ -268,6 +351,13 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     grouped_ = linear_solver != LS::block_elimination &&
                grouped_kkt_.setup(p_, me_, span_vars_, offsets, kGroupVariables);
     kblock_.setZero(widest * widest);
+    // Not grouped, but dense (blocks that touch most variables, as the
+    // paper's z-form of a large grasp): the dense back end.
+    if (!grouped_ && linear_solver == LS::automatic && p_ <= kDenseMax && static_cast<double>(len) >= 0.25 * n_ * p_) {
+      dense_ = true;
+      spans_.clear();
+      singles_ = 0;
+    }
   }
   if (dense_) {
     Ud_.setZero(n_, p_);

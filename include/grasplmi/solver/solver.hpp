@@ -77,9 +77,11 @@ std::string_view to_string(Method method);
 /// `Info::linear_solver` says which ran.
 enum class LinearSolver {
   /// dense for at most 6 variables, else grouped where the variables fall
-  /// into groups of at most 16 (a grasp's contacts), else block elimination
+  /// into groups of at most 16 (a grasp's contacts), else dense for dense
+  /// problems of at most 256 variables (blocks that touch most of them, as a
+  /// large grasp's z-form), else block elimination
   automatic,
-  /// one dense Cholesky factor (at most 6 variables)
+  /// one dense Cholesky factor (at most 256 variables)
   dense,
   /// each group of variables that blocks tie together eliminated onto the
   /// shared (global) variables and the equality rows (groups of at most 16)
