@@ -12,11 +12,15 @@
 // factors one reduced KKT system, in scaled variables (U~ = W^-T U, so that
 // (W'W)^-1 is never formed), and solves it three times.
 //
-// Two back ends for that system: a dense one for problems of few variables
-// (the paper's example has 2), and the Engine's block elimination, whose cost
-// is linear in the number of blocks, for the rest. The scalar blocks, most
-// of a grasp's, come first in the concatenated vectors and are handled as
-// one array. Private to the solver.
+// Three back ends for that system (Settings::linear_solver): a dense one for
+// few variables (the paper's example has 2; kernels compiled for each width
+// up to 6) and for wide dense problems; the grouped elimination
+// (grouped_kkt.hpp) where variables fall into small groups, as a grasp's
+// contacts; and the Engine's block elimination for any structure. The last
+// two cost time linear in the number of blocks. The scalar blocks, most of a
+// grasp's, come first in the concatenated vectors and are handled as one
+// array; second-order cones run in the kernels of soc.hpp. Private to the
+// solver.
 
 #include <functional>
 
