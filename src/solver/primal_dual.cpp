@@ -112,22 +112,27 @@ struct ResidualKernel {
 };
 void columns_map(const double* U, int n, int p, const double* x, double* o, const double* z);
 void columns_map_transpose(const double* U, int n, int p, const double* v, double* o);
+/// r3 = s - ux - tau h (ux = U x given) and the same sums and maxima.
+ResidualSums residual_rows(int n, const double* s, const double* ux, const double* z, const double* h, double tau,
+                           double* r3) {
+  ResidualSums m;
+  for (int i = 0; i < n; ++i) {
+    r3[i] = s[i] - ux[i] - tau * h[i];
+    m.hz += h[i] * z[i];
+    m.sz += s[i] * z[i];
+    m.nr3 = std::max(m.nr3, std::abs(r3[i]));
+    m.nux = std::max(m.nux, std::abs(ux[i]));
+    m.ns = std::max(m.ns, std::abs(s[i]));
+  }
+  return m;
+}
 template <>
 struct ResidualKernel<0> {
   static void run(int p, const double* U, int n, const double* x, const double* s, const double* z, const double* h,
                   double tau, double* ux, double* r3, double* utz, ResidualSums* sums) {
     columns_map(U, n, p, x, ux, nullptr);
     columns_map_transpose(U, n, p, z, utz);
-    ResidualSums m;
-    for (int i = 0; i < n; ++i) {
-      r3[i] = s[i] - ux[i] - tau * h[i];
-      m.hz += h[i] * z[i];
-      m.sz += s[i] * z[i];
-      m.nr3 = std::max(m.nr3, std::abs(r3[i]));
-      m.nux = std::max(m.nux, std::abs(ux[i]));
-      m.ns = std::max(m.ns, std::abs(s[i]));
-    }
-    *sums = m;
+    *sums = residual_rows(n, s, ux, z, h, tau, r3);
   }
 };
 
@@ -692,16 +697,7 @@ void PrimalDual::residuals(Engine& E) {
   } else {
     map_transpose(z_, utz_);
     map(x_, ux_);
-    const double *s = s_.data(), *ux = ux_.data(), *h = h_.data(), *z = z_.data();
-    double* r3 = r3_.data();
-    for (int i = 0; i < n_; ++i) {
-      r3[i] = s[i] - ux[i] - tau_ * h[i];
-      m.hz += h[i] * z[i];
-      m.sz += s[i] * z[i];
-      m.nr3 = std::max(m.nr3, std::abs(r3[i]));
-      m.nux = std::max(m.nux, std::abs(ux[i]));
-      m.ns = std::max(m.ns, std::abs(s[i]));
-    }
+    m = residual_rows(n_, s_.data(), ux_.data(), z_.data(), h_.data(), tau_, r3_.data());
   }
   for (int k = 0; k < p_; ++k) r1_[k] = tau_ * c[k] - utz_[k];
   if (me_ > 0) {
