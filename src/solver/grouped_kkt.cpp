@@ -49,19 +49,11 @@ struct Group {
   }
   /// dx[gv] = t - X u.
   void back(const double* X, const int* gv, const double* t, const double* u, double* dx, int nc) const {
-    double v[N > 0 ? N : 1];
-    double* o = N > 0 ? v : dx;  // (N = 0: straight into dx, gathered below)
     for (int i = 0; i < size(); ++i) {
       double a = t[i];
       for (int c = 0; c < nc; ++c) a -= X[c * size() + i] * u[c];
-      if (N > 0) {
-        o[i] = a;
-      } else {
-        dx[gv[i]] = a;
-      }
+      dx[gv[i]] = a;
     }
-    if (N > 0)
-      for (int i = 0; i < size(); ++i) dx[gv[i]] = o[i];
   }
 };
 

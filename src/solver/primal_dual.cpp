@@ -54,11 +54,23 @@ void dense_map_p(const double* __restrict U, int n, const double* x, double* __r
     o[i] = z ? -(v + z[i]) : v;
   }
 }
-/// o = U'v: a dot product down each contiguous column.
-template <int P>
-void dense_map_transpose_p(const double* U, int n, const double* v, double* o) {
-  for (int c = 0; c < P; ++c) o[c] = dot(U + c * n, v, n);
+/// o = U x, or o = -(U x + z) where z is given, for p columns known at run
+/// time (wide dense problems such as large grasps in the paper's z-form):
+/// axpys down the columns.
+void columns_map(const double* U, int n, int p, const double* x, double* o, const double* z) {
+  for (int i = 0; i < n; ++i) o[i] = z ? -z[i] : 0.0;
+  const double sign = z ? -1.0 : 1.0;
+  for (int c = 0; c < p; ++c) {
+    const double xc = sign * x[c];
+    const double* uc = U + static_cast<Eigen::Index>(c) * n;
+    for (int i = 0; i < n; ++i) o[i] += xc * uc[i];
+  }
 }
+/// o = U'v: a dot product down each contiguous column.
+void columns_map_transpose(const double* U, int n, int p, const double* v, double* o) {
+  for (int c = 0; c < p; ++c) o[c] = dot(U + static_cast<Eigen::Index>(c) * n, v, n);
+}
+
 /// o = -(U x + z) (z given) or o -= U x (z null), and with it t = U'o, in one
 /// pass.
 template <int P>
@@ -110,8 +122,6 @@ struct ResidualKernel {
     residual_p<P>(U, n, x, s, z, h, tau, ux, r3, utz, sums);
   }
 };
-void columns_map(const double* U, int n, int p, const double* x, double* o, const double* z);
-void columns_map_transpose(const double* U, int n, int p, const double* v, double* o);
 /// r3 = s - ux - tau h (ux = U x given) and the same sums and maxima.
 ResidualSums residual_rows(int n, const double* s, const double* ux, const double* z, const double* h, double tau,
                            double* r3) {
@@ -164,7 +174,7 @@ void gram_p(const double* __restrict U, int n, double* __restrict M, const doubl
   }
 }
 
-/// Calls K<P>::run(args...) for the runtime column count p in 1..6.
+/// Calls K<P>::run(p, args...) with P = p for 1..6, P = 0 otherwise.
 template <template <int> class K, typename... Args>
 void dense_kernel(int p, Args... args) {
   switch (p) {
@@ -176,22 +186,6 @@ void dense_kernel(int p, Args... args) {
     case 6: return K<6>::run(p, args...);
     default: return K<0>::run(p, args...);
   }
-}
-
-// The same for p columns known at run time (P = 0: wide dense problems such
-// as large grasps in the paper's z-form): axpys down the columns for U x,
-// a dot product a column for U'v.
-void columns_map(const double* U, int n, int p, const double* x, double* o, const double* z) {
-  for (int i = 0; i < n; ++i) o[i] = z ? -z[i] : 0.0;
-  const double sign = z ? -1.0 : 1.0;
-  for (int c = 0; c < p; ++c) {
-    const double xc = sign * x[c];
-    const double* uc = U + static_cast<Eigen::Index>(c) * n;
-    for (int i = 0; i < n; ++i) o[i] += xc * uc[i];
-  }
-}
-void columns_map_transpose(const double* U, int n, int p, const double* v, double* o) {
-  for (int c = 0; c < p; ++c) o[c] = dot(U + static_cast<Eigen::Index>(c) * n, v, n);
 }
 
 template <int P>
@@ -209,8 +203,7 @@ struct MapKernel<0> {
 template <int P>
 struct MapTransposeKernel {
   static void run(int p, const double* U, int n, const double* v, double* o) {
-    if (P == 0) return columns_map_transpose(U, n, p, v, o);
-    dense_map_transpose_p<P>(U, n, v, o);
+    columns_map_transpose(U, n, P > 0 ? P : p, v, o);
   }
 };
 template <int P>
@@ -270,13 +263,8 @@ struct GramKernel<0> {
 
 /// out = U x (or -(U x + z)) and out = U'v for the dense back end.
 void dense_map(const MatX& U, const VecX& x, VecX& out, const VecX* z = nullptr) {
-  const int n = static_cast<int>(U.rows()), p = static_cast<int>(U.cols());
-  if (p == 0) {
-    out.setZero();
-    if (z) out = -*z;
-    return;
-  }
-  dense_kernel<MapKernel>(p, U.data(), n, x.data(), out.data(), z ? z->data() : nullptr);
+  dense_kernel<MapKernel>(static_cast<int>(U.cols()), U.data(), static_cast<int>(U.rows()), x.data(), out.data(),
+                          z ? z->data() : nullptr);
 }
 void dense_map_transpose(const MatX& U, const VecX& v, VecX& out) {
   dense_kernel<MapTransposeKernel>(static_cast<int>(U.cols()), U.data(), static_cast<int>(U.rows()), v.data(),
@@ -516,7 +504,7 @@ void PrimalDual::scaled_map(const VecX& x, VecX& out, const VecX* z) const {
 }
 
 void PrimalDual::scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t) const {
-  if (dense_ && p_ > 0) {
+  if (dense_) {
     dense_kernel<StepKernel>(p_, static_cast<const double*>(Utd_.data()), n_, x.data(), o.data(),
                              z ? z->data() : nullptr, t.data());
     return;
@@ -690,7 +678,7 @@ void PrimalDual::residuals(Engine& E) {
   // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
   const double* c = E.c().data();
   ResidualSums m;
-  if (dense_ && p_ > 0) {
+  if (dense_) {
     dense_kernel<ResidualKernel>(p_, static_cast<const double*>(Ud_.data()), n_, static_cast<const double*>(x_.data()),
                                  static_cast<const double*>(s_.data()), static_cast<const double*>(z_.data()),
                                  static_cast<const double*>(h_.data()), tau_, ux_.data(), r3_.data(), utz_.data(), &m);
@@ -836,7 +824,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   } else {
     for (int i = 0; i < n_; ++i) xi[i] = -lam[i];
   }
-  const bool fused = dense_ && p_ > 0;  // rz with its projection U~'rz
+  const bool fused = dense_;  // rz with its projection U~'rz
   if (fused) {
     dense_kernel<RhsKernel>(p_, static_cast<const double*>(Utd_.data()), n_, keep, r3t,
                             static_cast<const double*>(xi), rz, urz_.data());
