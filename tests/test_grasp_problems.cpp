@@ -237,8 +237,12 @@ TEST(GraspProblems, SocpAndSdpFormsAgreeOnEveryObjective) {
         ASSERT_EQ(sdp.info.status, solver::Status::optimal) << to_string(t);
         EXPECT_NEAR(soc.info.primal_objective, sdp.info.primal_objective, 1e-7 * (1 + std::abs(soc.info.primal_objective)))
             << to_string(t) << (x_space ? " x-space" : " z-space");
-        // Each dual bound is a true bound on the other form's optimum.
-        EXPECT_LE(soc.info.primal_objective - soc.info.gap, sdp.info.primal_objective + 1e-9);
+        // Each dual bound is a true bound on the other form's optimum, to
+        // the default accuracy (1e-9 relative: the other's primal point may
+        // be that far outside its cones).
+        EXPECT_LE(soc.info.primal_objective - soc.info.gap,
+                  sdp.info.primal_objective + 1e-9 * (1 + std::abs(sdp.info.primal_objective)))
+            << to_string(t) << (x_space ? " x-space" : " z-space");
         if (!x_space && !form.margin_only &&
             (t == ObjectiveType::min_normal || t == ObjectiveType::min_max_force)) {
           const auto ref = csdp_reference::solve(form.problem);

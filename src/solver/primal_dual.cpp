@@ -34,6 +34,11 @@ constexpr double kProximal = 1e-13;
 // each pass gains a few digits).
 constexpr double kRefineTolerance = 1e-12;
 constexpr int kRefineMax = 8;
+// The start's smallest margin in each of s and z, relative to its largest
+// entry. 0.04-0.07 took the fewest iterations on random grasps (min_normal,
+// min_max_force, max_margin) and on the paper's example; 0.08 and 0.02 cost
+// more on either.
+constexpr double kStartMargin = 0.05;
 
 double inf_norm(const VecX& v) { return amax(v.data(), static_cast<int>(v.size())); }
 
@@ -71,12 +76,12 @@ void columns_map_transpose(const double* U, int n, int p, const double* v, doubl
   for (int c = 0; c < p; ++c) o[c] = dot(U + static_cast<Eigen::Index>(c) * n, v, n);
 }
 
-/// o = -(U x + z) (z given) or o -= U x (z null), and with it t = U'o, in one
-/// pass.
+/// o = -(U x + z) (z given) or o -= U x (z null), and with it t = U'o and
+/// hv'o, in one pass.
 template <int P>
 void dense_step_p(const double* __restrict U, int n, const double* x, double* __restrict o,
-                  const double* __restrict z, double* t) {
-  double xc[P], acc[P] = {};
+                  const double* __restrict z, double* t, const double* __restrict hv, double* hdot) {
+  double xc[P], acc[P] = {}, ah = 0;
   for (int c = 0; c < P; ++c) xc[c] = x[c];
   for (int i = 0; i < n; ++i) {
     double v = U[i] * xc[0];
@@ -84,8 +89,10 @@ void dense_step_p(const double* __restrict U, int n, const double* x, double* __
     const double oi = z ? -(v + z[i]) : o[i] - v;
     o[i] = oi;
     for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * oi;
+    ah += hv[i] * oi;
   }
   for (int c = 0; c < P; ++c) t[c] = acc[c];
+  *hdot = ah;
 }
 /// The residual pass of the dense back end: ux = U x, r3 = s - ux - tau h,
 /// utz = U'z, and the sums and maxima the measures need, in one pass.
@@ -146,28 +153,49 @@ struct ResidualKernel<0> {
   }
 };
 
-/// rz = -keep r3~ - xi and t = U'rz, in one pass.
-template <int P>
-void rhs_p(const double* __restrict U, int n, double keep, const double* __restrict r3t,
-           const double* __restrict xi, double* __restrict rz, double* t) {
-  double acc[P] = {};
+/// The right side rz = -keep r3~ + sign xi, its largest entry and t = U'rz,
+/// in one pass.
+void rhs_rows(int n, double keep, const double* __restrict r3t, double sign, const double* __restrict xi,
+              double* __restrict rz, double* norm) {
+  double m = 0;
   for (int i = 0; i < n; ++i) {
-    const double v = -keep * r3t[i] - xi[i];
+    rz[i] = -keep * r3t[i] + sign * xi[i];
+    m = std::max(m, std::abs(rz[i]));
+  }
+  *norm = m;
+}
+template <int P>
+void rhs_p(const double* __restrict U, int n, double keep, const double* __restrict r3t, double sign,
+           const double* __restrict xi, double* __restrict rz, double* t, double* norm) {
+  double acc[P] = {}, m = 0;
+  for (int i = 0; i < n; ++i) {
+    const double v = -keep * r3t[i] + sign * xi[i];
     rz[i] = v;
+    m = std::max(m, std::abs(v));
     for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * v;
   }
   for (int c = 0; c < P; ++c) t[c] = acc[c];
+  *norm = m;
 }
-/// M = U'U (both triangles; M is P x P column-major) and u = U'v, in one pass.
+/// The scaled coefficients of the first n1 rows (scalars: U~ = w U, into Ut;
+/// the rest of Ut is given), M = U~'U~ (both triangles; M is P x P
+/// column-major) and u = U~'v, in one pass.
 template <int P>
-void gram_p(const double* __restrict U, int n, double* __restrict M, const double* __restrict v,
-            double* __restrict u) {
+void gram_p(const double* __restrict U, const double* __restrict w, int n1, double* __restrict Ut, int n,
+            double* __restrict M, const double* __restrict v, double* __restrict u) {
   double g[P * P] = {}, a[P] = {};
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < P; ++c) {
-      for (int r = c; r < P; ++r) g[c * P + r] += U[r * n + i] * U[c * n + i];
-      a[c] += U[c * n + i] * v[i];
+  for (int i = 0; i < n; ++i) {
+    double ui[P];
+    if (i < n1) {
+      for (int c = 0; c < P; ++c) Ut[c * n + i] = ui[c] = U[c * n + i] * w[i];
+    } else {
+      for (int c = 0; c < P; ++c) ui[c] = Ut[c * n + i];
     }
+    for (int c = 0; c < P; ++c) {
+      for (int r = c; r < P; ++r) g[c * P + r] += ui[r] * ui[c];
+      a[c] += ui[c] * v[i];
+    }
+  }
   for (int c = 0; c < P; ++c) {
     for (int r = c; r < P; ++r) M[c * P + r] = M[r * P + c] = g[c * P + r];
     u[c] = a[c];
@@ -208,13 +236,15 @@ struct MapTransposeKernel {
 };
 template <int P>
 struct StepKernel {
-  static void run(int, const double* U, int n, const double* x, double* o, const double* z, double* t) {
-    dense_step_p<P>(U, n, x, o, z, t);
+  static void run(int, const double* U, int n, const double* x, double* o, const double* z, double* t,
+                  const double* hv, double* hdot) {
+    dense_step_p<P>(U, n, x, o, z, t, hv, hdot);
   }
 };
 template <>
 struct StepKernel<0> {
-  static void run(int p, const double* U, int n, const double* x, double* o, const double* z, double* t) {
+  static void run(int p, const double* U, int n, const double* x, double* o, const double* z, double* t,
+                  const double* hv, double* hdot) {
     if (z) {
       columns_map(U, n, p, x, o, z);
     } else {
@@ -225,20 +255,21 @@ struct StepKernel<0> {
       }
     }
     columns_map_transpose(U, n, p, o, t);
+    *hdot = dot(hv, o, n);
   }
 };
 template <int P>
 struct RhsKernel {
-  static void run(int, const double* U, int n, double keep, const double* r3t, const double* xi, double* rz,
-                  double* t) {
-    rhs_p<P>(U, n, keep, r3t, xi, rz, t);
+  static void run(int, const double* U, int n, double keep, const double* r3t, double sign, const double* xi,
+                  double* rz, double* t, double* norm) {
+    rhs_p<P>(U, n, keep, r3t, sign, xi, rz, t, norm);
   }
 };
 template <>
 struct RhsKernel<0> {
-  static void run(int p, const double* U, int n, double keep, const double* r3t, const double* xi, double* rz,
-                  double* t) {
-    for (int i = 0; i < n; ++i) rz[i] = -keep * r3t[i] - xi[i];
+  static void run(int p, const double* U, int n, double keep, const double* r3t, double sign, const double* xi,
+                  double* rz, double* t, double* norm) {
+    rhs_rows(n, keep, r3t, sign, xi, rz, norm);
     columns_map_transpose(U, n, p, rz, t);
   }
 };
@@ -248,11 +279,19 @@ struct SolveKernel {
 };
 template <int P>
 struct GramKernel {
-  static void run(int, const double* U, int n, double* M, const double* v, double* u) { gram_p<P>(U, n, M, v, u); }
+  static void run(int, const double* Ud, const double* w, int n1, double* U, int n, double* M, const double* v,
+                  double* u) {
+    gram_p<P>(Ud, w, n1, U, n, M, v, u);
+  }
 };
 template <>
 struct GramKernel<0> {
-  static void run(int p, const double* U, int n, double* M, const double* v, double* u) {
+  static void run(int p, const double* Ud, const double* w, int n1, double* U, int n, double* M, const double* v,
+                  double* u) {
+    for (int c = 0; c < p; ++c) {
+      const Eigen::Index o = static_cast<Eigen::Index>(c) * n;
+      for (int i = 0; i < n1; ++i) U[o + i] = Ud[o + i] * w[i];
+    }
     for (int c = 0; c < p; ++c) {
       const double* uc = U + static_cast<Eigen::Index>(c) * n;
       for (int r = c; r < p; ++r) M[c * p + r] = M[r * p + c] = dot(U + static_cast<Eigen::Index>(r) * n, uc, n);
@@ -403,25 +442,28 @@ void PrimalDual::mul_w_inv(Engine& E, const double* v, double* out, bool transpo
 }
 
 void PrimalDual::into_cone(Engine& E, double* v) {
-  // Blocks not well inside their cone are shifted along e to a margin of
-  // the size of v (the data's scale, not 1).
+  // One shift along e for every block, as ECOS and Clarabel do, to a
+  // smallest margin of kStartMargin times v's largest entry (the data's
+  // scale, not 1). Lifting only the blocks that are short, each to that
+  // size, distorts the least-squares point: on random grasps it took 20%
+  // more iterations.
   double ref = amax(v, n_);
   if (!(ref > 0) || !std::isfinite(ref)) ref = 1.0;
-  const double low = 1e-2 * ref;
-  for (int i = 0; i < n1_; ++i)
-    if (v[i] < low) v[i] = ref;
+  double m = kInf;
+  for (int i = 0; i < n1_; ++i) m = std::min(m, v[i]);
+  for (const ConeBlock& cb : cones_)
+    m = std::min(m, cb.sdp ? E.block(cb.block).cone.margin(CMapV(v + cb.f, cb.d)) : soc::margin(v + cb.f, cb.d));
+  const double low = kStartMargin * ref;
+  if (m >= low) return;
+  const double shift = low - m;
+  for (int i = 0; i < n1_; ++i) v[i] += shift;
   for (const ConeBlock& cb : cones_) {
-    double* vj = v + cb.f;
     if (!cb.sdp) {
-      const double m = soc::margin(vj, cb.d);
-      if (m < low) vj[0] += ref - m;
+      v[cb.f] += shift;
       continue;
     }
-    Cone& cone = E.block(cb.block).cone;
-    const double m = cone.margin(CMapV(vj, cb.d));
-    if (m >= low) continue;
-    const int q = cone.size();
-    for (int i = 0; i < q; ++i) vj[i * q + i] += ref - m;
+    const int q = E.block(cb.block).cone.size();
+    for (int i = 0; i < q; ++i) v[cb.f + i * q + i] += shift;
   }
 }
 
@@ -503,10 +545,10 @@ void PrimalDual::scaled_map(const VecX& x, VecX& out, const VecX* z) const {
   }
 }
 
-void PrimalDual::scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t) const {
+void PrimalDual::scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t) {
   if (dense_) {
     dense_kernel<StepKernel>(p_, static_cast<const double*>(Utd_.data()), n_, x.data(), o.data(),
-                             z ? z->data() : nullptr, t.data());
+                             z ? z->data() : nullptr, t.data(), static_cast<const double*>(ht_.data()), &hdz_);
     return;
   }
   if (z) {
@@ -516,6 +558,7 @@ void PrimalDual::scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t) con
     o -= tmp_g_;
   }
   scaled_map_transpose(o, t);
+  hdz_ = dot(ht_.data(), o.data(), n_);
 }
 
 void PrimalDual::scaled_map_transpose(const VecX& v, VecX& out) const {
@@ -532,12 +575,24 @@ bool PrimalDual::factor(Engine& E, bool unit) {
   // square of W's (for a second-order cone with s and z on its boundary,
   // ~ 1/mu^2).
   if (dense_) {
+    // (The scalars' rows are scaled in the Gram matrix's pass.)
     if (unit) {
       Utd_ = Ud_;
     } else {
-      for (int c = 0; c < p_; ++c) mul_w_inv(E, Ud_.col(c).data(), Utd_.col(c).data(), true);
+      for (const ConeBlock& cb : cones_)
+        for (int c = 0; c < p_; ++c) {
+          const double* u = Ud_.col(c).data() + cb.f;
+          double* ut = Utd_.col(c).data() + cb.f;
+          if (cb.sdp) {
+            E.block(cb.block).cone.mul_w_inv_t(CMapV(u, cb.d), MapV(ut, cb.d));
+            continue;
+          }
+          soc::with_dim(cb.d, [&](auto D) {
+            soc::scale<decltype(D)::value>(wbar_.data() + cb.f, cb.d, 1.0 / cb.eta, -1.0, u, ut);
+          });
+        }
     }
-    return dense_factor(E);
+    return dense_factor(E, unit ? 0 : n1_);
   }
   // Sparse back end: U~_j span by span, then K_j = U~_j'U~_j (or the NT
   // Hessian, for blocks the Engine keeps wide) into the grouped elimination
@@ -576,10 +631,11 @@ bool PrimalDual::factor(Engine& E, bool unit) {
   return grouped_ ? grouped_kkt_.factor(E.A()) : E.factor(1.0, true);
 }
 
-bool PrimalDual::dense_factor(Engine& E) {
+bool PrimalDual::dense_factor(Engine& E, int scale_rows) {
   // (With U~'h~, the tau column's projection, in the same pass.)
-  dense_kernel<GramKernel>(p_, static_cast<const double*>(Utd_.data()), n_, Md_.data(),
-                           static_cast<const double*>(ht_.data()), uht_.data());
+  dense_kernel<GramKernel>(p_, static_cast<const double*>(Ud_.data()), static_cast<const double*>(winv_.data()),
+                           scale_rows, Utd_.data(), n_, Md_.data(), static_cast<const double*>(ht_.data()),
+                           uht_.data());
   // With equality rows: M + rho A'A (A has orthonormal rows) is positive
   // definite whenever the KKT matrix is nonsingular, and the Schur
   // complement of A then completes the solve.
@@ -609,7 +665,7 @@ bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx,
 }
 
 bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy,
-                           VecX& dzt, const VecX* projected) {
+                           VecX& dzt, const VecX* projected, double rz_norm) {
   // (Inputs must not be rv_, tmp_p_, tmp_n_ or e*_: they are its scratch.)
   // In scaled variables dz~ = W dz the system [0 A' -U'; A 0 0; -U 0 -W'W]
   // [dx; dy; dz] = [r1; r2; r3] reads dz~ = -(U~ dx + rz) with rz = W^-T r3,
@@ -626,7 +682,7 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
   for (int c = 0; c < p_; ++c) rv_[c] = r1[c] - t[c];
   if (!linear_solve(E, rv_, r2, dx, dy)) return false;
   scaled_step(dx, dzt, &rz, tmp_p_);  // dz~ and U~'dz~
-  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(rz);
+  const double size = inf_norm(r1) + inf_norm(r2) + (rz_norm >= 0 ? rz_norm : inf_norm(rz));
   double last = kInf;
   for (int pass = 0;; ++pass) {
     for (int c = 0; c < p_; ++c) e1_[c] = r1[c] + t[c];
@@ -731,6 +787,7 @@ bool PrimalDual::scale(Engine& E) {
     double *__restrict winv = winv_.data(), *__restrict lam = lam_.data(), *__restrict ht = ht_.data(),
                        *__restrict r3t = r3t_.data(), *__restrict inv_s = inv_s_.data(), *__restrict inv_z = inv_z_.data();
     bool interior = true;
+    double nh = 0;
     for (int i = 0; i < n1_; ++i) {
       interior = interior && s[i] > 0 && z[i] > 0;
       // 1/s and 1/z once: the two ratio tests and lambda \ of each
@@ -741,9 +798,11 @@ bool PrimalDual::scale(Engine& E) {
       winv[i] = wi;
       lam[i] = std::sqrt(s[i] * z[i]);
       ht[i] = h[i] * wi;
+      nh = std::max(nh, std::abs(ht[i]));
       r3t[i] = r3[i] * wi;
     }
     if (!interior) return false;
+    ht_norm_ = nh;
   }
   double *wbar = wbar_.data(), *lam = lam_.data();
   for (ConeBlock& cb : cones_) {
@@ -754,6 +813,7 @@ bool PrimalDual::scale(Engine& E) {
       lam_.segment(f, d) = cone.lambda();
       cone.mul_w_inv_t(h_.segment(f, d), ht_.segment(f, d));
       cone.mul_w_inv_t(r3_.segment(f, d), r3t_.segment(f, d));
+      ht_norm_ = std::max(ht_norm_, amax(ht_.data() + f, d));
       continue;
     }
     bool interior = true;
@@ -766,6 +826,7 @@ bool PrimalDual::scale(Engine& E) {
       soc::scale<k>(wbar + f, d, 1.0 / cb.eta, -1.0, r3_.data() + f, r3t_.data() + f);
     });
     if (!interior) return false;
+    ht_norm_ = std::max(ht_norm_, amax(ht_.data() + f, d));
   }
   return factor(E, false);
 }
@@ -777,9 +838,8 @@ bool PrimalDual::tau_column(Engine& E) {
   // it equals -(|W dz1|^2 + kappa / tau) in exact arithmetic, the form used
   // where rounding gives the other the wrong sign.
   for (int k = 0; k < p_; ++k) rx_[k] = -E.c()[k];
-  if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_, dense_ ? &uht_ : nullptr)) return false;
-  denom_ = dot(E.c().data(), x1_.data(), p_) + dot(E.b().data(), y1_.data(), me_) +
-           dot(ht_.data(), z1t_.data(), n_) - kappa_ / tau_;
+  if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_, dense_ ? &uht_ : nullptr, ht_norm_)) return false;
+  denom_ = dot(E.c().data(), x1_.data(), p_) + dot(E.b().data(), y1_.data(), me_) + hdz_ - kappa_ / tau_;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kappa_ / tau_);
   return std::isfinite(denom_) && denom_ < 0;
 }
@@ -821,15 +881,17 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
         soc::divide<k>(lam + f, d, dc + f, xi + f);
       });
     }
-  } else {
-    for (int i = 0; i < n_; ++i) xi[i] = -lam[i];
   }
+  // The affine step's xi is -lambda: rz from lambda itself.
+  const double sign = corrector ? -1.0 : 1.0;
+  const double* from = corrector ? xi : lam;
   const bool fused = dense_;  // rz with its projection U~'rz
+  double rz_norm = 0;
   if (fused) {
-    dense_kernel<RhsKernel>(p_, static_cast<const double*>(Utd_.data()), n_, keep, r3t,
-                            static_cast<const double*>(xi), rz, urz_.data());
+    dense_kernel<RhsKernel>(p_, static_cast<const double*>(Utd_.data()), n_, keep, r3t, sign, from, rz, urz_.data(),
+                            &rz_norm);
   } else {
-    for (int i = 0; i < n_; ++i) rz[i] = -keep * r3t[i] - xi[i];
+    rhs_rows(n_, keep, r3t, sign, from, rz, &rz_norm);
   }
   double dk = -tau_ * kappa_;
   if (corrector) dk += -dtau_ * dkappa_ + target;
@@ -837,9 +899,8 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   // The system with right side [-(1 - sigma) r1; -(1 - sigma) r2; rz].
   for (int k = 0; k < p_; ++k) rx_[k] = -keep * r1_[k];
   for (int k = 0; k < me_; ++k) ry_[k] = -keep * r2_[k];
-  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_, fused ? &urz_ : nullptr)) return 0;
-  dtau_ = (-keep * r4_ - dk / tau_ -
-           (dot(E.c().data(), dx_.data(), p_) + dot(E.b().data(), dy_.data(), me_) + dot(ht_.data(), dzt, n_))) /
+  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_, fused ? &urz_ : nullptr, rz_norm)) return 0;
+  dtau_ = (-keep * r4_ - dk / tau_ - (dot(E.c().data(), dx_.data(), p_) + dot(E.b().data(), dy_.data(), me_) + hdz_)) /
           denom_;
   dkappa_ = (dk - kappa_ * dtau_) / tau_;
   if (!std::isfinite(dtau_) || !std::isfinite(dkappa_)) return 0;
@@ -905,11 +966,8 @@ void PrimalDual::keep_best(const Measures& m) {
   if (!(score < bscore_)) return;
   bscore_ = score;
   bm_ = m;
-  bx_ = x_;
-  bs_ = s_;
-  by_v_ = y_;
-  bz_ = z_;
   btau_ = tau_;
+  best_current_ = true;  // (the step keeps it: solve())
 }
 
 void PrimalDual::set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau) {
@@ -953,6 +1011,7 @@ bool PrimalDual::start(Engine& E) {
 PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterations) {
   if (!prepared_) prepare(E);
   bscore_ = kInf;
+  best_current_ = false;
   // What a run that fails before its first iterate reports.
   xo_.setZero();
   yo_.setZero();
@@ -968,7 +1027,11 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
       if (!std::isfinite(bscore_)) return o;  // no iterate worth reporting: zeros
       const double relgap = bm_.gap / std::max(1e-300, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
       const double loose = std::sqrt(st.feastol);
-      set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
+      if (best_current_) {
+        set_optimal(E, x_, s_, y_, z_, tau_);
+      } else {
+        set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
+      }
       const bool close = (bm_.gap <= st.abstol || relgap <= kAccuracyLimit) && bm_.pres <= loose && bm_.dres <= loose;
       return close ? Outcome::optimal : o;
     };
@@ -1029,10 +1092,24 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     const double alpha = std::min(1.0, kStepFraction * direction(E, sigma, m.mu, true));
     if (debug_) std::fprintf(stderr, "   alpha_aff %.3f sigma %.2e alpha %.3f\n", alpha_aff, sigma, alpha);
     if (!(alpha > 1e-12)) return stop_short(Outcome::numerical_error);
-    x_ += alpha * dx_;
-    y_ += alpha * dy_;
-    z_ += alpha * dz_;
-    s_ += alpha * ds_;
+    if (best_current_) {
+      // The best iterate stays where it is; the next one goes to the spare
+      // vectors, which then swap with the current ones (pointers only).
+      bx_ = x_ + alpha * dx_;
+      by_v_ = y_ + alpha * dy_;
+      bz_ = z_ + alpha * dz_;
+      bs_ = s_ + alpha * ds_;
+      x_.swap(bx_);
+      y_.swap(by_v_);
+      z_.swap(bz_);
+      s_.swap(bs_);
+      best_current_ = false;
+    } else {
+      x_ += alpha * dx_;
+      y_ += alpha * dy_;
+      z_ += alpha * dz_;
+      s_ += alpha * ds_;
+    }
     tau_ += alpha * dtau_;
     kappa_ += alpha * dkappa_;
     if (!(tau_ > 0) || !(kappa_ > 0)) return stop_short(Outcome::numerical_error);

@@ -92,21 +92,23 @@ class PrimalDual {
   /// out = U~ x, or -(U~ x + z) where z is given.
   void scaled_map(const VecX& x, VecX& out, const VecX* z = nullptr) const;
   void scaled_map_transpose(const VecX& v, VecX& out) const;
-  /// o = -(U~ x + z) (z given) or o -= U~ x (z null), then t = U~'o: one
-  /// pass on the dense back end.
-  void scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t) const;
+  /// o = -(U~ x + z) (z given) or o -= U~ x (z null), then t = U~'o and
+  /// hdz_ = h~'o: one pass on the dense back end.
+  void scaled_step(const VecX& x, VecX& o, const VecX* z, VecX& t);
   /// The sparse back end's maps, through the packed spans (coef: U or U~).
   void span_map(const VecX& coef, const VecX& x, VecX& out) const;
   void span_map_transpose(const VecX& coef, const VecX& z, VecX& out) const;
   /// Factors with U~ = W^-T U at the current scaling (unit: W = I).
   bool factor(Engine& E, bool unit);
-  bool dense_factor(Engine& E);
+  /// (scale_rows: how many leading rows of U~ are scalars still to scale.)
+  bool dense_factor(Engine& E, int scale_rows);
   bool linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
   /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
-  /// in scaled form (rz = W^-T r3 in, dzt = W dz out), refined.
-  /// (projected: U~'rz where the caller has it.)
+  /// in scaled form (rz = W^-T r3 in, dzt = W dz out), refined; with it
+  /// hdz_ = h~'dz~. (projected: U~'rz, rz_norm: its largest entry, where
+  /// the caller has them.)
   bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt,
-                 const VecX* projected = nullptr);
+                 const VecX* projected = nullptr, double rz_norm = -1);
   void dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
 
   // The method's phases.
@@ -142,6 +144,7 @@ class PrimalDual {
   mutable VecX tmp_g_;  // scratch of direction() and scaled_step()
   VecX e1_, e2_, ex_, ey_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
+  double hdz_ = 0, ht_norm_ = 0;  // h~'dz~ of the last KKT solve; |h~|_inf
   // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) and its Cholesky
   // factor, M^-1 A' and the factor of the Schur complement A M^-1 A'.
   bool dense_ = false;
@@ -169,8 +172,11 @@ class PrimalDual {
   VecX kblock_;
   // The best iterate so far (by its worst relative measure), for a run
   // that ends early.
+  // Where the best is the current iterate (best_current_), the step writes
+  // the next one into these and swaps: no copies.
   VecX bx_, bs_, by_v_, bz_;
   double btau_ = 1, bscore_ = 0;
+  bool best_current_ = false;
   Measures bm_{};
   VecX xo_, yo_, zo_;
   double pcost_ = 0, dcost_ = 0, gap_ = 0;
