@@ -31,8 +31,10 @@ constexpr double kProximal = 1e-13;
 // A KKT solve is refined while its residual exceeds this, relative to its
 // right side, and halves with each pass (at most kRefineMax passes: at the
 // end of large problems the block elimination's factor is far off, and
-// each pass gains a few digits).
-constexpr double kRefineTolerance = 1e-12;
+// each pass gains a few digits). A tenth of the default tolerances: 1e-12
+// cost one more pass in each of the middle iterations and, on random
+// grasps and the test suite, saved no iteration and no digit.
+constexpr double kRefineTolerance = 1e-10;
 constexpr int kRefineMax = 8;
 // The start's smallest margin in each of s and z, relative to its largest
 // entry. 0.04-0.07 took the fewest iterations on random grasps (min_normal,
