@@ -932,15 +932,16 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       inverse = std::max(inverse, std::max(-dsi * inv_s[i], -dzi * inv_z[i]));
     }
     if (inverse > 0) a = 1.0 / inverse;
+    // The cones' entries (all after the scalars), then each cone.
+    for (int i = n1_; i < n_; ++i) {
+      zt[i] += dtau * z1t[i];
+      ds[i] += dtau * h[i] - keep * r3[i];
+    }
   }
   double *ds = ds_.data(), *dz = dz_.data();
   const double *s = s_.data(), *z = z_.data();
   for (const ConeBlock& cb : cones_) {
     const int f = cb.f, d = cb.d;
-    for (int i = f; i < f + d; ++i) {
-      dzt[i] += dtau * z1t_[i];
-      ds[i] += dtau * h_[i] - keep * r3_[i];
-    }
     if (cb.sdp) {
       Cone& cone = E.block(cb.block).cone;
       cone.mul_w_inv(dzt_.segment(f, d), dz_.segment(f, d));
