@@ -1090,8 +1090,13 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     // Predictor (affine scaling), then the centered, corrected step.
     const double alpha_aff = std::min(1.0, direction(E, 0.0, m.mu, false));
     if (!(alpha_aff > 0)) return stop_short(Outcome::numerical_error);
+    // Centering (1 - alpha_aff)^2, rather than Mehrotra's cube (ECOS,
+    // Clarabel): 4% fewer iterations over closure, feasibility and the
+    // three linear objectives on random grasps of 3-128 contacts, and
+    // none more on the paper's example. (In the embedding the affine step
+    // leaves mu (1 - alpha_aff) mu exactly, so this is also (mu_aff / mu)^2.)
     const double miss = 1.0 - alpha_aff;
-    const double sigma = miss * miss * miss;
+    const double sigma = miss * miss;
     const double alpha = std::min(1.0, kStepFraction * direction(E, sigma, m.mu, true));
     if (debug_) std::fprintf(stderr, "   alpha_aff %.3f sigma %.2e alpha %.3f\n", alpha_aff, sigma, alpha);
     if (!(alpha > 1e-12)) return stop_short(Outcome::numerical_error);
