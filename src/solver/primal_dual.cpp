@@ -324,6 +324,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
   nu_ = 0;
   n1_ = 0;
   cones_.clear();
+  has_sdp_ = false;
   for (int j = 0; j < E.num_blocks(); ++j) {
     const auto& bw = E.blocks()[j];
     nu_ += bw.cone.degree();
@@ -331,6 +332,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
       ++n1_;
     } else {
       cones_.push_back({j, bw.flat, bw.dim, bw.cone.kind() == ConeKind::semidefinite, 1.0});
+      has_sdp_ = has_sdp_ || cones_.back().sdp;
     }
   }
   for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_, &uht_, &urz_})
@@ -908,6 +910,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   if (!std::isfinite(dtau_) || !std::isfinite(dkappa_)) return 0;
   for (int k = 0; k < p_; ++k) dx_[k] += dtau_ * x1_[k];
   for (int k = 0; k < me_; ++k) dy_[k] += dtau_ * y1_[k];
+  if (!corrector && !has_sdp_) return affine_step_length();
   // The whole step: dz~ = dz~2 + dtau dz~1, and ds from the primal row,
   // ds = U dx + dtau h - (1 - sigma) r3 (rather than W^T (xi - dz~): the
   // linear row keeps the primal residual shrinking by exactly (1 - alpha));
@@ -956,6 +959,36 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       soc::scale<k>(w, d, 1.0 / cb.eta, -1.0, dzt + f, dz + f);  // W^-1 = W^-T
       soc::scale<k>(w, d, 1.0 / cb.eta, -1.0, ds + f, wids + f);
       a = std::min({a, soc::max_step<k>(s + f, ds + f, d), soc::max_step<k>(z + f, dz + f, d)});
+    });
+  }
+  if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
+  if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
+  return std::isfinite(a) || a == kInf ? a : 0;
+}
+
+double PrimalDual::affine_step_length() {
+  // The affine step only sets sigma and the corrector's second-order term,
+  // so it is measured in the scaled space, where neither ds nor dz is
+  // formed: W^-T s = W z = lambda, and ds~ = xi - dz~ with xi = -lambda.
+  // s + a ds stays in the cone iff lambda + a ds~ does (W maps the cone
+  // onto itself), and likewise z.
+  const double dtau = dtau_;
+  const double *__restrict z1t = z1t_.data(), *__restrict lam = lam_.data(), *__restrict winv = winv_.data(),
+                           *__restrict inv_z = inv_z_.data();
+  double *__restrict zt = dzt_.data(), *__restrict wd = wids_.data();
+  double inverse = 0;
+  for (int i = 0; i < n1_; ++i) {
+    const double dzi = (zt[i] += dtau * z1t[i]);
+    const double dsi = wd[i] = -lam[i] - dzi;
+    inverse = std::max(inverse, std::max(-dsi, -dzi) * (winv[i] * inv_z[i]));  // (1 / lambda = sqrt(z / s) / z)
+  }
+  double a = inverse > 0 ? 1.0 / inverse : kInf;
+  for (int i = n1_; i < n_; ++i) wd[i] = -lam[i] - (zt[i] += dtau * z1t[i]);
+  for (const ConeBlock& cb : cones_) {
+    const int f = cb.f, d = cb.d;
+    soc::with_dim(d, [&](auto D) {
+      constexpr int k = decltype(D)::value;
+      a = std::min({a, soc::max_step<k>(lam + f, wd + f, d), soc::max_step<k>(lam + f, zt + f, d)});
     });
   }
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);

@@ -123,11 +123,15 @@ class PrimalDual {
   /// corrector), in dx, dy, dz, dz~, ds, ds~, dtau, dkappa; returns the
   /// largest step that keeps the cones, tau and kappa (0 on failure).
   double direction(Engine& E, double sigma, double mu, bool corrector);
+  /// The affine direction's step length, from dz~ (without its tau part)
+  /// and dtau; leaves dz~ whole and ds~ in wids_. Cones of second order only.
+  double affine_step_length();
   void keep_best(const Measures& m);
   void set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau);
 
   int p_ = 0, me_ = 0, n_ = 0, n1_ = 0;  // n1_: length of the scalar stretch
   std::vector<ConeBlock> cones_;        // the blocks that are not scalars
+  bool has_sdp_ = false;                // one of them is semidefinite
   double nu_ = 0;
   VecX x_, y_, s_, z_, h_;
   double tau_ = 1, kappa_ = 1;
