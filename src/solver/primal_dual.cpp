@@ -400,6 +400,8 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     Utd_.setZero(n_, p_);
     Md_.setZero(p_, p_);
     AM_.setZero(p_, me_);
+    ata_.setZero(p_, p_);
+    tmp_pd_.setZero(p_);
     Sd_.setZero(me_, me_);
   }
   debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
@@ -421,6 +423,7 @@ void PrimalDual::prepare(Engine& E) {
   hnorm_ = inf_norm(h_);
   cnorm_ = inf_norm(E.c());
   anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
+  if (dense_ && me_ > 0) ata_ = E.A().transpose() * E.A();
   prepared_ = true;
 }
 
@@ -645,14 +648,26 @@ bool PrimalDual::dense_factor(Engine& E, int scale_rows) {
   // complement of A then completes the solve.
   const double big = p_ > 0 ? Md_.diagonal().maxCoeff() : 0.0;
   rho_ = me_ > 0 ? std::max(big, 1.0) : 0.0;
-  if (me_ > 0) Md_.noalias() += rho_ * E.A().transpose().lazyProduct(E.A());
-  Md_.diagonal().array() += kProximal * (1.0 + big);
-  if (!cholesky(Md_.data(), p_)) return false;
+  double* M = Md_.data();
+  if (me_ > 0) {
+    const double* ata = ata_.data();
+    for (int i = 0; i < p_ * p_; ++i) M[i] += rho_ * ata[i];
+  }
+  for (int i = 0; i < p_; ++i) M[i * p_ + i] += kProximal * (1.0 + big);
+  if (!cholesky(M, p_)) return false;
   if (me_ == 0) return true;
-  AM_ = E.A().transpose();
-  for (int k = 0; k < me_; ++k) cholesky_solve(Md_.data(), p_, AM_.col(k).data());
-  Sd_.noalias() = E.A().lazyProduct(AM_);
-  return cholesky(Sd_.data(), me_);
+  // B = L^-1 A' (in AM_), so that A M^-1 A' = B'B.
+  const double* a = E.A().data();
+  double* B = AM_.data();
+  for (int k = 0; k < me_; ++k) {
+    double* bk = B + k * p_;
+    for (int j = 0; j < p_; ++j) bk[j] = a[j * me_ + k];
+    forward_substitute(M, p_, bk);
+  }
+  double* S = Sd_.data();
+  for (int k = 0; k < me_; ++k)
+    for (int l = k; l < me_; ++l) S[k * me_ + l] = S[l * me_ + k] = dot(B + k * p_, B + l * p_, p_);
+  return cholesky(S, me_);
 }
 
 bool PrimalDual::linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
@@ -691,12 +706,12 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
   for (int pass = 0;; ++pass) {
     for (int c = 0; c < p_; ++c) e1_[c] = r1[c] + t[c];
     if (me_ > 0) {
-      e2_ = r2;
-      e1_.noalias() -= E.A().transpose() * dy;
-      e2_.noalias() -= E.A() * dx;
+      for (int k = 0; k < me_; ++k) e2_[k] = r2[k];
+      gemv_t(E.A().data(), me_, p_, -1.0, dy.data(), e1_.data());
+      gemv(E.A().data(), me_, p_, -1.0, dx.data(), e2_.data());
     }
     const double res = inf_norm(e1_) + inf_norm(e2_);
-    if (debug_) std::fprintf(stderr, "      refine %d: %.2e\n", pass, res / size);
+    if (debug_) std::fprintf(stderr, "      refine %d: %.2e (e1 %.2e e2 %.2e size %.2e)\n", pass, res / size, inf_norm(e1_), inf_norm(e2_), size);
     // Done, out of passes, or stalled (the factorization is too far off
     // for refinement to converge).
     if (!(res > kRefineTolerance * size) || pass == kRefineMax || !(res < 0.5 * last)) break;
@@ -715,17 +730,23 @@ void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, 
     dense_kernel<SolveKernel>(p_, static_cast<const double*>(Md_.data()), dx.data());
     return;
   }
-  // With M_rho = M + rho A'A: M_rho dx + A'dy = r + rho A'q, so
-  // t = M_rho^-1 (r + rho A'q), (A M_rho^-1 A') dy = A t - q, dx = t - M_rho^-1 A' dy.
-  tp_ = r;
-  tp_.noalias() += rho_ * E.A().transpose() * q;
-  cholesky_solve(Md_.data(), p_, tp_.data());
-  tq_.noalias() = E.A() * tp_;
-  tq_ -= q;
-  cholesky_solve(Sd_.data(), me_, tq_.data());
-  dy = tq_;
-  dx = tp_;
-  dx.noalias() -= AM_ * dy;
+  // With M_rho = M + rho A'A = L L': M_rho dx + A'dy = r + rho A'q, so
+  // t = M_rho^-1 (r + rho A'q), (A M_rho^-1 A') dy = A t - q, and
+  // dx = t - M_rho^-1 A' dy = t - L'^-1 (B dy) with B = L^-1 A'.
+  const double* a = E.A().data();
+  double *t = tp_.data(), *u = tq_.data();
+  for (int c = 0; c < p_; ++c) t[c] = r[c];
+  gemv_t(a, me_, p_, rho_, q.data(), t);
+  cholesky_solve(Md_.data(), p_, t);
+  for (int k = 0; k < me_; ++k) u[k] = -q[k];
+  gemv(a, me_, p_, 1.0, t, u);
+  cholesky_solve(Sd_.data(), me_, u);
+  for (int k = 0; k < me_; ++k) dy[k] = u[k];
+  double* w = tmp_pd_.data();
+  for (int c = 0; c < p_; ++c) w[c] = 0;
+  gemv(AM_.data(), p_, me_, 1.0, u, w);
+  back_substitute(Md_.data(), p_, w);
+  for (int c = 0; c < p_; ++c) dx[c] = t[c] - w[c];
 }
 
 // --- the method -------------------------------------------------------------
@@ -749,9 +770,9 @@ void PrimalDual::residuals(Engine& E) {
   }
   for (int k = 0; k < p_; ++k) r1_[k] = tau_ * c[k] - utz_[k];
   if (me_ > 0) {
-    r2_ = -tau_ * E.b();
-    r1_.noalias() += E.A().transpose() * y_;
-    r2_.noalias() += E.A() * x_;
+    for (int k = 0; k < me_; ++k) r2_[k] = -tau_ * E.b()[k];
+    gemv_t(E.A().data(), me_, p_, 1.0, y_.data(), r1_.data());
+    gemv(E.A().data(), me_, p_, 1.0, x_.data(), r2_.data());
   }
   norm_r3_ = m.nr3;
   norm_ux_ = m.nux;
@@ -1046,6 +1067,7 @@ bool PrimalDual::start(Engine& E) {
 
 PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterations) {
   if (!prepared_) prepare(E);
+  if (debug_) std::fprintf(stderr, "pd p %d me %d n %d n1 %d cones %zu dense %d grouped %d\n", p_, me_, n_, n1_, cones_.size(), dense_, grouped_);
   bscore_ = kInf;
   best_current_ = false;
   // What a run that fails before its first iterate reports.
@@ -1089,7 +1111,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     if (by_ + hz_ < 0) {
       const double t = -(by_ + hz_);
       rv_ = -utz_;
-      if (me_ > 0) rv_.noalias() += E.A().transpose() * y_;
+      if (me_ > 0) gemv_t(E.A().data(), me_, p_, 1.0, y_.data(), rv_.data());
       // (Relative to t alone, as ECOS: a residual small next to |U'z| but not
       // next to t proves nothing.)
       if (inf_norm(rv_) <= st.feastol * t) {
@@ -1104,7 +1126,8 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
       tmp_n_ = ux_ - s_;
       double res = inf_norm(tmp_n_);
       if (me_ > 0) {
-        tmp_ax_.noalias() = E.A() * x_;
+        tmp_ax_.setZero();
+        gemv(E.A().data(), me_, p_, 1.0, x_.data(), tmp_ax_.data());
         res = std::max(res, inf_norm(tmp_ax_));
       }
       if (res <= st.feastol * t) {

@@ -149,12 +149,12 @@ class PrimalDual {
   VecX e1_, e2_, ex_, ey_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
   double hdz_ = 0, ht_norm_ = 0;  // h~'dz~ of the last KKT solve; |h~|_inf
-  // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) and its Cholesky
-  // factor, M^-1 A' and the factor of the Schur complement A M^-1 A'.
+  // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) = L L', L^-1 A'
+  // (AM_) and the factor of the Schur complement A M^-1 A'; A'A.
   bool dense_ = false;
   bool prepared_ = false;
-  MatX Ud_, Utd_, Md_, AM_, Sd_;
-  VecX tp_, tq_;
+  MatX Ud_, Utd_, Md_, AM_, Sd_, ata_;
+  VecX tp_, tq_, tmp_pd_;
   VecX uht_, urz_;  // U~'h~ (from the factorization's pass), U~'rz
   double rho_ = 0;
   // Sparse back end: each block's U_j and U~_j = W_j^-T U_j (column-major)

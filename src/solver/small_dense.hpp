@@ -78,6 +78,35 @@ inline void cholesky_solve(const double* L, int n, double* x) {
   }
 }
 
+/// x = L^-1 x and x = L'^-1 x: the two halves of cholesky_solve.
+inline void forward_substitute(const double* L, int n, double* x) {
+  for (int i = 0; i < n; ++i) {
+    double v = x[i];
+    for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
+    x[i] = v / L[i * n + i];
+  }
+}
+inline void back_substitute(const double* L, int n, double* x) {
+  for (int i = n - 1; i >= 0; --i) {
+    double v = x[i];
+    for (int k = i + 1; k < n; ++k) v -= L[i * n + k] * x[k];
+    x[i] = v / L[i * n + i];
+  }
+}
+
+/// y += s A x and y += s A'x for the m x n column-major A (the few
+/// equality rows: a general product's set-up would cost more).
+inline void gemv(const double* A, int m, int n, double s, const double* x, double* y) {
+  for (int j = 0; j < n; ++j) {
+    const double xj = s * x[j];
+    const double* a = A + static_cast<long>(j) * m;
+    for (int i = 0; i < m; ++i) y[i] += a[i] * xj;
+  }
+}
+inline void gemv_t(const double* A, int m, int n, double s, const double* x, double* y) {
+  for (int j = 0; j < n; ++j) y[j] += s * dot(A + static_cast<long>(j) * m, x, m);
+}
+
 /// In-place LU factor with partial pivoting of the n x n column-major a (L
 /// unit lower, U upper; row k swapped with piv[k]). False at a zero pivot.
 inline bool lu_factor(double* a, int n, int* piv) {
