@@ -514,6 +514,65 @@ TEST(Solver, PrimalDualAndBarrierAgree) {
     EXPECT_GT(linear_solvers_run[static_cast<int>(ls)], 10) << to_string(ls);
 }
 
+TEST(Solver, EliminatedEqualityRowsKeepDualsAndCertificates) {
+  // Problems whose equality rows leave at most 6 free directions, which
+  // the primal-dual method solves on x = x0 + N x~: the same optimum as
+  // the block elimination (which keeps the rows), equality multipliers that
+  // satisfy c = sum coef' s + A'y_eq independently, and, with a row the box
+  // |y_i| <= 3 cannot meet, a Farkas certificate.
+  std::mt19937 rng(2026);
+  std::normal_distribution<double> g;
+  auto stationarity = [](const Problem& P, const Result& r) {
+    VecX v = P.c - P.A.transpose() * r.y_eq;
+    for (size_t j = 0; j < P.blocks.size(); ++j)
+      for (size_t a = 0; a < P.blocks[j].vars.size(); ++a) v[P.blocks[j].vars[a]] -= P.blocks[j].coef.col(a).dot(r.s[j]);
+    return v.cwiseAbs().maxCoeff();
+  };
+  int infeasible = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const int p = 4 + trial % 6, free = 1 + trial % std::min(6, p - 1), me = p - free;
+    Problem P = random_problem(rng, p, 3, 1 + trial % 2, trial % 4 == 0 ? 1 : 0);
+    VecX y0(p);
+    for (int i = 0; i < p; ++i) y0[i] = 0.3 * g(rng);
+    P.A = MatX(me, p);
+    for (int k = 0; k < me; ++k)
+      for (int i = 0; i < p; ++i) P.A(k, i) = g(rng);
+    P.b = P.A * y0;
+    const bool cut = trial % 3 == 2;
+    if (cut) {  // y_0 = 10 on the last row, outside the box
+      P.A.row(me - 1).setZero();
+      P.A(me - 1, 0) = 1;
+      P.b[me - 1] = 10;
+    }
+    Settings reduced, kept;
+    reduced.method = kept.method = Method::primal_dual;
+    kept.linear_solver = LinearSolver::block_elimination;
+    const Result a = solve(P, reduced), b = solve(P, kept);
+    EXPECT_EQ(a.info.linear_solver, LinearSolver::dense);
+    if (cut) {
+      ASSERT_EQ(a.info.status, Status::infeasible);
+      ASSERT_EQ(b.info.status, Status::infeasible);
+      expect_farkas(P, a.certificate);
+      ++infeasible;
+      continue;
+    }
+    ASSERT_EQ(a.info.status, Status::optimal);
+    ASSERT_EQ(b.info.status, Status::optimal);
+    const double scale = 1 + std::abs(b.info.primal_objective);
+    EXPECT_NEAR(a.info.primal_objective, b.info.primal_objective, 1e-8 * scale);
+    EXPECT_NEAR(a.info.dual_objective, b.info.dual_objective, 1e-8 * scale);
+    EXPECT_LE(a.info.gap, 1e-9 * scale);
+    EXPECT_LT((P.A * a.y - P.b).cwiseAbs().maxCoeff(), 1e-12 * (1 + a.y.norm()));
+    for (const Block& blk : P.blocks) EXPECT_GE(lambda_min(block_at(blk, a.y)), -1e-8 * scale);
+    for (size_t j = 0; j < P.blocks.size(); ++j) EXPECT_TRUE(in_dual_cone(P.blocks[j], a.s[j], 1e-9)) << "block " << j;
+    const double size = 1 + P.c.cwiseAbs().maxCoeff() + a.y_eq.cwiseAbs().maxCoeff();
+    EXPECT_LT(stationarity(P, a), 1e-8 * size);
+    EXPECT_LT(stationarity(P, b), 1e-8 * size);
+  }
+  EXPECT_GE(infeasible, 10);
+}
+
 TEST(Solver, SettingsAreValidated) {
   Settings s;
   s.max_iterations = 0;

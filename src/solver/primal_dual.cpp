@@ -317,8 +317,16 @@ using MapV = Eigen::Map<VecX>;
 }  // namespace
 
 void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
-  p_ = E.num_variables();
-  me_ = E.num_equalities();
+  using LS = LinearSolver;
+  po_ = E.num_variables();
+  meo_ = E.num_equalities();
+  // Few variables left once the equality rows are eliminated (a small
+  // grasp's closure or feasibility: 3k + 1 forces, 7 rows): the dense back
+  // end on x = x0 + N x~, with no equality rows.
+  reduced_ = meo_ > 0 && (linear_solver == LS::automatic || linear_solver == LS::dense) &&
+             po_ - meo_ <= kDenseVariables;
+  p_ = reduced_ ? po_ - meo_ : po_;
+  me_ = reduced_ ? 0 : meo_;
   n_ = E.flat_size();
   prepared_ = false;
   nu_ = 0;
@@ -335,17 +343,20 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
       has_sdp_ = has_sdp_ || cones_.back().sdp;
     }
   }
-  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &xo_, &e1_, &ex_, &tp_, &uht_, &urz_})
+  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &e1_, &ex_, &tp_, &uht_, &urz_, &c_})
     v->setZero(p_);
-  for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &yo_, &e2_, &ey_, &tq_}) v->setZero(me_);
+  for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &e2_, &ey_, &tq_, &b_}) v->setZero(me_);
+  xo_.setZero(po_);
+  yo_.setZero(meo_);
+  cx0_ = 0;
   for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &tmp_g_, &xi_, &wids_, &bz_, &bs_,
                   &ht_, &r3t_, &z1t_, &zo_, &wbar_, &lam_})
     v->setZero(n_);
   winv_.setOnes(n1_);
   inv_s_.setOnes(n1_);
   inv_z_.setOnes(n1_);
-  using LS = LinearSolver;
-  dense_ = (linear_solver == LS::dense && p_ <= kDenseMax) || (linear_solver == LS::automatic && p_ <= kDenseVariables);
+  dense_ = reduced_ || (linear_solver == LS::dense && p_ <= kDenseMax) ||
+           (linear_solver == LS::automatic && p_ <= kDenseVariables);
   spans_.clear();
   span_vars_.clear();
   grouped_ = false;
@@ -402,6 +413,12 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     AM_.setZero(p_, me_);
     ata_.setZero(p_, p_);
     tmp_pd_.setZero(p_);
+    if (reduced_) {
+      Uo_.setZero(n_, po_);
+      N_.setZero(po_, p_);
+      x0_.setZero(po_);
+      tmp_po_.setZero(po_);
+    }
     Sd_.setZero(me_, me_);
   }
   debug_ = std::getenv("GRASPLMI_PD_DEBUG") != nullptr;
@@ -409,22 +426,71 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
 
 void PrimalDual::prepare(Engine& E) {
   for (const auto& bw : E.blocks()) h_.segment(bw.flat, bw.dim) = bw.offset;
+  if (!reduced_) {
+    c_ = E.c();
+    b_ = E.b();
+  }
   if (dense_) {
-    Ud_.setZero();
+    MatX& U = reduced_ ? Uo_ : Ud_;
+    U.setZero();
     for (const auto& bw : E.blocks())
-      for (size_t a = 0; a < bw.vars.size(); ++a) Ud_.col(bw.vars[a]).segment(bw.flat, bw.dim) += bw.coef.col(a);
+      for (size_t a = 0; a < bw.vars.size(); ++a) U.col(bw.vars[a]).segment(bw.flat, bw.dim) += bw.coef.col(a);
+    if (reduced_) eliminate_equalities(E);
   } else {
     for (const Span& sp : spans_) {
       const MatX& coef = E.blocks()[sp.block].coef;
       std::copy(coef.data(), coef.data() + coef.size(), ucoef_.data() + sp.coef);
     }
   }
-  bnorm_ = inf_norm(E.b());
+  bnorm_ = inf_norm(b_);
   hnorm_ = inf_norm(h_);
-  cnorm_ = inf_norm(E.c());
+  cnorm_ = inf_norm(c_);
   anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
   if (dense_ && me_ > 0) ata_ = E.A().transpose() * E.A();
   prepared_ = true;
+}
+
+void PrimalDual::eliminate_equalities(Engine& E) {
+  // x = x0 + N x~ with x0 = A'b, the least-norm solution, and N an
+  // orthonormal basis of A's null space (A's rows are orthonormal: the
+  // Solver reduces them). Then U x + h = (U N) x~ + (h + U x0) and
+  // c'x = (N'c)'x~ + c'x0.
+  const double* A = E.A().data();
+  null_space_basis(A, meo_, po_, N_.data(), tmp_po_.data());
+  x0_.setZero();
+  gemv_t(A, meo_, po_, 1.0, E.b().data(), x0_.data());
+  Ud_.setZero();
+  for (int c = 0; c < p_; ++c) gemv(Uo_.data(), n_, po_, 1.0, N_.col(c).data(), Ud_.col(c).data());
+  gemv(Uo_.data(), n_, po_, 1.0, x0_.data(), h_.data());
+  for (int c = 0; c < p_; ++c) c_[c] = dot(N_.col(c).data(), E.c().data(), po_);
+  cx0_ = dot(E.c().data(), x0_.data(), po_);
+}
+
+void PrimalDual::original_x(const VecX& x, double scale, bool shift) {
+  if (!reduced_) {
+    xo_ = scale * x;
+    return;
+  }
+  if (shift) {
+    xo_ = x0_;
+  } else {
+    xo_.setZero();
+  }
+  gemv(N_.data(), po_, p_, scale, x.data(), xo_.data());
+}
+
+void PrimalDual::reduced_multipliers(Engine& E, bool with_cost) {
+  // c = U'z + A'y_eq (or 0 = U'z + A'y_eq for a certificate): with A's rows
+  // orthonormal, y_eq = A (c - U'z), exact where the reduced problem's
+  // dual residual N'(c - U'z) vanishes.
+  if (with_cost) {
+    tmp_po_ = E.c();
+  } else {
+    tmp_po_.setZero();
+  }
+  gemv_t(Uo_.data(), n_, po_, -1.0, zo_.data(), tmp_po_.data());
+  yo_.setZero();
+  gemv(E.A().data(), meo_, po_, 1.0, tmp_po_.data(), yo_.data());
 }
 
 // --- the cones --------------------------------------------------------------
@@ -757,7 +823,7 @@ void PrimalDual::dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, 
 void PrimalDual::residuals(Engine& E) {
   // r1 = A'y - U'z + tau c, r2 = A x - tau b, r3 = s - U x - tau h,
   // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
-  const double* c = E.c().data();
+  const double* c = c_.data();
   ResidualSums m;
   if (dense_) {
     dense_kernel<ResidualKernel>(p_, static_cast<const double*>(Ud_.data()), n_, static_cast<const double*>(x_.data()),
@@ -770,7 +836,7 @@ void PrimalDual::residuals(Engine& E) {
   }
   for (int k = 0; k < p_; ++k) r1_[k] = tau_ * c[k] - utz_[k];
   if (me_ > 0) {
-    for (int k = 0; k < me_; ++k) r2_[k] = -tau_ * E.b()[k];
+    for (int k = 0; k < me_; ++k) r2_[k] = -tau_ * b_[k];
     gemv_t(E.A().data(), me_, p_, 1.0, y_.data(), r1_.data());
     gemv(E.A().data(), me_, p_, 1.0, x_.data(), r2_.data());
   }
@@ -778,7 +844,7 @@ void PrimalDual::residuals(Engine& E) {
   norm_ux_ = m.nux;
   norm_s_ = m.ns;
   cx_ = dot(c, x_.data(), p_);
-  by_ = dot(E.b().data(), y_.data(), me_);
+  by_ = dot(b_.data(), y_.data(), me_);
   hz_ = m.hz;
   sz_ = m.sz;
   r4_ = kappa_ + cx_ + by_ + hz_;
@@ -795,8 +861,8 @@ PrimalDual::Measures PrimalDual::measure() const {
   const double p3 = norm_r3_ / std::max({tau_ * hnorm_, norm_ux_, norm_s_, tiny});
   m.pres = std::max(p2, p3);
   m.dres = inf_norm(r1_) / std::max({tau_ * cnorm_, aty, inf_norm(utz_), tiny});
-  m.pcost = cx_ / tau_;
-  m.dcost = -(by_ + hz_) / tau_;
+  m.pcost = cx_ / tau_ + cx0_;
+  m.dcost = -(by_ + hz_) / tau_ + cx0_;
   m.gap = std::max(sz_ / (tau_ * tau_), m.pcost - m.dcost);
   m.mu = (sz_ + tau_ * kappa_) / (nu_ + 1);
   return m;
@@ -862,9 +928,9 @@ bool PrimalDual::tau_column(Engine& E) {
   // way the row itself is, so that the step satisfies the row to rounding;
   // it equals -(|W dz1|^2 + kappa / tau) in exact arithmetic, the form used
   // where rounding gives the other the wrong sign.
-  for (int k = 0; k < p_; ++k) rx_[k] = -E.c()[k];
-  if (!kkt_solve(E, rx_, E.b(), ht_, x1_, y1_, z1t_, dense_ ? &uht_ : nullptr, ht_norm_)) return false;
-  denom_ = dot(E.c().data(), x1_.data(), p_) + dot(E.b().data(), y1_.data(), me_) + hdz_ - kappa_ / tau_;
+  for (int k = 0; k < p_; ++k) rx_[k] = -c_[k];
+  if (!kkt_solve(E, rx_, b_, ht_, x1_, y1_, z1t_, dense_ ? &uht_ : nullptr, ht_norm_)) return false;
+  denom_ = dot(c_.data(), x1_.data(), p_) + dot(b_.data(), y1_.data(), me_) + hdz_ - kappa_ / tau_;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kappa_ / tau_);
   return std::isfinite(denom_) && denom_ < 0;
 }
@@ -925,7 +991,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   for (int k = 0; k < p_; ++k) rx_[k] = -keep * r1_[k];
   for (int k = 0; k < me_; ++k) ry_[k] = -keep * r2_[k];
   if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_, fused ? &urz_ : nullptr, rz_norm)) return 0;
-  dtau_ = (-keep * r4_ - dk / tau_ - (dot(E.c().data(), dx_.data(), p_) + dot(E.b().data(), dy_.data(), me_) + hdz_)) /
+  dtau_ = (-keep * r4_ - dk / tau_ - (dot(c_.data(), dx_.data(), p_) + dot(b_.data(), dy_.data(), me_) + hdz_)) /
           denom_;
   dkappa_ = (dk - kappa_ * dtau_) / tau_;
   if (!std::isfinite(dtau_) || !std::isfinite(dkappa_)) return 0;
@@ -1028,6 +1094,15 @@ void PrimalDual::keep_best(const Measures& m) {
 }
 
 void PrimalDual::set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau) {
+  if (reduced_) {
+    original_x(x, 1.0 / tau, true);
+    zo_ = z / tau;
+    reduced_multipliers(E, true);
+    pcost_ = E.c().dot(xo_);
+    dcost_ = cx0_ - h_.dot(zo_);  // (b'y_eq - h'z of the original rows)
+    gap_ = std::max(pcost_ - dcost_, s.dot(z) / (tau * tau));
+    return;
+  }
   xo_ = x / tau;
   // Rows of A are orthonormal (the solver reduces them): project exactly.
   if (me_ > 0) {
@@ -1050,11 +1125,11 @@ bool PrimalDual::start(Engine& E) {
   if (!factor(E, true)) return false;
   scaled_map_transpose(h_, tmp_p_);
   rv_ = -tmp_p_;
-  if (!linear_solve(E, rv_, E.b(), x_, y_)) return false;
+  if (!linear_solve(E, rv_, b_, x_, y_)) return false;
   map(x_, s_);
   s_ += h_;
   // Dual: right side [-c; 0; 0], z = -U x'.
-  rv_ = -E.c();
+  rv_ = -c_;
   ry_.setZero();
   if (!linear_solve(E, rv_, ry_, dx_, y_)) return false;
   map(dx_, z_);
@@ -1099,7 +1174,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
       std::fprintf(stderr, "pd %d pres %.2e dres %.2e gap %.2e pcost %.12g dcost %.12g tau %.3e kappa %.3e mu %.2e\n",
                    steps, m.pres, m.dres, m.gap, m.pcost, m.dcost, tau_, kappa_, m.mu);
     if (observe && steps > 0) {
-      xo_ = x_ / tau_;
+      original_x(x_, 1.0 / tau_, true);
       observe(xo_, m.pcost, m.gap, m.mu);
     }
     const double size = std::min(std::abs(m.pcost), std::abs(m.dcost));
@@ -1115,8 +1190,12 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
       // (Relative to t alone, as ECOS: a residual small next to |U'z| but not
       // next to t proves nothing.)
       if (inf_norm(rv_) <= st.feastol * t) {
-        yo_ = -y_ / t;  // y_eq = -y / t: b'y_eq - h'z = 1
         zo_ = z_ / t;
+        if (reduced_) {
+          reduced_multipliers(E, false);
+        } else {
+          yo_ = -y_ / t;  // y_eq = -y / t: b'y_eq - h'z = 1
+        }
         return Outcome::infeasible;
       }
     }
@@ -1131,7 +1210,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
         res = std::max(res, inf_norm(tmp_ax_));
       }
       if (res <= st.feastol * t) {
-        xo_ = x_ / x_.norm();
+        original_x(x_, 1.0 / x_.norm(), false);
         return Outcome::unbounded;
       }
     }

@@ -86,6 +86,13 @@ class PrimalDual {
 
   /// Reads the problem's data (h, U, norms) from the engine.
   void prepare(Engine& E);
+  /// The reduced problem in x~ (x = x0 + N x~): U N, h + U x0, N'c.
+  void eliminate_equalities(Engine& E);
+  /// xo_ = scale x (reduced: N scale x, plus x0 where shift).
+  void original_x(const VecX& x, double scale, bool shift);
+  /// yo_ from zo_ where the equality rows were eliminated (with_cost:
+  /// c = U'z + A'y_eq; else the certificate's 0 = U'z + A'y_eq).
+  void reduced_multipliers(Engine& E, bool with_cost);
   // Back end: U x, U'z, U~ x, U~'v, factoring U~'U~ (+ A), and solving with it.
   void map(const VecX& x, VecX& out) const;
   void map_transpose(const VecX& z, VecX& out) const;
@@ -130,6 +137,14 @@ class PrimalDual {
   void set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau);
 
   int p_ = 0, me_ = 0, n_ = 0, n1_ = 0;  // n1_: length of the scalar stretch
+  // The engine's sizes; p_ and me_ are those the method runs on, smaller
+  // where the equality rows are eliminated (reduced_: x = x0 + N x~, the
+  // engine's U in Uo_, c_ = N'c, cx0_ = c'x0).
+  int po_ = 0, meo_ = 0;
+  bool reduced_ = false;
+  MatX Uo_, N_;
+  VecX x0_, tmp_po_, c_, b_;
+  double cx0_ = 0;
   std::vector<ConeBlock> cones_;        // the blocks that are not scalars
   bool has_sdp_ = false;                // one of them is semidefinite
   double nu_ = 0;

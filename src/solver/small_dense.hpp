@@ -107,6 +107,37 @@ inline void gemv_t(const double* A, int m, int n, double s, const double* x, dou
   for (int j = 0; j < n; ++j) y[j] += s * dot(A + static_cast<long>(j) * m, x, m);
 }
 
+/// N (p x q column-major, q = p - m): an orthonormal basis of the null
+/// space of the m x p column-major A, whose rows must be orthonormal.
+/// Gram-Schmidt, twice, of the unit vectors that stick out furthest from
+/// what is already spanned. w: p entries of scratch.
+inline void null_space_basis(const double* A, int m, int p, double* N, double* w) {
+  for (int k = 0; k < p - m; ++k) {
+    int best = 0;
+    double outside = -1;
+    for (int j = 0; j < p; ++j) {
+      double r = 1;
+      for (int i = 0; i < m; ++i) r -= A[j * m + i] * A[j * m + i];
+      for (int c = 0; c < k; ++c) r -= N[c * p + j] * N[c * p + j];
+      if (r > outside) outside = r, best = j;
+    }
+    for (int j = 0; j < p; ++j) w[j] = j == best ? 1.0 : 0.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int i = 0; i < m; ++i) {
+        double d = 0;
+        for (int j = 0; j < p; ++j) d += A[j * m + i] * w[j];
+        for (int j = 0; j < p; ++j) w[j] -= d * A[j * m + i];
+      }
+      for (int c = 0; c < k; ++c) {
+        const double d = dot(N + c * p, w, p);
+        for (int j = 0; j < p; ++j) w[j] -= d * N[c * p + j];
+      }
+    }
+    const double norm = std::sqrt(dot(w, w, p));
+    for (int j = 0; j < p; ++j) N[k * p + j] = w[j] / norm;
+  }
+}
+
 /// In-place LU factor with partial pivoting of the n x n column-major a (L
 /// unit lower, U upper; row k swapped with piv[k]). False at a zero pivot.
 inline bool lu_factor(double* a, int n, int* piv) {
