@@ -22,6 +22,12 @@ constexpr double kAccuracyLimit = 1e-6;
 // kDenseMax that the grouped elimination does not take.
 constexpr int kDenseVariables = 6;
 constexpr int kDenseMax = 256;
+// Problems with equality rows that leave at most this many free directions
+// are solved in them (x = x0 + N x~) on the dense back end. Closure of k
+// point contacts (3k + 1 variables, 7 rows): k = 4 went from 113 to 19 us,
+// k = 5 from 117 (grouped) to 31, k = 6 from 74 to 48; at k = 8 (18 free)
+// the grouped elimination is as fast, and beyond it faster.
+constexpr int kReducedVariables = 16;
 // Larger ones use the grouped elimination where no group of variables tied
 // together by blocks is larger than this (the Engine's otherwise).
 constexpr int kGroupVariables = 16;
@@ -324,7 +330,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
   // grasp's closure or feasibility: 3k + 1 forces, 7 rows): the dense back
   // end on x = x0 + N x~, with no equality rows.
   reduced_ = meo_ > 0 && (linear_solver == LS::automatic || linear_solver == LS::dense) &&
-             po_ - meo_ <= kDenseVariables;
+             po_ - meo_ <= kReducedVariables;
   p_ = reduced_ ? po_ - meo_ : po_;
   me_ = reduced_ ? 0 : meo_;
   n_ = E.flat_size();
