@@ -14,7 +14,9 @@
 //
 // Three back ends for that system (Settings::linear_solver): a dense one for
 // few variables (the paper's example has 2; kernels compiled for each width
-// up to 6) and for wide dense problems; the grouped elimination
+// up to 6), for problems whose equality rows leave few free directions
+// (solved in those: x = x0 + N x~, no equality rows left) and for wide
+// dense problems; the grouped elimination
 // (grouped_kkt.hpp) where variables fall into small groups, as a grasp's
 // contacts; and the Engine's block elimination for any structure. The last
 // two cost time linear in the number of blocks. The scalar blocks, most of a

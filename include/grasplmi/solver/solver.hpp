@@ -76,12 +76,17 @@ std::string_view to_string(Method method);
 /// general one (dense, then grouped, then block elimination);
 /// `Info::linear_solver` says which ran.
 enum class LinearSolver {
-  /// dense for at most 6 variables, else grouped where the variables fall
-  /// into groups of at most 16 (a grasp's contacts), else dense for dense
-  /// problems of at most 256 variables (blocks that touch most of them, as a
-  /// large grasp's z-form), else block elimination
+  /// dense for at most 6 variables, or where the equality rows leave at
+  /// most 16 free directions (a small grasp's closure or feasibility), else
+  /// grouped where the variables fall into groups of at most 16 (a grasp's
+  /// contacts), else dense for dense problems of at most 256 variables
+  /// (blocks that touch most of them, as a large grasp's z-form), else
+  /// block elimination
   automatic,
-  /// one dense Cholesky factor (at most 256 variables)
+  /// one dense Cholesky factor (at most 256 variables). With equality rows
+  /// that leave at most 16 free directions the method runs in those (x =
+  /// x0 + N x~, N an orthonormal basis of A's null space) and maps the
+  /// point, the multipliers and any certificate back.
   dense,
   /// each group of variables that blocks tie together eliminated onto the
   /// shared (global) variables and the equality rows (groups of at most 16)
