@@ -77,7 +77,7 @@ int find(std::vector<int>& parent, int v) {
 }  // namespace
 
 bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets,
-                       int max_group) {
+                       const std::vector<int>& rows, int max_group) {
   p_ = p;
   me_ = me;
   offsets_ = offsets;
@@ -92,9 +92,11 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
   }
   if (shared > kMaxGlobals) return false;  // (not a grouped structure)
   // Groups: the variables that blocks tie together (globals aside). While a
-  // group is too large, its variable in the most blocks (a shared bound, a
-  // small grasp's margin) goes global, up to kMaxGlobals of them.
-  std::vector<int> parent(p), size(p);
+  // group is too large, or its blocks have fewer rows than it has variables
+  // (its matrix would be singular, whatever the data: the factor's shift
+  // would then decide the solve), its variable in the most blocks (a shared
+  // bound, a small grasp's margin) goes global, up to kMaxGlobals of them.
+  std::vector<int> parent(p), size(p), height(p);
   for (int tries = 0;; ++tries) {
     std::iota(parent.begin(), parent.end(), 0);
     for (int j = 0; j < nb; ++j) {
@@ -110,11 +112,21 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
       }
     }
     std::fill(size.begin(), size.end(), 0);
+    std::fill(height.begin(), height.end(), 0);
     for (int v = 0; v < p; ++v)
       if (!global[v]) ++size[find(parent, v)];
-    int worst = -1;  // the most shared variable of a group that is too large
-    for (int v = 0; v < p; ++v)
-      if (!global[v] && size[find(parent, v)] > max_group && (worst < 0 || count[v] > count[worst])) worst = v;
+    for (int j = 0; j < nb; ++j)
+      for (int k = offsets[j]; k < offsets[j + 1]; ++k)
+        if (!global[vars[k]]) {
+          height[find(parent, vars[k])] += rows[j];
+          break;
+        }
+    int worst = -1;  // the most shared variable of a group that is too large or short
+    for (int v = 0; v < p; ++v) {
+      if (global[v]) continue;
+      const int r = find(parent, v);
+      if ((size[r] > max_group || height[r] < size[r]) && (worst < 0 || count[v] > count[worst])) worst = v;
+    }
     if (worst < 0) break;
     int globals = 0;
     for (int v = 0; v < p; ++v) globals += global[v];

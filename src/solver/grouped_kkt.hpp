@@ -19,10 +19,11 @@ class GroupedKkt {
   using VecX = Eigen::VectorXd;
   using MatX = Eigen::MatrixXd;
 
-  /// The structure: p variables, block j touching vars[offsets[j] ..
-  /// offsets[j + 1]), me equality rows. False (and unusable) when a group
-  /// would be larger than max_group variables.
-  bool setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets, int max_group);
+  /// The structure: p variables, block j of rows[j] rows touching
+  /// vars[offsets[j] .. offsets[j + 1]), me equality rows. False (and
+  /// unusable) when a group would be larger than max_group variables.
+  bool setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets,
+             const std::vector<int>& rows, int max_group);
 
   /// Starts a factorization: M = 0.
   void begin();

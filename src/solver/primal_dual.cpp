@@ -395,14 +395,15 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     }
     ucoef_.setZero(len);
     uscaled_.setZero(len);
-    std::vector<int> offsets{0};
+    std::vector<int> offsets{0}, rows;
     int widest = 0;
     for (const Span& sp : spans_) {
       offsets.push_back(sp.var + sp.nv);
+      rows.push_back(sp.dim);
       widest = std::max(widest, sp.nv);
     }
     grouped_ = linear_solver != LS::block_elimination &&
-               grouped_kkt_.setup(p_, me_, span_vars_, offsets, kGroupVariables);
+               grouped_kkt_.setup(p_, me_, span_vars_, offsets, rows, kGroupVariables);
     kblock_.setZero(widest * widest);
     // Not grouped, but dense (blocks that touch most variables, as the
     // paper's z-form of a large grasp): the dense back end.
