@@ -95,8 +95,37 @@ inline void back_substitute(const double* L, int n, double* x) {
 }
 
 /// y += s A x and y += s A'x for the m x n column-major A (the few
-/// equality rows: a general product's set-up would cost more).
+/// equality rows: a general product's set-up would cost more). Up to 8 rows
+/// (a grasp's 6 or 7) with the row count fixed at compile time, the sums in
+/// registers.
+template <int M>
+void gemv_rows(const double* __restrict A, int n, double s, const double* __restrict x, double* __restrict y) {
+  double acc[M] = {};
+  for (int j = 0; j < n; ++j) {
+    const double xj = x[j];
+    const double* a = A + static_cast<long>(j) * M;
+    for (int i = 0; i < M; ++i) acc[i] += a[i] * xj;
+  }
+  for (int i = 0; i < M; ++i) y[i] += s * acc[i];
+}
+template <int M>
+void gemv_t_rows(const double* __restrict A, int n, double s, const double* __restrict x, double* __restrict y) {
+  double xr[M];
+  for (int i = 0; i < M; ++i) xr[i] = s * x[i];
+  for (int j = 0; j < n; ++j) {
+    const double* a = A + static_cast<long>(j) * M;
+    double v = 0;
+    for (int i = 0; i < M; ++i) v += a[i] * xr[i];
+    y[j] += v;
+  }
+}
 inline void gemv(const double* A, int m, int n, double s, const double* x, double* y) {
+  switch (m) {
+    case 0: return;
+    case 6: return gemv_rows<6>(A, n, s, x, y);
+    case 7: return gemv_rows<7>(A, n, s, x, y);
+    default: break;
+  }
   for (int j = 0; j < n; ++j) {
     const double xj = s * x[j];
     const double* a = A + static_cast<long>(j) * m;
@@ -104,6 +133,12 @@ inline void gemv(const double* A, int m, int n, double s, const double* x, doubl
   }
 }
 inline void gemv_t(const double* A, int m, int n, double s, const double* x, double* y) {
+  switch (m) {
+    case 0: return;
+    case 6: return gemv_t_rows<6>(A, n, s, x, y);
+    case 7: return gemv_t_rows<7>(A, n, s, x, y);
+    default: break;
+  }
   for (int j = 0; j < n; ++j) y[j] += s * dot(A + static_cast<long>(j) * m, x, m);
 }
 
