@@ -453,7 +453,11 @@ void PrimalDual::prepare(Engine& E) {
   hnorm_ = inf_norm(h_);
   cnorm_ = inf_norm(c_);
   anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
-  if (dense_ && me_ > 0) ata_ = E.A().transpose() * E.A();
+  if (dense_ && me_ > 0) {  // (A'A by columns of A: no product's temporary)
+    const double* A = E.A().data();
+    for (int i = 0; i < p_; ++i)
+      for (int j = i; j < p_; ++j) ata_(i, j) = ata_(j, i) = dot(A + i * me_, A + j * me_, me_);
+  }
   prepared_ = true;
 }
 
@@ -525,8 +529,8 @@ void PrimalDual::into_cone(Engine& E, double* v) {
   // One shift along e for every block, as ECOS and Clarabel do, to a
   // smallest margin of kStartMargin times v's largest entry (the data's
   // scale, not 1). Lifting only the blocks that are short, each to that
-  // size, distorts the least-squares point: on random grasps it took 20%
-  // more iterations.
+  // size, distorts the least-squares point: on random grasps it took 12%
+  // more iterations (29% more on min_normal).
   double ref = amax(v, n_);
   if (!(ref > 0) || !std::isfinite(ref)) ref = 1.0;
   double m = kInf;
