@@ -506,25 +506,6 @@ void PrimalDual::reduced_multipliers(Engine& E, bool with_cost) {
 
 // --- the cones --------------------------------------------------------------
 
-void PrimalDual::mul_w_inv(Engine& E, const double* v, double* out, bool transpose) {
-  const double* winv = winv_.data();
-  for (int i = 0; i < n1_; ++i) out[i] = v[i] * winv[i];
-  for (const ConeBlock& cb : cones_) {
-    if (!cb.sdp) {
-      soc::with_dim(cb.d, [&](auto D) {  // (W is symmetric)
-        soc::scale<decltype(D)::value>(wbar_.data() + cb.f, cb.d, 1.0 / cb.eta, -1.0, v + cb.f, out + cb.f);
-      });
-      continue;
-    }
-    Cone& cone = E.block(cb.block).cone;
-    if (transpose) {
-      cone.mul_w_inv_t(CMapV(v + cb.f, cb.d), MapV(out + cb.f, cb.d));
-    } else {
-      cone.mul_w_inv(CMapV(v + cb.f, cb.d), MapV(out + cb.f, cb.d));
-    }
-  }
-}
-
 void PrimalDual::into_cone(Engine& E, double* v) {
   // One shift along e for every block, as ECOS and Clarabel do, to a
   // smallest margin of kStartMargin times v's largest entry (the data's
@@ -788,7 +769,9 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
       gemv(E.A().data(), me_, p_, -1.0, dx.data(), e2_.data());
     }
     const double res = inf_norm(e1_) + inf_norm(e2_);
-    if (debug_) std::fprintf(stderr, "      refine %d: %.2e (e1 %.2e e2 %.2e size %.2e)\n", pass, res / size, inf_norm(e1_), inf_norm(e2_), size);
+    if (debug_)
+      std::fprintf(stderr, "      refine %d: %.2e (rows 1 %.2e, 2 %.2e; right side %.2e)\n", pass, res / size,
+                   inf_norm(e1_), inf_norm(e2_), size);
     // Done, out of passes, or stalled (the factorization is too far off
     // for refinement to converge).
     if (!(res > kRefineTolerance * size) || pass == kRefineMax || !(res < 0.5 * last)) break;
@@ -1153,7 +1136,9 @@ bool PrimalDual::start(Engine& E) {
 
 PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterations) {
   if (!prepared_) prepare(E);
-  if (debug_) std::fprintf(stderr, "pd p %d me %d n %d n1 %d cones %zu dense %d grouped %d\n", p_, me_, n_, n1_, cones_.size(), dense_, grouped_);
+  if (debug_)
+    std::fprintf(stderr, "pd: %d variables (of %d), %d equality rows (of %d), %d entries, %s\n", p_, po_, me_, meo_,
+                 n_, dense_ ? "dense" : grouped_ ? "grouped" : "block elimination");
   bscore_ = kInf;
   best_current_ = false;
   // What a run that fails before its first iterate reports.

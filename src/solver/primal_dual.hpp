@@ -81,9 +81,8 @@ class PrimalDual {
   // The cones over whole flat vectors. Scalars are one array, second-order
   // cones run in the plain loops of soc.hpp; only semidefinite blocks go
   // through their Cone.
-  /// out = W^-1 v, or W^-T v (out must not alias v).
-  void mul_w_inv(Engine& E, const double* v, double* out, bool transpose);
-  /// Per block: shifts v along the identity until it is well inside its cone.
+  /// Shifts v along the identity, all blocks alike, until each is well
+  /// inside its cone.
   void into_cone(Engine& E, double* v);
 
   /// Reads the problem's data (h, U, norms) from the engine.
