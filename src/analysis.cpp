@@ -195,26 +195,24 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
       // component (frictionless) the same as the two scalars s -+ x_i >= 0,
       // which the solvers handle in bulk rather than as a cone.
       f.problem.c[f.extra] = 1;
+      // A block in contact i's forces, with s entering as column `on_s`.
+      auto bounded_by_s = [&](int i, solver::ConeKind kind, int size, const MatX& map, const VecX& on_s) {
+        add_x_block(f, kind, size, map, f.offsets[i], false, {BlockTag::force_norm, i, -1});
+        solver::Block& blk = f.problem.blocks.back();
+        blk.vars.push_back(f.extra);
+        blk.coef.conservativeResize(Eigen::NoChange, blk.coef.cols() + 1);
+        blk.coef.col(blk.coef.cols() - 1) = on_s;
+      };
       for (int i = 0; i < k; ++i) {
         const int mi = p.contacts[i].size();
         if (mi == 1) {
-          for (double sign : {-1.0, 1.0}) {
-            add_x_block(f, solver::ConeKind::nonnegative, 1, MatX::Constant(1, 1, sign), f.offsets[i], false,
-                        {BlockTag::force_norm, i, -1});
-            solver::Block& blk = f.problem.blocks.back();
-            blk.vars.push_back(f.extra);
-            blk.coef.conservativeResize(Eigen::NoChange, blk.coef.cols() + 1);
-            blk.coef(0, blk.coef.cols() - 1) = 1;
-          }
+          for (double sign : {-1.0, 1.0})
+            bounded_by_s(i, solver::ConeKind::nonnegative, 1, MatX::Constant(1, 1, sign), VecX::Ones(1));
           continue;
         }
         MatX map = MatX::Zero(mi + 1, mi);
         map.bottomRows(mi).setIdentity();
-        add_x_block(f, solver::ConeKind::arrow, mi + 1, map, f.offsets[i], false, {BlockTag::force_norm, i, -1});
-        solver::Block& blk = f.problem.blocks.back();
-        blk.vars.push_back(f.extra);
-        blk.coef.conservativeResize(Eigen::NoChange, blk.coef.cols() + 1);
-        blk.coef.col(blk.coef.cols() - 1) = VecX::Unit(mi + 1, 0);
+        bounded_by_s(i, solver::ConeKind::arrow, mi + 1, map, VecX::Unit(mi + 1, 0));
       }
     } else if (objective->type != ObjectiveType::max_margin) {
       VecX wn = VecX::Zero(f.m);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace grasplmi::solver::detail {
 
@@ -119,13 +120,18 @@ void gemv_t_rows(const double* __restrict A, int n, double s, const double* __re
     y[j] += v;
   }
 }
-inline void gemv(const double* A, int m, int n, double s, const double* x, double* y) {
+/// Calls f(std::integral_constant<int, m>) for the row counts compiled as
+/// fixed (a grasp's 6 or 7); false for the others.
+template <typename F>
+bool with_fixed_rows(int m, F&& f) {
   switch (m) {
-    case 0: return;
-    case 6: return gemv_rows<6>(A, n, s, x, y);
-    case 7: return gemv_rows<7>(A, n, s, x, y);
-    default: break;
+    case 6: return f(std::integral_constant<int, 6>{}), true;
+    case 7: return f(std::integral_constant<int, 7>{}), true;
+    default: return false;
   }
+}
+inline void gemv(const double* A, int m, int n, double s, const double* x, double* y) {
+  if (m == 0 || with_fixed_rows(m, [&](auto M) { gemv_rows<decltype(M)::value>(A, n, s, x, y); })) return;
   for (int j = 0; j < n; ++j) {
     const double xj = s * x[j];
     const double* a = A + static_cast<long>(j) * m;
@@ -133,12 +139,7 @@ inline void gemv(const double* A, int m, int n, double s, const double* x, doubl
   }
 }
 inline void gemv_t(const double* A, int m, int n, double s, const double* x, double* y) {
-  switch (m) {
-    case 0: return;
-    case 6: return gemv_t_rows<6>(A, n, s, x, y);
-    case 7: return gemv_t_rows<7>(A, n, s, x, y);
-    default: break;
-  }
+  if (m == 0 || with_fixed_rows(m, [&](auto M) { gemv_t_rows<decltype(M)::value>(A, n, s, x, y); })) return;
   for (int j = 0; j < n; ++j) y[j] += s * dot(A + static_cast<long>(j) * m, x, m);
 }
 
