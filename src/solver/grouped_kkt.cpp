@@ -13,8 +13,12 @@ constexpr int kGlobalBlocks = 8;
 // At most this many global variables (they are eliminated densely).
 constexpr int kMaxGlobals = 16;
 // Proximal term on the diagonal, relative to its largest entry: keeps
-// variables that no block determines solvable (refinement removes it).
-constexpr double kProximal = 1e-13;
+// variables that no block determines solvable (refinement removes it). Of
+// rounding's size: at 1e-13 it swamped the small eigenvalue of a contact
+// whose cone is active near the end (its matrix spans 1/mu to mu), and
+// refinement stalled; on a 1000-contact grasp 93 linear solves a solve
+// became 78, with the same iterations.
+constexpr double kProximal = 1e-16;
 
 /// Loops over a group's n variables, with n fixed at compile time for the
 /// sizes contacts give (N > 0) so that they unroll; N = 0: n at run time.

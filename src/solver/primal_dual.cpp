@@ -33,7 +33,10 @@ constexpr int kReducedVariables = 16;
 constexpr int kGroupVariables = 16;
 // Proximal term of the dense back end (relative to M's largest diagonal
 // entry): keeps variables no block sees solvable; refinement removes it.
-constexpr double kProximal = 1e-13;
+// Of rounding's size, as the grouped one's: at 1e-13 the paper's example
+// refined 8 (min_normal) and 9 (min_max_force) solves a solve that now
+// need no pass, and random grasps took 8% more solves.
+constexpr double kProximal = 1e-16;
 // A KKT solve is refined while its residual exceeds this, relative to its
 // right side, and halves with each pass (at most kRefineMax passes: at the
 // end of large problems the block elimination's factor is far off, and
