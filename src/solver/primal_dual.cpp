@@ -321,6 +321,61 @@ void dense_map_transpose(const MatX& U, const VecX& v, VecX& out) {
                                    out.data());
 }
 
+/// One block's map o = U x[v] (U: d x nv, column-major) and its transpose
+/// o[v] += U'z, with D, NV > 0 fixing d and nv at compile time (the loops
+/// unroll, the sums stay in registers).
+template <int D, int NV>
+void span_map_one(const double* __restrict u, const int* v, int d, int nv, const double* x, double* __restrict o) {
+  if (D > 0) d = D;
+  if (NV > 0) nv = NV;
+  if (D > 0 && NV > 0) {
+    double xa[NV > 0 ? NV : 1];
+    for (int a = 0; a < NV; ++a) xa[a] = x[v[a]];
+    for (int r = 0; r < D; ++r) {
+      double acc = u[r] * xa[0];
+      for (int a = 1; a < NV; ++a) acc += u[a * D + r] * xa[a];
+      o[r] = acc;
+    }
+    return;
+  }
+  for (int r = 0; r < d; ++r) o[r] = 0;
+  for (int a = 0; a < nv; ++a) {
+    const double xa = x[v[a]];
+    const double* ua = u + a * d;
+    for (int r = 0; r < d; ++r) o[r] += ua[r] * xa;
+  }
+}
+template <int D, int NV>
+void span_map_transpose_one(const double* __restrict u, const int* v, int d, int nv, const double* __restrict z,
+                            double* o) {
+  if (D > 0) d = D;
+  if (NV > 0) nv = NV;
+  for (int a = 0; a < nv; ++a) {
+    const double* ua = u + a * d;
+    double acc = 0;
+    for (int r = 0; r < d; ++r) acc += ua[r] * z[r];
+    o[v[a]] += acc;
+  }
+}
+/// Calls f(D, NV) (std::integral_constant) with D = d and NV = nv for the
+/// shapes contacts give (a cone of 3-5 entries on its forces, perhaps with a
+/// margin or bound variable; a scalar on a few), 0 and 0 otherwise.
+template <typename F>
+void with_span_shape(int d, int nv, F&& f) {
+  using std::integral_constant;
+  switch (d * 16 + nv) {
+    case 1 * 16 + 2: return f(integral_constant<int, 1>{}, integral_constant<int, 2>{});
+    case 1 * 16 + 3: return f(integral_constant<int, 1>{}, integral_constant<int, 3>{});
+    case 1 * 16 + 4: return f(integral_constant<int, 1>{}, integral_constant<int, 4>{});
+    case 3 * 16 + 3: return f(integral_constant<int, 3>{}, integral_constant<int, 3>{});
+    case 3 * 16 + 4: return f(integral_constant<int, 3>{}, integral_constant<int, 4>{});
+    case 4 * 16 + 4: return f(integral_constant<int, 4>{}, integral_constant<int, 4>{});
+    case 4 * 16 + 5: return f(integral_constant<int, 4>{}, integral_constant<int, 5>{});
+    case 5 * 16 + 5: return f(integral_constant<int, 5>{}, integral_constant<int, 5>{});
+    default: return f(integral_constant<int, 0>{}, integral_constant<int, 0>{});
+  }
+}
+
 using CMapV = Eigen::Map<const VecX>;
 using MapV = Eigen::Map<VecX>;
 }  // namespace
@@ -367,6 +422,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
   dense_ = reduced_ || (linear_solver == LS::dense && p_ <= kDenseMax) ||
            (linear_solver == LS::automatic && p_ <= kDenseVariables);
   spans_.clear();
+  span_runs_.clear();
   span_vars_.clear();
   grouped_ = false;
   if (!dense_) {
@@ -398,6 +454,15 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     }
     ucoef_.setZero(len);
     uscaled_.setZero(len);
+    // Runs of consecutive spans of one shape (a grasp's contacts are alike),
+    // each walked by one compiled kernel.
+    span_runs_.clear();
+    for (int k = singles_; k < static_cast<int>(spans_.size()); ++k) {
+      const Span& sp = spans_[k];
+      if (span_runs_.empty() || span_runs_.back().dim != sp.dim || span_runs_.back().nv != sp.nv)
+        span_runs_.push_back({k, k, sp.dim, sp.nv});
+      span_runs_.back().last = k + 1;
+    }
     std::vector<int> offsets{0}, rows;
     int widest = 0;
     for (const Span& sp : spans_) {
@@ -413,6 +478,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     if (!grouped_ && linear_solver == LS::automatic && p_ <= kDenseMax && static_cast<double>(len) >= 0.25 * n_ * p_) {
       dense_ = true;
       spans_.clear();
+      span_runs_.clear();
       singles_ = 0;
     }
   }
@@ -541,26 +607,17 @@ void PrimalDual::span_map(const VecX& coef, const VecX& x, VecX& out) const {
   const double* U = coef.data();
   const int* V = span_vars_.data();
   const int* F = single_flat_.data();
+  const double* xx = x.data();
   double* o = out.data();
-  for (int k = 0; k < singles_; ++k) o[F[k]] = U[k] * x[V[k]];  // (their coef and var offsets are k)
-  for (size_t k = singles_; k < spans_.size(); ++k) {
-    const Span& sp = spans_[k];
-    const double* u = U + sp.coef;
-    const int* v = V + sp.var;
-    if (sp.dim == 1) {
-      double acc = 0;
-      for (int a = 0; a < sp.nv; ++a) acc += u[a] * x[v[a]];
-      o[sp.flat] = acc;
-      continue;
-    }
-    double* oj = o + sp.flat;
-    for (int r = 0; r < sp.dim; ++r) oj[r] = 0;
-    for (int a = 0; a < sp.nv; ++a) {
-      const double xa = x[v[a]];
-      const double* ua = u + a * sp.dim;
-      for (int r = 0; r < sp.dim; ++r) oj[r] += ua[r] * xa;
-    }
-  }
+  for (int k = 0; k < singles_; ++k) o[F[k]] = U[k] * xx[V[k]];  // (their coef and var offsets are k)
+  for (const SpanRun& run : span_runs_)
+    with_span_shape(run.dim, run.nv, [&](auto D, auto NV) {
+      constexpr int d0 = decltype(D)::value, nv0 = decltype(NV)::value;
+      for (int k = run.first; k < run.last; ++k) {
+        const Span& sp = spans_[k];
+        span_map_one<d0, nv0>(U + sp.coef, V + sp.var, sp.dim, sp.nv, xx, o + sp.flat);
+      }
+    });
 }
 
 void PrimalDual::span_map_transpose(const VecX& coef, const VecX& z, VecX& out) const {
@@ -571,17 +628,14 @@ void PrimalDual::span_map_transpose(const VecX& coef, const VecX& z, VecX& out) 
   double* o = out.data();
   std::fill(o, o + p_, 0.0);
   for (int k = 0; k < singles_; ++k) o[V[k]] += U[k] * zz[F[k]];
-  for (size_t k = singles_; k < spans_.size(); ++k) {
-    const Span& sp = spans_[k];
-    const double* u = U + sp.coef;
-    const int* v = V + sp.var;
-    const double* zj = zz + sp.flat;
-    if (sp.dim == 1) {
-      for (int a = 0; a < sp.nv; ++a) o[v[a]] += u[a] * zj[0];
-      continue;
-    }
-    for (int a = 0; a < sp.nv; ++a) o[v[a]] += dot(u + a * sp.dim, zj, sp.dim);
-  }
+  for (const SpanRun& run : span_runs_)
+    with_span_shape(run.dim, run.nv, [&](auto D, auto NV) {
+      constexpr int d0 = decltype(D)::value, nv0 = decltype(NV)::value;
+      for (int k = run.first; k < run.last; ++k) {
+        const Span& sp = spans_[k];
+        span_map_transpose_one<d0, nv0>(U + sp.coef, V + sp.var, sp.dim, sp.nv, zz + sp.flat, o);
+      }
+    });
 }
 
 void PrimalDual::map(const VecX& x, VecX& out) const {

@@ -182,6 +182,10 @@ class PrimalDual {
     bool wide;                     // the Engine keeps it wide: wants its NT Hessian, not K
   };
   std::vector<Span> spans_;  // the first singles_ are scalars of one variable
+  struct SpanRun {
+    int first, last, dim, nv;  // spans [first, last), all dim x nv
+  };
+  std::vector<SpanRun> span_runs_;  // the spans after the singles
   std::vector<int> span_vars_, single_flat_;
   int singles_ = 0;
   VecX ucoef_, uscaled_;
