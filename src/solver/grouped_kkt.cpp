@@ -20,12 +20,14 @@ constexpr int kMaxGlobals = 16;
 // became 78, with the same iterations.
 constexpr double kProximal = 1e-16;
 
-/// Loops over a group's n variables, with n fixed at compile time for the
-/// sizes contacts give (N > 0) so that they unroll; N = 0: n at run time.
-template <int N>
+/// Loops over a group's n variables and its nc couplings (globals and
+/// equality rows), each fixed at compile time for the sizes grasps give
+/// (N, NC > 0) so that they unroll; 0: the size at run time.
+template <int N, int NC>
 struct Group {
-  int n;
+  int n, nc;
   int size() const { return N > 0 ? N : n; }
+  int width() const { return NC > 0 ? NC : nc; }
   void cholesky_solve(const double* L, double* x) const { detail::cholesky_solve<N>(L, n, x); }
   double dot(const double* a, const double* b) const {
     double s = 0;
@@ -33,44 +35,53 @@ struct Group {
     return s;
   }
   /// X = H^-1 E (nc columns) and S -= E'X (S: nc x nc, column-major).
-  void eliminate(const double* L, const double* E, double* X, int nc, double* S) const {
-    const int m = size();
-    std::copy(E, E + m * nc, X);
-    for (int c = 0; c < nc; ++c) cholesky_solve(L, X + c * m);
-    for (int c = 0; c < nc; ++c)
-      for (int r = c; r < nc; ++r) {
+  void eliminate(const double* L, const double* E, double* X, double* S) const {
+    const int m = size(), w = width();
+    std::copy(E, E + m * w, X);
+    for (int c = 0; c < w; ++c) cholesky_solve(L, X + c * m);
+    for (int c = 0; c < w; ++c)
+      for (int r = c; r < w; ++r) {
         const double v = dot(E + r * m, X + c * m);
-        S[c * nc + r] -= v;
-        if (r != c) S[r * nc + c] -= v;
+        S[c * w + r] -= v;
+        if (r != c) S[r * w + c] -= v;
       }
   }
   /// t = H^-1 r[gv]; rc -= E't.
-  void forward(const double* L, const double* E, const int* gv, const double* r, double* t, double* rc,
-               int nc) const {
+  void forward(const double* L, const double* E, const int* gv, const double* r, double* t, double* rc) const {
     for (int i = 0; i < size(); ++i) t[i] = r[gv[i]];
     cholesky_solve(L, t);
-    for (int c = 0; c < nc; ++c) rc[c] -= dot(E + c * size(), t);
+    for (int c = 0; c < width(); ++c) rc[c] -= dot(E + c * size(), t);
   }
   /// dx[gv] = t - X u.
-  void back(const double* X, const int* gv, const double* t, const double* u, double* dx, int nc) const {
+  void back(const double* X, const int* gv, const double* t, const double* u, double* dx) const {
     for (int i = 0; i < size(); ++i) {
       double a = t[i];
-      for (int c = 0; c < nc; ++c) a -= X[c * size() + i] * u[c];
+      for (int c = 0; c < width(); ++c) a -= X[c * size() + i] * u[c];
       dx[gv[i]] = a;
     }
   }
 };
 
-/// Calls f(Group<N>{n}) with N = n for the common sizes, 0 otherwise.
+/// Calls f(Group<N, NC>{n, nc}) with N = n for the common group sizes and
+/// NC = nc for the common couplings (6 equality rows, perhaps with one
+/// global), 0 otherwise.
+template <int N, typename F>
+void with_coupling(int n, int nc, F&& f) {
+  switch (nc) {
+    case 6: return f(Group<N, 6>{n, nc});
+    case 7: return f(Group<N, 7>{n, nc});
+    default: return f(Group<N, 0>{n, nc});
+  }
+}
 template <typename F>
-void with_group(int n, F&& f) {
+void with_group(int n, int nc, F&& f) {
   switch (n) {
-    case 1: return f(Group<1>{1});
-    case 2: return f(Group<2>{2});
-    case 3: return f(Group<3>{3});
-    case 4: return f(Group<4>{4});
-    case 6: return f(Group<6>{6});
-    default: return f(Group<0>{n});
+    case 1: return with_coupling<1>(n, nc, f);
+    case 2: return with_coupling<2>(n, nc, f);
+    case 3: return with_coupling<3>(n, nc, f);
+    case 4: return with_coupling<4>(n, nc, f);
+    case 6: return with_coupling<6>(n, nc, f);
+    default: return with_coupling<0>(n, nc, f);
   }
 }
 
@@ -84,7 +95,6 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
                        const std::vector<int>& rows, int max_group) {
   p_ = p;
   me_ = me;
-  offsets_ = offsets;
   const int nb = static_cast<int>(offsets.size()) - 1;
   std::vector<int> count(p, 0);
   for (int v : vars) ++count[v];
@@ -171,24 +181,38 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
   group_var_.assign(var_off_[G], 0);
   for (int v = 0; v < p; ++v)
     if (var_group[v] >= 0) group_var_[var_off_[var_group[v]] + var_local[v]] = v;
-  block_group_.assign(nb, -1);
-  code_.assign(vars.size(), 0);
-  for (int j = 0; j < nb; ++j)
-    for (int k = offsets[j]; k < offsets[j + 1]; ++k) {
-      const int v = vars[k];
-      if (global[v]) {
-        code_[k] = -1 - global_index[v];
-      } else {
-        code_[k] = var_local[v];
-        block_group_[j] = var_group[v];
+  e_at_ = h_off_[G];
+  c_at_ = e_at_ + e_off_[G];
+  const int spare = c_at_ + ng_ * ng_;
+  slot_off_.assign(nb + 1, 0);
+  slot_.clear();
+  for (int j = 0; j < nb; ++j) {
+    const int off = offsets[j], nv = offsets[j + 1] - off;
+    int g = -1;
+    for (int k = off; k < off + nv; ++k)
+      if (!global[vars[k]]) g = var_group[vars[k]];
+    const int n = g >= 0 ? group_size_[g] : 0;
+    for (int b = 0; b < nv; ++b) {
+      const int vb = vars[off + b];
+      for (int a = 0; a < nv; ++a) {
+        const int va = vars[off + a];
+        int at = spare;
+        if (!global[va] && !global[vb]) {
+          at = h_off_[g] + var_local[vb] * n + var_local[va];
+        } else if (!global[va]) {
+          at = e_at_ + e_off_[g] + global_index[vb] * n + var_local[va];  // the group's row, a global's column
+        } else if (global[vb]) {
+          at = c_at_ + global_index[vb] * ng_ + global_index[va];
+        }
+        slot_.push_back(at);
       }
     }
-  H_.setZero(h_off_[G]);
+    slot_off_[j + 1] = static_cast<int>(slot_.size());
+  }
+  acc_.setZero(spare + 1);
   L_.setZero(h_off_[G]);
-  E_.setZero(e_off_[G]);
   X_.setZero(e_off_[G]);
   t_.setZero(var_off_[G]);
-  C_.setZero(ng_, ng_);
   S_.setZero(nc_, nc_);
   rc_.setZero(nc_);
   u_.setZero(nc_);
@@ -197,49 +221,22 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
 }
 
 void GroupedKkt::begin() {
-  H_.setZero();
-  C_.setZero();
-  // (E's coupling to the globals accumulates; its equality columns are set
-  // by factor.)
-  for (int g = 0; g < num_groups(); ++g) {
-    const int n = group_size_[g];
-    std::fill(E_.data() + e_off_[g], E_.data() + e_off_[g] + n * ng_, 0.0);
-  }
-}
-
-void GroupedKkt::add(int j, const double* K) {
-  const int off = offsets_[j], nv = offsets_[j + 1] - off, g = block_group_[j];
-  const int* code = code_.data() + off;
-  const int n = g >= 0 ? group_size_[g] : 0;
-  double* H = g >= 0 ? H_.data() + h_off_[g] : nullptr;
-  double* E = g >= 0 ? E_.data() + e_off_[g] : nullptr;
-  for (int b = 0; b < nv; ++b) {
-    const int cb = code[b];
-    for (int a = 0; a < nv; ++a) {
-      const int ca = code[a];
-      const double k = K[b * nv + a];
-      if (ca >= 0 && cb >= 0) {
-        H[cb * n + ca] += k;
-      } else if (ca >= 0) {
-        E[(-1 - cb) * n + ca] += k;  // M_gG: the group's rows, a global's column
-      } else if (cb < 0) {
-        C_(-1 - ca, -1 - cb) += k;
-      }
-    }
-  }
+  // (E's equality columns are zeroed too: factor sets them.)
+  acc_.setZero();
 }
 
 bool GroupedKkt::factor(const MatX& A) {
   // S = D - sum_g E_g' H_g^-1 E_g, with D = [M_GG, A_G'; A_G, 0].
   S_.setZero();
+  const double* C = acc_.data() + c_at_;
   for (int a = 0; a < ng_; ++a) {
-    for (int b = 0; b < ng_; ++b) S_(a, b) = C_(a, b);
-    S_(a, a) += kProximal * (1.0 + std::abs(C_(a, a)));
+    for (int b = 0; b < ng_; ++b) S_(a, b) = C[b * ng_ + a];
+    S_(a, a) += kProximal * (1.0 + std::abs(C[a * ng_ + a]));
     for (int k = 0; k < me_; ++k) S_(a, ng_ + k) = S_(ng_ + k, a) = A(k, globals_[a]);
   }
   for (int g = 0; g < num_groups(); ++g) {
     const int n = group_size_[g];
-    const double* H = H_.data() + h_off_[g];
+    const double* H = acc_.data() + h_off_[g];
     double* L = L_.data() + h_off_[g];
     double big = 0;
     for (int i = 0; i < n; ++i) big = std::max(big, std::abs(H[i * n + i]));
@@ -253,12 +250,12 @@ bool GroupedKkt::factor(const MatX& A) {
       ok = cholesky(L, n);
     }
     if (!ok) return false;
-    double* E = E_.data() + e_off_[g];
+    double* E = acc_.data() + e_at_ + e_off_[g];
     const int* gv = group_var_.data() + var_off_[g];
     const double* a = A.data();  // (me x p, column-major)
     for (int k = 0; k < me_; ++k)
       for (int i = 0; i < n; ++i) E[(ng_ + k) * n + i] = a[gv[i] * me_ + k];
-    with_group(n, [&](auto grp) { grp.eliminate(L, E, X_.data() + e_off_[g], nc_, S_.data()); });
+    with_group(n, nc_, [&](auto grp) { grp.eliminate(L, E, X_.data() + e_off_[g], S_.data()); });
   }
   return nc_ == 0 || lu_factor(S_.data(), nc_, pivots_.data());
 }
@@ -268,18 +265,18 @@ void GroupedKkt::solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
   for (int k = 0; k < me_; ++k) rc_[ng_ + k] = q[k];
   const double* R = r.data();
   double* rc = rc_.data();
+  const double* E = acc_.data() + e_at_;
   for (int g = 0; g < num_groups(); ++g)
-    with_group(group_size_[g], [&](auto grp) {
-      grp.forward(L_.data() + h_off_[g], E_.data() + e_off_[g], group_var_.data() + var_off_[g], R,
-                  t_.data() + var_off_[g], rc, nc_);
+    with_group(group_size_[g], nc_, [&](auto grp) {
+      grp.forward(L_.data() + h_off_[g], E + e_off_[g], group_var_.data() + var_off_[g], R,
+                  t_.data() + var_off_[g], rc);
     });
   u_ = rc_;
   if (nc_ > 0) lu_solve(S_.data(), nc_, pivots_.data(), u_.data());
   double* DX = dx.data();
   for (int g = 0; g < num_groups(); ++g)
-    with_group(group_size_[g], [&](auto grp) {
-      grp.back(X_.data() + e_off_[g], group_var_.data() + var_off_[g], t_.data() + var_off_[g], u_.data(), DX,
-               nc_);
+    with_group(group_size_[g], nc_, [&](auto grp) {
+      grp.back(X_.data() + e_off_[g], group_var_.data() + var_off_[g], t_.data() + var_off_[g], u_.data(), DX);
     });
   for (int a = 0; a < ng_; ++a) dx[globals_[a]] = u_[a];
   for (int k = 0; k < me_; ++k) dy[k] = u_[ng_ + k];

@@ -28,7 +28,14 @@ class GroupedKkt {
   /// Starts a factorization: M = 0.
   void begin();
   /// M += K for block j (K: its nv x nv matrix, column-major).
-  void add(int j, const double* K);
+  void add(int j, const double* K) {
+    const int* slot = slot_.data() + slot_off_[j];
+    const int m = slot_off_[j + 1] - slot_off_[j];
+    double* acc = acc_.data();
+    for (int i = 0; i < m; ++i) acc[slot[i]] += K[i];
+  }
+  /// M += k for block j of one variable.
+  void add_scalar(int j, double k) { acc_[slot_[slot_off_[j]]] += k; }
   /// Factors [M A'; A 0] (A: me x p with orthonormal rows). False when the
   /// system is singular.
   bool factor(const MatX& A);
@@ -40,15 +47,20 @@ class GroupedKkt {
 
  private:
   int p_ = 0, me_ = 0, ng_ = 0, nc_ = 0;  // nc_ = globals + equality rows
-  // Per block: its group (-1: globals only) and, per variable, its index in
-  // the group (>= 0) or -1 - its index among the globals.
-  std::vector<int> block_group_, code_, offsets_;
+  // What the blocks add to: one array holding every group's H (n x n), then
+  // every group's E = [M_gG, A_g'] (n x nc), then M_GG (ng x ng), then one
+  // spare entry. Per block, the slot in it of each entry of its K
+  // (column-major; the spare where the entry has no place: M_Gg, whose
+  // transpose E holds).
+  VecX acc_;
+  std::vector<int> slot_, slot_off_;
+  int e_at_ = 0, c_at_ = 0;
   // Per group: size, its variables (packed), and offsets of its packed
-  // matrices H (n x n), E = [M_gG, A_g'] and X = H^-1 E (n x nc).
+  // matrices H, E and X = H^-1 E (H's and E's within their stretch of acc_).
   std::vector<int> group_size_, group_var_, var_off_, h_off_, e_off_;
   std::vector<int> globals_;  // the global variables, in order
-  VecX H_, L_, E_, X_, t_;  // L: the groups' Cholesky factors
-  MatX C_, S_;  // M_GG; the Schur complement D - sum E'X, then its LU factor
+  VecX L_, X_, t_;  // L: the groups' Cholesky factors
+  MatX S_;  // the Schur complement D - sum E'X, then its LU factor
   std::vector<int> pivots_;
   VecX rc_, u_;
 };

@@ -720,37 +720,84 @@ bool PrimalDual::factor(Engine& E, bool unit) {
   // Hessian, for blocks the Engine keeps wide) into the grouped elimination
   // or the Engine's blocks.
   const double* winv = winv_.data();
-  if (grouped_) grouped_kkt_.begin();
-  for (size_t k = 0; k < spans_.size(); ++k) {
-    const Span& sp = spans_[k];
-    const double* u = ucoef_.data() + sp.coef;
-    double* us = uscaled_.data() + sp.coef;
-    BlockWork& bw = E.block(sp.block);
-    const int len = sp.dim * sp.nv;
-    const bool wide = sp.wide && !grouped_;
-    if (unit || sp.cone < 0) {
-      const double f = unit ? 1.0 : winv[sp.flat];
-      for (int i = 0; i < len; ++i) us[i] = u[i] * f;
-      if (unit && wide) bw.H.setIdentity();
-    } else if (const ConeBlock& cb = cones_[sp.cone]; cb.sdp) {
-      for (int a = 0; a < sp.nv; ++a)
-        bw.cone.mul_w_inv_t(CMapV(u + a * sp.dim, sp.dim), MapV(us + a * sp.dim, sp.dim));
-      if (wide) bw.cone.nt_hessian(bw.H);
-    } else {
-      const double* w = wbar_.data() + cb.f;
-      soc::with_dim(cb.d, [&](auto D) {
-        for (int a = 0; a < sp.nv; ++a)
-          soc::scale<decltype(D)::value>(w, cb.d, 1.0 / cb.eta, -1.0, u + a * sp.dim, us + a * sp.dim);
-      });
-      if (wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
+  if (grouped_) {
+    grouped_kkt_.begin();
+    // The scalars of one variable, then the runs of spans compiled for
+    // their shape (second-order cones and scalars; others span by span).
+    const double* u = ucoef_.data();
+    double* us = uscaled_.data();
+    const int* F = single_flat_.data();
+    for (int k = 0; k < singles_; ++k) {
+      const double v = unit ? u[k] : u[k] * winv[F[k]];
+      us[k] = v;
+      grouped_kkt_.add_scalar(k, v * v);
     }
-    if (wide) continue;
-    double* K = grouped_ ? kblock_.data() : bw.K.data();
-    for (int c = 0; c < sp.nv; ++c)
-      for (int r = c; r < sp.nv; ++r) K[c * sp.nv + r] = K[r * sp.nv + c] = dot(us + r * sp.dim, us + c * sp.dim, sp.dim);
-    if (grouped_) grouped_kkt_.add(static_cast<int>(k), K);
+    for (const SpanRun& run : span_runs_)
+      with_span_shape(run.dim, run.nv, [&](auto D, auto NV) {
+        constexpr int d0 = decltype(D)::value, nv0 = decltype(NV)::value;
+        if constexpr (d0 == 0) {
+          for (int k = run.first; k < run.last; ++k) factor_span(E, k, unit);
+        } else {
+          double K[nv0 * nv0];
+          for (int k = run.first; k < run.last; ++k) {
+            const Span& sp = spans_[k];
+            const double* uk = u + sp.coef;
+            double* usk = us + sp.coef;
+            if (unit || sp.cone < 0) {
+              const double f = unit ? 1.0 : winv[sp.flat];
+              for (int i = 0; i < d0 * nv0; ++i) usk[i] = uk[i] * f;
+            } else if (const ConeBlock& cb = cones_[sp.cone]; !cb.sdp) {
+              for (int a = 0; a < nv0; ++a)
+                soc::scale<d0>(wbar_.data() + cb.f, d0, 1.0 / cb.eta, -1.0, uk + a * d0, usk + a * d0);
+            } else {
+              factor_span(E, k, unit);
+              continue;
+            }
+            for (int c = 0; c < nv0; ++c)
+              for (int r = c; r < nv0; ++r) {
+                double acc = 0;
+                for (int i = 0; i < d0; ++i) acc += usk[r * d0 + i] * usk[c * d0 + i];
+                K[c * nv0 + r] = K[r * nv0 + c] = acc;
+              }
+            grouped_kkt_.add(k, K);
+          }
+        }
+      });
+    return grouped_kkt_.factor(E.A());
   }
-  return grouped_ ? grouped_kkt_.factor(E.A()) : E.factor(1.0, true);
+  for (size_t k = 0; k < spans_.size(); ++k) factor_span(E, static_cast<int>(k), unit);
+  return E.factor(1.0, true);
+}
+
+void PrimalDual::factor_span(Engine& E, int k, bool unit) {
+  const double* winv = winv_.data();
+  const Span& sp = spans_[k];
+  const double* u = ucoef_.data() + sp.coef;
+  double* us = uscaled_.data() + sp.coef;
+  BlockWork& bw = E.block(sp.block);
+  const int len = sp.dim * sp.nv;
+  const bool wide = sp.wide && !grouped_;
+  if (unit || sp.cone < 0) {
+    const double f = unit ? 1.0 : winv[sp.flat];
+    for (int i = 0; i < len; ++i) us[i] = u[i] * f;
+    if (unit && wide) bw.H.setIdentity();
+  } else if (const ConeBlock& cb = cones_[sp.cone]; cb.sdp) {
+    for (int a = 0; a < sp.nv; ++a)
+      bw.cone.mul_w_inv_t(CMapV(u + a * sp.dim, sp.dim), MapV(us + a * sp.dim, sp.dim));
+    if (wide) bw.cone.nt_hessian(bw.H);
+  } else {
+    const double* w = wbar_.data() + cb.f;
+    soc::with_dim(cb.d, [&](auto D) {
+      for (int a = 0; a < sp.nv; ++a)
+        soc::scale<decltype(D)::value>(w, cb.d, 1.0 / cb.eta, -1.0, u + a * sp.dim, us + a * sp.dim);
+    });
+    if (wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
+  }
+  if (wide) return;
+  double* K = grouped_ ? kblock_.data() : bw.K.data();
+  for (int c = 0; c < sp.nv; ++c)
+    for (int r = c; r < sp.nv; ++r) K[c * sp.nv + r] = K[r * sp.nv + c] = dot(us + r * sp.dim, us + c * sp.dim, sp.dim);
+  if (grouped_) grouped_kkt_.add(k, K);
 }
 
 bool PrimalDual::dense_factor(Engine& E, int scale_rows) {

@@ -118,6 +118,8 @@ class PrimalDual {
   bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt,
                  const VecX* projected = nullptr, double rz_norm = -1);
   void dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
+  /// U~ of span k and its K_j into the grouped elimination or the Engine.
+  void factor_span(Engine& E, int k, bool unit);
 
   // The method's phases.
   bool start(Engine& E);
