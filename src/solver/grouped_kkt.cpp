@@ -29,6 +29,27 @@ struct Group {
   int size() const { return N > 0 ? N : n; }
   int width() const { return NC > 0 ? NC : nc; }
   void cholesky_solve(const double* L, double* x) const { detail::cholesky_solve<N>(L, n, x); }
+  /// L = the Cholesky factor of H; near the boundary a group's matrix can
+  /// lose definiteness to rounding: a larger shift then restores it, and
+  /// refinement works against the unshifted system. False if none does.
+  bool factor(const double* H, double* L) const {
+    const int m = size();
+    double big = 0;
+    for (int i = 0; i < m; ++i) big = std::max(big, std::abs(H[i * m + i]));
+    for (double shift = kProximal; shift < 1e-4; shift *= 100) {
+      std::copy(H, H + m * m, L);
+      for (int i = 0; i < m; ++i) L[i * m + i] += shift * (1.0 + big);
+      if (detail::cholesky<N>(L, m)) return true;
+    }
+    return false;
+  }
+  /// E's equality columns: A_g' (A: me x p, column-major; they follow the
+  /// nc - me global columns).
+  void equality_columns(const double* A, int me, const int* gv, double* E) const {
+    const int m = size(), ng = width() - me;
+    for (int k = 0; k < me; ++k)
+      for (int i = 0; i < m; ++i) E[(ng + k) * m + i] = A[gv[i] * me + k];
+  }
   double dot(const double* a, const double* b) const {
     double s = 0;
     for (int i = 0; i < size(); ++i) s += a[i] * b[i];
@@ -235,27 +256,18 @@ bool GroupedKkt::factor(const MatX& A) {
     for (int k = 0; k < me_; ++k) S_(a, ng_ + k) = S_(ng_ + k, a) = A(k, globals_[a]);
   }
   for (int g = 0; g < num_groups(); ++g) {
-    const int n = group_size_[g];
     const double* H = acc_.data() + h_off_[g];
     double* L = L_.data() + h_off_[g];
-    double big = 0;
-    for (int i = 0; i < n; ++i) big = std::max(big, std::abs(H[i * n + i]));
-    // Near the boundary a group's matrix can lose definiteness to rounding: a
-    // larger shift then restores it, and refinement works against the
-    // unshifted system.
-    bool ok = false;
-    for (double shift = kProximal; !ok && shift < 1e-4; shift *= 100) {
-      std::copy(H, H + n * n, L);
-      for (int i = 0; i < n; ++i) L[i * n + i] += shift * (1.0 + big);
-      ok = cholesky(L, n);
-    }
-    if (!ok) return false;
     double* E = acc_.data() + e_at_ + e_off_[g];
     const int* gv = group_var_.data() + var_off_[g];
-    const double* a = A.data();  // (me x p, column-major)
-    for (int k = 0; k < me_; ++k)
-      for (int i = 0; i < n; ++i) E[(ng_ + k) * n + i] = a[gv[i] * me_ + k];
-    with_group(n, nc_, [&](auto grp) { grp.eliminate(L, E, X_.data() + e_off_[g], S_.data()); });
+    bool ok = true;
+    with_group(group_size_[g], nc_, [&](auto grp) {
+      ok = grp.factor(H, L);
+      if (!ok) return;
+      grp.equality_columns(A.data(), me_, gv, E);
+      grp.eliminate(L, E, X_.data() + e_off_[g], S_.data());
+    });
+    if (!ok) return false;
   }
   return nc_ == 0 || lu_factor(S_.data(), nc_, pivots_.data());
 }

@@ -46,8 +46,11 @@ inline double dot(const double* a, const double* b, int n) {
 }
 
 /// In-place Cholesky factor L (lower triangle) of the n x n column-major
-/// positive definite matrix in a. False if a pivot is not positive.
+/// positive definite matrix in a. False if a pivot is not positive. N > 0
+/// fixes n = N at compile time.
+template <int N = 0>
 inline bool cholesky(double* a, int n) {
+  if (N > 0) n = N;
   for (int j = 0; j < n; ++j) {
     double d = a[j * n + j];
     for (int k = 0; k < j; ++k) d -= a[k * n + j] * a[k * n + j];
