@@ -573,6 +573,88 @@ TEST(Solver, EliminatedEqualityRowsKeepDualsAndCertificates) {
   EXPECT_GE(infeasible, 10);
 }
 
+TEST(Solver, GroupedEliminationMatchesBlockEliminationOnEveryShape) {
+  // Grasp-like problems of many small groups: in each, a second-order cone
+  // of 3-5 entries on 1-7 of the group's variables (perhaps with a global
+  // variable that every group shares, as a closure margin), a scalar on
+  // several, a 2 x 2 LMI on some, and bounds on each; 0, 6 or 7 dense
+  // equality rows. The grouped elimination (blocks added through their
+  // slots, kernels compiled per shape and coupling) and the general block
+  // elimination reach the same optimum and dual bound.
+  std::mt19937 rng(4242);
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> pick(0, 1 << 20);
+  int grouped_runs = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const int groups = 12 + trial % 5, size = 1 + trial % 7;
+    const bool shared = trial % 2 == 1;
+    const int p = groups * size + (shared ? 1 : 0), t = p - 1;
+    Problem P = empty_problem(p);
+    for (int i = 0; i < p; ++i) P.c[i] = g(rng);
+    for (int i = 0; i < p; ++i) {
+      P.blocks.push_back(scalar({i}, {1}, 3));
+      P.blocks.push_back(scalar({i}, {-1}, 3));
+    }
+    for (int k = 0; k < groups; ++k) {
+      std::vector<int> vars;
+      for (int i = 0; i < size; ++i) vars.push_back(k * size + i);
+      std::vector<int> with_t = vars;
+      if (shared) with_t.push_back(t);
+      const int d = 3 + (k + trial) % 3;
+      MatX coef(d, with_t.size());
+      for (int r = 0; r < d; ++r)
+        for (size_t a = 0; a < with_t.size(); ++a) coef(r, a) = g(rng);
+      VecX offset = VecX::Zero(d);
+      offset[0] = 2.0 + std::abs(g(rng));
+      for (int r = 1; r < d; ++r) offset[r] = 0.3 * g(rng);
+      P.blocks.push_back(arrow(with_t, coef, offset));
+      if (size > 1) {
+        std::vector<double> w;
+        for (size_t a = 0; a < with_t.size(); ++a) w.push_back(g(rng));
+        P.blocks.push_back(scalar(with_t, w, 1.0 + std::abs(g(rng))));
+      }
+      if (pick(rng) % 3 == 0) {
+        Block b;
+        b.kind = ConeKind::semidefinite;
+        b.size = 2;
+        b.vars = vars;
+        b.coef = MatX(4, vars.size());
+        for (size_t a = 0; a < vars.size(); ++a) {
+          const double u = g(rng), v = g(rng), w = g(rng);
+          b.coef.col(a) << u, v, v, w;
+        }
+        b.offset = VecX(4);
+        b.offset << 2, 0, 0, 2;
+        P.blocks.push_back(b);
+      }
+    }
+    const int me = trial % 3 == 0 ? 0 : 5 + trial % 3;
+    P.A = MatX(me, p);
+    for (int k = 0; k < me; ++k)
+      for (int i = 0; i < p; ++i) P.A(k, i) = g(rng);
+    P.b = VecX::Zero(me);  // through y = 0, which stays strictly feasible
+    Settings grouped, general;
+    grouped.method = general.method = Method::primal_dual;
+    grouped.linear_solver = LinearSolver::grouped;
+    general.linear_solver = LinearSolver::block_elimination;
+    const Result a = solve(P, grouped), b = solve(P, general);
+    ASSERT_EQ(a.info.status, Status::optimal);
+    ASSERT_EQ(b.info.status, Status::optimal);
+    grouped_runs += a.info.linear_solver == LinearSolver::grouped;
+    EXPECT_EQ(b.info.linear_solver, LinearSolver::block_elimination);
+    const double scale = 1 + std::abs(b.info.primal_objective);
+    EXPECT_NEAR(a.info.primal_objective, b.info.primal_objective, 1e-8 * scale);
+    EXPECT_NEAR(a.info.dual_objective, b.info.dual_objective, 1e-8 * scale);
+    EXPECT_LE(a.info.gap, 1e-9 * scale);
+    for (const Block& blk : P.blocks) EXPECT_GE(lambda_min(block_at(blk, a.y)), -1e-8 * scale);
+    if (me) EXPECT_LT((P.A * a.y).cwiseAbs().maxCoeff(), 1e-9 * (1 + a.y.norm()));
+  }
+  // (Groups of one variable with a shared global are too short to stand
+  // alone: that structure is not grouped, and falls back.)
+  EXPECT_GE(grouped_runs, 20);
+}
+
 TEST(Solver, SettingsAreValidated) {
   Settings s;
   s.max_iterations = 0;
