@@ -655,6 +655,46 @@ TEST(Solver, GroupedEliminationMatchesBlockEliminationOnEveryShape) {
   EXPECT_GE(grouped_runs, 20);
 }
 
+TEST(Solver, UpdatedSettingsRunWhatTheyName) {
+  // A Solver set up for one method builds only what that method runs; a
+  // later update_settings to another method, linear solver or to the margin
+  // must build the rest: each run matches a Solver set up afresh with the
+  // same settings.
+  std::mt19937 rng(91);
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const int p = 3 + trial;
+    Problem P = random_problem(rng, p, 2, 1 + trial % 2, trial % 3 == 2 ? 1 : 0);
+    Settings pd, barrier, automatic, margin, eliminated;
+    pd.method = Method::primal_dual;
+    barrier.method = Method::barrier;
+    margin.margin_only = true;
+    eliminated.method = Method::primal_dual;
+    eliminated.linear_solver = LinearSolver::block_elimination;
+    const Result fresh_barrier = solve(P, barrier), fresh_margin = solve(P, margin);
+    ASSERT_EQ(fresh_barrier.info.status, Status::optimal);
+    ASSERT_EQ(fresh_margin.info.status, Status::optimal);
+    const double scale = 1 + std::abs(fresh_barrier.info.primal_objective);
+    Solver s;
+    s.setup(P, trial % 2 ? pd : margin);
+    for (const Settings& next : {barrier, automatic, margin, eliminated, pd, barrier}) {
+      s.update_settings(next);
+      const Result& r = next.method == Method::automatic ? s.solve(VecX::Zero(p)) : s.solve();
+      ASSERT_EQ(r.info.status, Status::optimal);
+      if (next.margin_only) {
+        EXPECT_NEAR(r.info.margin, fresh_margin.info.margin, 1e-7 * (1 + std::abs(fresh_margin.info.margin)));
+        EXPECT_EQ(r.info.method, Method::primal_dual);
+        continue;
+      }
+      EXPECT_NEAR(r.info.primal_objective, fresh_barrier.info.primal_objective, 1e-7 * scale);
+      // (automatic with a warm start: the barrier method.)
+      EXPECT_EQ(r.info.method, next.method == Method::primal_dual ? Method::primal_dual : Method::barrier);
+      if (next.linear_solver == LinearSolver::block_elimination)
+        EXPECT_EQ(r.info.linear_solver, LinearSolver::block_elimination);
+    }
+  }
+}
+
 TEST(Solver, SettingsAreValidated) {
   Settings s;
   s.max_iterations = 0;

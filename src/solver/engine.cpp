@@ -24,7 +24,8 @@ int find(std::vector<int>& parent, int v) {
 }
 }  // namespace
 
-void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std::vector<Block>& blocks) {
+void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std::vector<Block>& blocks,
+                   bool elimination) {
   p_ = p;
   me_ = static_cast<int>(A.rows());
   c_ = c;
@@ -34,6 +35,7 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
   blocks_.resize(blocks.size());
   nu_ = 0;
   flat_size_ = 0;
+  elimination_ready_ = false;
   for (size_t j = 0; j < blocks.size(); ++j) {
     const Block& in = blocks[j];
     BlockWork& bw = blocks_[j];
@@ -44,7 +46,22 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
     bw.offset = in.offset;
     bw.in_log_det = in.in_log_det;
     bw.weight = in.weight;
-    const int nv = static_cast<int>(in.vars.size());
+    if (!in.in_log_det) nu_ += in.size;
+  }
+  // Scalar blocks first in the concatenated vectors: the primal-dual method
+  // treats that stretch as one array.
+  for (int pass = 0; pass < 2; ++pass)
+    for (auto& bw : blocks_)
+      if ((bw.dim == 1) == (pass == 0)) {
+        bw.flat = flat_size_;
+        flat_size_ += bw.dim;
+      }
+  if (elimination) prepare_elimination();
+}
+
+void Engine::prepare_elimination() {
+  for (BlockWork& bw : blocks_) {
+    const int nv = static_cast<int>(bw.vars.size());
     bw.w.resize(bw.dim);
     bw.d.resize(bw.dim);
     bw.g.resize(bw.dim);
@@ -57,16 +74,7 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
     bw.kv.resize(nv);
     bw.Hinv.resize(bw.dim, bw.dim);
     bw.llt.compute(MatX::Identity(bw.dim, bw.dim));  // sizes it (and sets its state)
-    if (!in.in_log_det) nu_ += in.size;
   }
-  // Scalar blocks first in the concatenated vectors: the primal-dual method
-  // treats that stretch as one array.
-  for (int pass = 0; pass < 2; ++pass)
-    for (auto& bw : blocks_)
-      if ((bw.dim == 1) == (pass == 0)) {
-        bw.flat = flat_size_;
-        flat_size_ += bw.dim;
-      }
   classify();
   grad_.resize(p_);
   dy_.resize(p_);
@@ -84,6 +92,7 @@ void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std
   C_.resize(nc_, nc_);
   S_.resize(nc_, nc_);
   if (nc_ > 0) lu_.compute(MatX::Identity(nc_, nc_));  // sizes it (and sets its state)
+  elimination_ready_ = true;
 }
 
 void Engine::classify() {
@@ -200,6 +209,7 @@ void Engine::classify() {
 }
 
 double Engine::evaluate(const Eigen::Ref<const VecX>& y) {
+  if (!elimination_ready_) throw std::logic_error("Engine: block elimination used without prepare_elimination");
   double m = kInf;
   for (auto& bw : blocks_) {
     if (bw.dim == 1) {  // scalar blocks are most of a grasp's: plain arithmetic
@@ -283,6 +293,7 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
 }
 
 bool Engine::factor(double mu, bool given_k) {
+  if (!elimination_ready_) throw std::logic_error("Engine: block elimination used without prepare_elimination");
   given_k_ = given_k;
   for (auto& g : groups_) {
     g.H.setZero();

@@ -41,7 +41,15 @@ struct Group {
 /// Newton machinery for one problem in standard form.
 class Engine {
  public:
-  void setup(int p, const VecX& c, const MatX& A, const VecX& b, const std::vector<Block>& blocks);
+  /// The problem's data, cones and layout; with `elimination`, also what
+  /// the barrier method and the block elimination need (prepare_elimination).
+  void setup(int p, const VecX& c, const MatX& A, const VecX& b, const std::vector<Block>& blocks,
+             bool elimination = true);
+  /// The block elimination's groups (with their rank checks) and every
+  /// block's Newton workspace, where setup left them out: a primal-dual run
+  /// on the dense or grouped back end uses neither.
+  void prepare_elimination();
+  bool elimination_ready() const { return elimination_ready_; }
 
   int num_variables() const { return p_; }
   int num_blocks() const { return static_cast<int>(blocks_.size()); }
@@ -113,6 +121,7 @@ class Engine {
   Eigen::PartialPivLU<MatX> lu_;
   double lambda2_ = 0;
   bool given_k_ = false;
+  bool elimination_ready_ = false;
 };
 
 }  // namespace grasplmi::solver::detail

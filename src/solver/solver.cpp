@@ -131,14 +131,36 @@ struct Solver::Impl {
   }
 
   void build_engines(const MatX& Ar, const VecX& br) {
-    main.setup(p, problem.c, Ar, br, problem.blocks);
+    has_log_det = false;
+    for (const auto& b : problem.blocks) has_log_det = has_log_det || b.in_log_det;
+    // What these settings can run (run() below): the barrier method needs
+    // both engines whole; otherwise only one engine's primal-dual method
+    // runs (Phase I's for a margin, even from a warm start; the main one's
+    // under Method::primal_dual), and the other engine keeps its data only.
+    // The block elimination is then built only where that method's linear
+    // solver is the block elimination: its groups' rank checks cost more
+    // than a small grasp's whole solve.
+    const bool barrier_may_run = settings.method == Method::barrier ||
+                                 (!settings.margin_only && (has_log_det || settings.method == Method::automatic));
+    const bool main_pd = !settings.margin_only && !has_log_det && settings.method != Method::barrier;
+    const bool phase1_pd = settings.margin_only && settings.method != Method::barrier;
+    main.setup(p, problem.c, Ar, br, problem.blocks, barrier_may_run);
     VecX c1 = VecX::Zero(p + 1);
     c1[p] = 1;
     MatX A1 = MatX::Zero(Ar.rows(), p + 1);
     A1.leftCols(p) = Ar;
-    phase1.setup(p + 1, c1, A1, br, phase1_blocks());
-    pd_main.setup(main, settings.linear_solver);
-    pd_phase1.setup(phase1, settings.linear_solver);
+    phase1.setup(p + 1, c1, A1, br, phase1_blocks(), barrier_may_run);
+    pd_main = detail::PrimalDual{};
+    pd_phase1 = detail::PrimalDual{};
+    auto setup_pd = [&](detail::Engine& E, detail::PrimalDual& pd) {
+      pd.setup(E, settings.linear_solver);
+      if (pd.linear_solver() == LinearSolver::block_elimination && !E.elimination_ready()) {
+        E.prepare_elimination();
+        pd.setup(E, settings.linear_solver);  // (its spans take the Engine's classes)
+      }
+    };
+    if (main_pd || barrier_may_run) setup_pd(main, pd_main);
+    if (phase1_pd || barrier_may_run) setup_pd(phase1, pd_phase1);
     // (Impl lives behind a pointer that moves of Solver swap: this stays valid.)
     pd_main.observe = [this](const VecX& x, double obj, double gap, double mu) {
       notify(result.info.iterations, false, x, 0.0, obj, gap, mu);
@@ -146,8 +168,6 @@ struct Solver::Impl {
     pd_phase1.observe = [this](const VecX& x, double obj, double gap, double mu) {
       notify(result.info.iterations, true, x, x[p], obj, gap, mu);
     };
-    has_log_det = false;
-    for (const auto& b : problem.blocks) has_log_det = has_log_det || b.in_log_det;
   }
 
   /// Runs the primal-dual method on one engine, reporting each iterate.
@@ -606,11 +626,14 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
 
 void Solver::update_settings(const Settings& settings) {
   settings.validate();
-  const bool relinear = settings.linear_solver != impl_->settings.linear_solver;
+  const Settings& old = impl_->settings;
+  const bool rebuild = settings.linear_solver != old.linear_solver || settings.method != old.method ||
+                       settings.margin_only != old.margin_only;
   impl_->settings = settings;
-  if (relinear) {  // (sizes the new back end's workspace)
-    impl_->pd_main.setup(impl_->main, settings.linear_solver);
-    impl_->pd_phase1.setup(impl_->phase1, settings.linear_solver);
+  if (rebuild) {  // (sizes what the new settings run; the engines' data stand)
+    const MatX Ar = impl_->main.A();
+    const VecX br = impl_->main.b();
+    impl_->build_engines(Ar, br);
   }
 }
 

@@ -186,13 +186,18 @@ class Solver {
   Solver(Solver&&) noexcept;
   Solver& operator=(Solver&&) noexcept;
 
-  /// Allocates everything. Throws std::invalid_argument on malformed data.
+  /// Allocates everything the settings can run (a margin under the
+  /// primal-dual method never needs the barrier method's machinery; a warm
+  /// start under `automatic` does). Throws std::invalid_argument on
+  /// malformed data.
   void setup(const Problem& problem, const Settings& settings = {});
   /// Replaces `c`, `A`, `b` and block offsets/coefficients of the same shape
   /// (sequences of nearby problems) without allocating.
   void update_linear_cost(const Eigen::Ref<const VecX>& c);
   void update_equality(const Eigen::Ref<const MatX>& A, const Eigen::Ref<const VecX>& b);
   void update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset);
+  /// New settings; a change of method, linear solver or margin_only builds
+  /// what they run (and allocates), the others do not.
   void update_settings(const Settings& settings);
 
   /// Solves from scratch: the primal-dual method where it applies, else Phase I
