@@ -328,8 +328,8 @@ template <int D, int NV>
 void span_map_one(const double* __restrict u, const int* v, int d, int nv, const double* x, double* __restrict o) {
   if (D > 0) d = D;
   if (NV > 0) nv = NV;
-  if (D > 0 && NV > 0) {
-    double xa[NV > 0 ? NV : 1];
+  if constexpr (D > 0 && NV > 0) {
+    double xa[NV];
     for (int a = 0; a < NV; ++a) xa[a] = x[v[a]];
     for (int r = 0; r < D; ++r) {
       double acc = u[r] * xa[0];
@@ -456,7 +456,6 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     uscaled_.setZero(len);
     // Runs of consecutive spans of one shape (a grasp's contacts are alike),
     // each walked by one compiled kernel.
-    span_runs_.clear();
     for (int k = singles_; k < static_cast<int>(spans_.size()); ++k) {
       const Span& sp = spans_[k];
       if (span_runs_.empty() || span_runs_.back().dim != sp.dim || span_runs_.back().nv != sp.nv)
