@@ -65,37 +65,31 @@ inline bool cholesky(double* a, int n) {
   }
   return true;
 }
-/// x = (L L')^-1 x with the factor of cholesky(); N > 0 fixes n = N at
-/// compile time (the loops unroll).
+/// x = L^-1 x and x = L'^-1 x with the factor of cholesky(); N > 0 fixes
+/// n = N at compile time (the loops unroll).
 template <int N = 0>
-inline void cholesky_solve(const double* L, int n, double* x) {
+inline void forward_substitute(const double* L, int n, double* x) {
   if (N > 0) n = N;
   for (int i = 0; i < n; ++i) {
     double v = x[i];
     for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
     x[i] = v / L[i * n + i];
   }
-  for (int i = n - 1; i >= 0; --i) {
-    double v = x[i];
-    for (int k = i + 1; k < n; ++k) v -= L[i * n + k] * x[k];
-    x[i] = v / L[i * n + i];
-  }
 }
-
-/// x = L^-1 x and x = L'^-1 x: the two halves of cholesky_solve.
-inline void forward_substitute(const double* L, int n, double* x) {
-  for (int i = 0; i < n; ++i) {
-    double v = x[i];
-    for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
-    x[i] = v / L[i * n + i];
-  }
-}
+template <int N = 0>
 inline void back_substitute(const double* L, int n, double* x) {
+  if (N > 0) n = N;
   for (int i = n - 1; i >= 0; --i) {
     double v = x[i];
     for (int k = i + 1; k < n; ++k) v -= L[i * n + k] * x[k];
     x[i] = v / L[i * n + i];
   }
+}
+/// x = (L L')^-1 x: both halves.
+template <int N = 0>
+inline void cholesky_solve(const double* L, int n, double* x) {
+  forward_substitute<N>(L, n, x);
+  back_substitute<N>(L, n, x);
 }
 
 /// y += s A x and y += s A'x for the m x n column-major A (the few
