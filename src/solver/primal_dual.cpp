@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "lanes.hpp"
 #include "small_dense.hpp"
 #include "soc.hpp"
 
@@ -55,8 +56,17 @@ double inf_norm(const VecX& v) { return amax(v.data(), static_cast<int>(v.size()
 
 // The dense back end's kernels, for a tall n x P column-major U of P <= 6
 // columns, with P fixed at compile time (dense_kernel picks the instance):
-// each is one pass down the rows, its P (or P(P+1)/2) sums in registers.
-// Wider ones (P = 0) follow dense_kernel.
+// each is one pass down the rows, two rows at a time (lanes.hpp), its P (or
+// P(P+1)/2) sums in registers. Wider ones (P = 0) follow dense_kernel.
+using lanes::Lanes;
+using lanes::load;
+using lanes::store;
+
+/// Accumulators of a kernel, for the row pairs (T = Lanes) or a last row.
+template <typename T, int K>
+struct Sums {
+  T v[K] = {};
+};
 
 /// o = U x, or o = -(U x + z) where z is given.
 template <int P>
@@ -64,11 +74,12 @@ void dense_map_p(const double* __restrict U, int n, const double* x, double* __r
                  const double* __restrict z) {
   double xc[P];
   for (int c = 0; c < P; ++c) xc[c] = x[c];
-  for (int i = 0; i < n; ++i) {
-    double v = U[i] * xc[0];
-    for (int c = 1; c < P; ++c) v += U[c * n + i] * xc[c];
-    o[i] = z ? -(v + z[i]) : v;
-  }
+  lanes::rows(0, n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    T v = load<T>(U + i) * xc[0];
+    for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+    store(o + i, z ? T(-(v + load<T>(z + i))) : v);
+  });
 }
 /// o = U x, or o = -(U x + z) where z is given, for p columns known at run
 /// time (wide dense problems such as large grasps in the paper's z-form):
@@ -92,18 +103,62 @@ void columns_map_transpose(const double* U, int n, int p, const double* v, doubl
 template <int P>
 void dense_step_p(const double* __restrict U, int n, const double* x, double* __restrict o,
                   const double* __restrict z, double* t, const double* __restrict hv, double* hdot) {
-  double xc[P], acc[P] = {}, ah = 0;
+  double xc[P];
   for (int c = 0; c < P; ++c) xc[c] = x[c];
-  for (int i = 0; i < n; ++i) {
-    double v = U[i] * xc[0];
-    for (int c = 1; c < P; ++c) v += U[c * n + i] * xc[c];
-    const double oi = z ? -(v + z[i]) : o[i] - v;
-    o[i] = oi;
-    for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * oi;
-    ah += hv[i] * oi;
+  Sums<Lanes, P + 1> sl;  // U'o, then hv'o
+  Sums<double, P + 1> sd;
+  lanes::rows(0, n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    T* acc = lanes::pick<T>(sl, sd).v;
+    T v = load<T>(U + i) * xc[0];
+    for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+    const T oi = z ? T(-(v + load<T>(z + i))) : T(load<T>(o + i) - v);
+    store(o + i, oi);
+    for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * oi;
+    acc[P] += load<T>(hv + i) * oi;
+  });
+  for (int c = 0; c < P; ++c) t[c] = lanes::sum(sl.v[c]) + sd.v[c];
+  *hdot = lanes::sum(sl.v[P]) + sd.v[P];
+}
+/// The same for two right sides at once (the tau column and the affine
+/// direction share the factorization): o_k = -(U x_k + z_k), t_k = U'o_k
+/// and hdot_k = hv'o_k, one pass for both.
+template <int P>
+void dense_step2_p(const double* __restrict U, int n, const double* x1, const double* __restrict z1,
+                   double* __restrict o1, double* t1, double* hdot1, const double* x2, const double* __restrict z2,
+                   double* __restrict o2, double* t2, double* hdot2, const double* __restrict hv) {
+  double xa[P], xb[P];
+  for (int c = 0; c < P; ++c) xa[c] = x1[c], xb[c] = x2[c];
+  Sums<Lanes, 2 * P + 2> sl;  // U'o1, U'o2, hv'o1, hv'o2
+  Sums<double, 2 * P + 2> sd;
+  lanes::rows(0, n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    T* acc = lanes::pick<T>(sl, sd).v;
+    const T u0 = load<T>(U + i);
+    T va = u0 * xa[0], vb = u0 * xb[0];
+    for (int c = 1; c < P; ++c) {
+      const T uc = load<T>(U + c * n + i);
+      va += uc * xa[c];
+      vb += uc * xb[c];
+    }
+    const T oa = -(va + load<T>(z1 + i)), ob = -(vb + load<T>(z2 + i));
+    store(o1 + i, oa);
+    store(o2 + i, ob);
+    for (int c = 0; c < P; ++c) {
+      const T uc = load<T>(U + c * n + i);
+      acc[c] += uc * oa;
+      acc[P + c] += uc * ob;
+    }
+    const T hi = load<T>(hv + i);
+    acc[2 * P] += hi * oa;
+    acc[2 * P + 1] += hi * ob;
+  });
+  for (int c = 0; c < P; ++c) {
+    t1[c] = lanes::sum(sl.v[c]) + sd.v[c];
+    t2[c] = lanes::sum(sl.v[P + c]) + sd.v[P + c];
   }
-  for (int c = 0; c < P; ++c) t[c] = acc[c];
-  *hdot = ah;
+  *hdot1 = lanes::sum(sl.v[2 * P]) + sd.v[2 * P];
+  *hdot2 = lanes::sum(sl.v[2 * P + 1]) + sd.v[2 * P + 1];
 }
 /// The residual pass of the dense back end: ux = U x, r3 = s - ux - tau h,
 /// utz = U'z, and the sums and maxima the measures need, in one pass.
@@ -114,23 +169,34 @@ template <int P>
 void residual_p(const double* __restrict U, int n, const double* x, const double* __restrict s,
                 const double* __restrict z, const double* __restrict h, double tau, double* __restrict ux,
                 double* __restrict r3, double* utz, ResidualSums* sums) {
-  double xc[P], acc[P] = {};
+  double xc[P];
   for (int c = 0; c < P; ++c) xc[c] = x[c];
+  // U'z, then h'z and s'z, then the maxima of |r3|, |U x| and |s|.
+  Sums<Lanes, P + 5> sl;
+  Sums<double, P + 5> sd;
+  lanes::rows(0, n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    T* acc = lanes::pick<T>(sl, sd).v;
+    const T si = load<T>(s + i), zi = load<T>(z + i), hi = load<T>(h + i);
+    T v = load<T>(U + i) * xc[0];
+    for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+    for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * zi;
+    const T r = si - v - tau * hi;
+    store(ux + i, v);
+    store(r3 + i, r);
+    acc[P] += hi * zi;
+    acc[P + 1] += si * zi;
+    acc[P + 2] = lanes::max(acc[P + 2], lanes::abs(r));
+    acc[P + 3] = lanes::max(acc[P + 3], lanes::abs(v));
+    acc[P + 4] = lanes::max(acc[P + 4], lanes::abs(si));
+  });
+  for (int c = 0; c < P; ++c) utz[c] = lanes::sum(sl.v[c]) + sd.v[c];
   ResidualSums m;
-  for (int i = 0; i < n; ++i) {
-    double v = U[i] * xc[0];
-    for (int c = 1; c < P; ++c) v += U[c * n + i] * xc[c];
-    for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * z[i];
-    const double r = s[i] - v - tau * h[i];
-    ux[i] = v;
-    r3[i] = r;
-    m.hz += h[i] * z[i];
-    m.sz += s[i] * z[i];
-    m.nr3 = std::max(m.nr3, std::abs(r));
-    m.nux = std::max(m.nux, std::abs(v));
-    m.ns = std::max(m.ns, std::abs(s[i]));
-  }
-  for (int c = 0; c < P; ++c) utz[c] = acc[c];
+  m.hz = lanes::sum(sl.v[P]) + sd.v[P];
+  m.sz = lanes::sum(sl.v[P + 1]) + sd.v[P + 1];
+  m.nr3 = lanes::max(lanes::max_of(sl.v[P + 2]), sd.v[P + 2]);
+  m.nux = lanes::max(lanes::max_of(sl.v[P + 3]), sd.v[P + 3]);
+  m.ns = lanes::max(lanes::max_of(sl.v[P + 4]), sd.v[P + 4]);
   *sums = m;
 }
 template <int P>
@@ -178,39 +244,68 @@ void rhs_rows(int n, double keep, const double* __restrict r3t, double sign, con
 template <int P>
 void rhs_p(const double* __restrict U, int n, double keep, const double* __restrict r3t, double sign,
            const double* __restrict xi, double* __restrict rz, double* t, double* norm) {
-  double acc[P] = {}, m = 0;
-  for (int i = 0; i < n; ++i) {
-    const double v = -keep * r3t[i] + sign * xi[i];
-    rz[i] = v;
-    m = std::max(m, std::abs(v));
-    for (int c = 0; c < P; ++c) acc[c] += U[c * n + i] * v;
-  }
-  for (int c = 0; c < P; ++c) t[c] = acc[c];
-  *norm = m;
+  Sums<Lanes, P + 1> sl;  // U'rz, then the largest |rz|
+  Sums<double, P + 1> sd;
+  lanes::rows(0, n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    T* acc = lanes::pick<T>(sl, sd).v;
+    const T v = -keep * load<T>(r3t + i) + sign * load<T>(xi + i);
+    store(rz + i, v);
+    acc[P] = lanes::max(acc[P], lanes::abs(v));
+    for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * v;
+  });
+  for (int c = 0; c < P; ++c) t[c] = lanes::sum(sl.v[c]) + sd.v[c];
+  *norm = lanes::max(lanes::max_of(sl.v[P]), sd.v[P]);
 }
 /// The scaled coefficients of the first n1 rows (scalars: U~ = w U, into Ut;
 /// the rest of Ut is given), M = U~'U~ (both triangles; M is P x P
-/// column-major) and u = U~'v, in one pass.
-template <int P>
+/// column-major) and u = U~'v, in one pass; where lam is given, also the
+/// affine direction's right side rz = lam - r3t, its largest entry and
+/// urz = U~'rz.
+template <int P, bool Affine>
 void gram_p(const double* __restrict U, const double* __restrict w, int n1, double* __restrict Ut, int n,
-            double* __restrict M, const double* __restrict v, double* __restrict u) {
-  double g[P * P] = {}, a[P] = {};
-  for (int i = 0; i < n; ++i) {
-    double ui[P];
-    if (i < n1) {
-      for (int c = 0; c < P; ++c) Ut[c * n + i] = ui[c] = U[c * n + i] * w[i];
+            double* __restrict M, const double* __restrict v, double* __restrict u, const double* __restrict lam,
+            const double* __restrict r3t, double* __restrict rz, double* __restrict urz, double* rz_norm) {
+  // The lower triangle of U~'U~ (column by column), U~'v, then U~'rz and
+  // the largest |rz|.
+  constexpr int G = P * (P + 1) / 2;
+  Sums<Lanes, G + 2 * P + 1> sl;
+  Sums<double, G + 2 * P + 1> sd;
+  auto row = [&](auto tag, int i, bool scale) {
+    using T = decltype(tag);
+    T* acc = lanes::pick<T>(sl, sd).v;
+    T ui[P];
+    if (scale) {
+      const T wi = load<T>(w + i);
+      for (int c = 0; c < P; ++c) {
+        ui[c] = load<T>(U + c * n + i) * wi;
+        store(Ut + c * n + i, ui[c]);
+      }
     } else {
-      for (int c = 0; c < P; ++c) ui[c] = Ut[c * n + i];
+      for (int c = 0; c < P; ++c) ui[c] = load<T>(Ut + c * n + i);
     }
-    for (int c = 0; c < P; ++c) {
-      for (int r = c; r < P; ++r) g[c * P + r] += ui[r] * ui[c];
-      a[c] += ui[c] * v[i];
+    int k = 0;
+    for (int c = 0; c < P; ++c)
+      for (int r = c; r < P; ++r) acc[k++] += ui[r] * ui[c];
+    const T vi = load<T>(v + i);
+    for (int c = 0; c < P; ++c) acc[G + c] += ui[c] * vi;
+    if constexpr (Affine) {
+      const T ri = load<T>(lam + i) - load<T>(r3t + i);
+      store(rz + i, ri);
+      acc[G + 2 * P] = lanes::max(acc[G + 2 * P], lanes::abs(ri));
+      for (int c = 0; c < P; ++c) acc[G + P + c] += ui[c] * ri;
     }
-  }
+  };
+  lanes::rows(0, n1, [&](auto tag, int i) { row(tag, i, true); });
+  lanes::rows(n1, n, [&](auto tag, int i) { row(tag, i, false); });
+  int k = 0;
+  for (int c = 0; c < P; ++c)
+    for (int r = c; r < P; ++r, ++k) M[c * P + r] = M[r * P + c] = lanes::sum(sl.v[k]) + sd.v[k];
   for (int c = 0; c < P; ++c) {
-    for (int r = c; r < P; ++r) M[c * P + r] = M[r * P + c] = g[c * P + r];
-    u[c] = a[c];
+    u[c] = lanes::sum(sl.v[G + c]) + sd.v[G + c];
+    if constexpr (Affine) urz[c] = lanes::sum(sl.v[G + P + c]) + sd.v[G + P + c];
   }
+  if constexpr (Affine) *rz_norm = lanes::max(lanes::max_of(sl.v[G + 2 * P]), sd.v[G + 2 * P]);
 }
 
 /// Calls K<P>::run(p, args...) with P = p for 1..6, P = 0 otherwise.
@@ -270,6 +365,19 @@ struct StepKernel<0> {
   }
 };
 template <int P>
+struct Step2Kernel {
+  static void run(int p, const double* U, int n, const double* x1, const double* z1, double* o1, double* t1,
+                  double* h1, const double* x2, const double* z2, double* o2, double* t2, double* h2,
+                  const double* hv) {
+    if constexpr (P > 0) {
+      dense_step2_p<P>(U, n, x1, z1, o1, t1, h1, x2, z2, o2, t2, h2, hv);
+    } else {
+      StepKernel<0>::run(p, U, n, x1, o1, z1, t1, hv, h1);
+      StepKernel<0>::run(p, U, n, x2, o2, z2, t2, hv, h2);
+    }
+  }
+};
+template <int P>
 struct RhsKernel {
   static void run(int, const double* U, int n, double keep, const double* r3t, double sign, const double* xi,
                   double* rz, double* t, double* norm) {
@@ -291,14 +399,18 @@ struct SolveKernel {
 template <int P>
 struct GramKernel {
   static void run(int, const double* Ud, const double* w, int n1, double* U, int n, double* M, const double* v,
-                  double* u) {
-    gram_p<P>(Ud, w, n1, U, n, M, v, u);
+                  double* u, const double* lam, const double* r3t, double* rz, double* urz, double* rz_norm) {
+    if (lam) {
+      gram_p<P, true>(Ud, w, n1, U, n, M, v, u, lam, r3t, rz, urz, rz_norm);
+    } else {
+      gram_p<P, false>(Ud, w, n1, U, n, M, v, u, nullptr, nullptr, nullptr, nullptr, nullptr);
+    }
   }
 };
 template <>
 struct GramKernel<0> {
   static void run(int p, const double* Ud, const double* w, int n1, double* U, int n, double* M, const double* v,
-                  double* u) {
+                  double* u, const double* lam, const double* r3t, double* rz, double* urz, double* rz_norm) {
     for (int c = 0; c < p; ++c) {
       const Eigen::Index o = static_cast<Eigen::Index>(c) * n;
       for (int i = 0; i < n1; ++i) U[o + i] = Ud[o + i] * w[i];
@@ -308,6 +420,10 @@ struct GramKernel<0> {
       for (int r = c; r < p; ++r) M[c * p + r] = M[r * p + c] = dot(U + static_cast<Eigen::Index>(r) * n, uc, n);
     }
     columns_map_transpose(U, n, p, v, u);
+    if (lam) {
+      rhs_rows(n, 1.0, r3t, 1.0, lam, rz, rz_norm);
+      columns_map_transpose(U, n, p, rz, urz);
+    }
   }
 };
 
@@ -407,7 +523,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
       has_sdp_ = has_sdp_ || cones_.back().sdp;
     }
   }
-  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &e1_, &ex_, &tp_, &uht_, &urz_, &c_})
+  for (VecX* v : {&x_, &r1_, &utz_, &x1_, &dx_, &rx_, &tmp_p_, &rv_, &bx_, &e1_, &ex_, &tp_, &uht_, &urz_, &c_, &ra_, &rva_, &tp2_})
     v->setZero(p_);
   for (VecX* v : {&y_, &r2_, &tmp_ax_, &y1_, &dy_, &ry_, &by_v_, &e2_, &ey_, &tq_, &b_}) v->setZero(me_);
   xo_.setZero(po_);
@@ -713,7 +829,7 @@ bool PrimalDual::factor(Engine& E, bool unit) {
           });
         }
     }
-    return dense_factor(E, unit ? 0 : n1_);
+    return dense_factor(E, unit ? 0 : n1_, !unit);
   }
   // Sparse back end: U~_j span by span, then K_j = U~_j'U~_j (or the NT
   // Hessian, for blocks the Engine keeps wide) into the grouped elimination
@@ -799,11 +915,13 @@ void PrimalDual::factor_span(Engine& E, int k, bool unit) {
   if (grouped_) grouped_kkt_.add(k, K);
 }
 
-bool PrimalDual::dense_factor(Engine& E, int scale_rows) {
-  // (With U~'h~, the tau column's projection, in the same pass.)
+bool PrimalDual::dense_factor(Engine& E, int scale_rows, bool affine) {
+  // (With U~'h~, the tau column's projection, and where affine the affine
+  // direction's right side and its projection, in the same pass.)
   dense_kernel<GramKernel>(p_, static_cast<const double*>(Ud_.data()), static_cast<const double*>(winv_.data()),
                            scale_rows, Utd_.data(), n_, Md_.data(), static_cast<const double*>(ht_.data()),
-                           uht_.data());
+                           uht_.data(), affine ? static_cast<const double*>(lam_.data()) : nullptr,
+                           static_cast<const double*>(r3t_.data()), rz_.data(), urz_.data(), &affine_rz_norm_);
   // With equality rows: M + rho A'A (A has orthonormal rows) is positive
   // definite whenever the KKT matrix is nonsingular, and the Schur
   // complement of A then completes the solve.
@@ -862,7 +980,13 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
   for (int c = 0; c < p_; ++c) rv_[c] = r1[c] - t[c];
   if (!linear_solve(E, rv_, r2, dx, dy)) return false;
   scaled_step(dx, dzt, &rz, tmp_p_);  // dz~ and U~'dz~
-  const double size = inf_norm(r1) + inf_norm(r2) + (rz_norm >= 0 ? rz_norm : inf_norm(rz));
+  return refine(E, r1, r2, dx, dy, dzt, tmp_p_,
+                inf_norm(r1) + inf_norm(r2) + (rz_norm >= 0 ? rz_norm : inf_norm(rz)));
+}
+
+bool PrimalDual::refine(Engine& E, const VecX& r1, const VecX& r2, VecX& dx, VecX& dy, VecX& dzt, VecX& tv,
+                        double size) {
+  double* t = tv.data();
   double last = kInf;
   for (int pass = 0;; ++pass) {
     for (int c = 0; c < p_; ++c) e1_[c] = r1[c] + t[c];
@@ -882,7 +1006,7 @@ bool PrimalDual::kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX
     if (!linear_solve(E, e1_, e2_, ex_, ey_)) return false;
     for (int c = 0; c < p_; ++c) dx[c] += ex_[c];
     for (int k = 0; k < me_; ++k) dy[k] += ey_[k];
-    scaled_step(ex_, dzt, nullptr, tmp_p_);
+    scaled_step(ex_, dzt, nullptr, tv);
   }
   return true;
 }
@@ -1019,14 +1143,40 @@ bool PrimalDual::scale(Engine& E) {
   return factor(E, false);
 }
 
-bool PrimalDual::tau_column(Engine& E) {
+bool PrimalDual::predictor_systems(Engine& E) {
   // d1 solves the system for the right side [-c; b; h]: the column of tau.
   // The tau row's pivot c'x1 + b'y1 + h'dz1 - kappa / tau is computed the
   // way the row itself is, so that the step satisfies the row to rounding;
   // it equals -(|W dz1|^2 + kappa / tau) in exact arithmetic, the form used
   // where rounding gives the other the wrong sign.
   for (int k = 0; k < p_; ++k) rx_[k] = -c_[k];
-  if (!kkt_solve(E, rx_, b_, ht_, x1_, y1_, z1t_, dense_ ? &uht_ : nullptr, ht_norm_)) return false;
+  if (!dense_) {
+    if (!kkt_solve(E, rx_, b_, ht_, x1_, y1_, z1t_, nullptr, ht_norm_)) return false;
+  } else {
+    // The affine direction's system [-r1; -r2; rz] with it (its rz and
+    // U~'rz came with the factorization): one pass over the rows for both
+    // solves' dz~, and each refined on its own only where it needs it.
+    for (int k = 0; k < p_; ++k) {
+      rv_[k] = rx_[k] - uht_[k];
+      ra_[k] = -r1_[k];
+      rva_[k] = ra_[k] - urz_[k];
+    }
+    for (int k = 0; k < me_; ++k) ry_[k] = -r2_[k];
+    dense_solve(E, rv_, b_, x1_, y1_);
+    dense_solve(E, rva_, ry_, dx_, dy_);
+    double h1 = 0, h2 = 0;
+    dense_kernel<Step2Kernel>(p_, static_cast<const double*>(Utd_.data()), n_, static_cast<const double*>(x1_.data()),
+                              static_cast<const double*>(ht_.data()), z1t_.data(), tmp_p_.data(), &h1,
+                              static_cast<const double*>(dx_.data()), static_cast<const double*>(rz_.data()),
+                              dzt_.data(), tp2_.data(), &h2, static_cast<const double*>(ht_.data()));
+    hdz_ = h1;
+    if (!refine(E, rx_, b_, x1_, y1_, z1t_, tmp_p_, inf_norm(rx_) + inf_norm(b_) + ht_norm_)) return false;
+    h1 = hdz_;
+    hdz_ = h2;
+    if (!refine(E, ra_, ry_, dx_, dy_, dzt_, tp2_, inf_norm(ra_) + inf_norm(ry_) + affine_rz_norm_)) return false;
+    affine_hdz_ = hdz_;
+    hdz_ = h1;
+  }
   denom_ = dot(c_.data(), x1_.data(), p_) + dot(b_.data(), y1_.data(), me_) + hdz_ - kappa_ / tau_;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kappa_ / tau_);
   return std::isfinite(denom_) && denom_ < 0;
@@ -1070,25 +1220,29 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       });
     }
   }
-  // The affine step's xi is -lambda: rz from lambda itself.
-  const double sign = corrector ? -1.0 : 1.0;
-  const double* from = corrector ? xi : lam;
-  const bool fused = dense_;  // rz with its projection U~'rz
-  double rz_norm = 0;
-  if (fused) {
-    dense_kernel<RhsKernel>(p_, static_cast<const double*>(Utd_.data()), n_, keep, r3t, sign, from, rz, urz_.data(),
-                            &rz_norm);
-  } else {
-    rhs_rows(n_, keep, r3t, sign, from, rz, &rz_norm);
-  }
   double dk = -tau_ * kappa_;
   if (corrector) dk += -dtau_ * dkappa_ + target;
-
-  // The system with right side [-(1 - sigma) r1; -(1 - sigma) r2; rz].
-  for (int k = 0; k < p_; ++k) rx_[k] = -keep * r1_[k];
-  for (int k = 0; k < me_; ++k) ry_[k] = -keep * r2_[k];
-  if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_, fused ? &urz_ : nullptr, rz_norm)) return 0;
-  dtau_ = (-keep * r4_ - dk / tau_ - (dot(c_.data(), dx_.data(), p_) + dot(b_.data(), dy_.data(), me_) + hdz_)) /
+  // The system with right side [-(1 - sigma) r1; -(1 - sigma) r2; rz]
+  // (the dense back end's affine one is solved: predictor_systems).
+  const bool solved = dense_ && !corrector;
+  if (!solved) {
+    // The affine step's xi is -lambda: rz from lambda itself.
+    const double sign = corrector ? -1.0 : 1.0;
+    const double* from = corrector ? xi : lam;
+    const bool fused = dense_;  // rz with its projection U~'rz
+    double rz_norm = 0;
+    if (fused) {
+      dense_kernel<RhsKernel>(p_, static_cast<const double*>(Utd_.data()), n_, keep, r3t, sign, from, rz,
+                              urz_.data(), &rz_norm);
+    } else {
+      rhs_rows(n_, keep, r3t, sign, from, rz, &rz_norm);
+    }
+    for (int k = 0; k < p_; ++k) rx_[k] = -keep * r1_[k];
+    for (int k = 0; k < me_; ++k) ry_[k] = -keep * r2_[k];
+    if (!kkt_solve(E, rx_, ry_, rz_, dx_, dy_, dzt_, fused ? &urz_ : nullptr, rz_norm)) return 0;
+  }
+  const double hdz = solved ? affine_hdz_ : hdz_;
+  dtau_ = (-keep * r4_ - dk / tau_ - (dot(c_.data(), dx_.data(), p_) + dot(b_.data(), dy_.data(), me_) + hdz)) /
           denom_;
   dkappa_ = (dk - kappa_ * dtau_) / tau_;
   if (!std::isfinite(dtau_) || !std::isfinite(dkappa_)) return 0;
@@ -1317,7 +1471,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     ++iterations;
 
     if (!scale(E)) return stop_short(Outcome::numerical_error);
-    if (!tau_column(E)) {
+    if (!predictor_systems(E)) {
       if (debug_) std::fprintf(stderr, "   tau column failed: denom %.3e\n", denom_);
       return stop_short(Outcome::numerical_error);
     }

@@ -108,8 +108,9 @@ class PrimalDual {
   void span_map_transpose(const VecX& coef, const VecX& z, VecX& out) const;
   /// Factors with U~ = W^-T U at the current scaling (unit: W = I).
   bool factor(Engine& E, bool unit);
-  /// (scale_rows: how many leading rows of U~ are scalars still to scale.)
-  bool dense_factor(Engine& E, int scale_rows);
+  /// (scale_rows: how many leading rows of U~ are scalars still to scale;
+  /// affine: the affine direction's right side rz_, U~'rz_ with it.)
+  bool dense_factor(Engine& E, int scale_rows, bool affine);
   bool linear_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
   /// The KKT solve [0 A' -U'; A 0 0; -U 0 -W'W] [dx; dy; dz] = [r1; r2; r3]
   /// in scaled form (rz = W^-T r3 in, dzt = W dz out), refined; with it
@@ -117,6 +118,9 @@ class PrimalDual {
   /// the caller has them.)
   bool kkt_solve(Engine& E, const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt,
                  const VecX* projected = nullptr, double rz_norm = -1);
+  /// Refines a KKT solve whose dz~ is in dzt and U~'dz~ in t (size: the
+  /// right side's size, for the tolerance).
+  bool refine(Engine& E, const VecX& r1, const VecX& r2, VecX& dx, VecX& dy, VecX& dzt, VecX& t, double size);
   void dense_solve(Engine& E, const VecX& r, const VecX& q, VecX& dx, VecX& dy);
   /// U~ of span k and its K_j into the grouped elimination or the Engine.
   void factor_span(Engine& E, int k, bool unit);
@@ -127,8 +131,9 @@ class PrimalDual {
   Measures measure() const;
   /// NT scalings, lambda, h~ = W^-T h, r3~ = W^-T r3, and the factorization.
   bool scale(Engine& E);
-  /// The solve for the tau column (right side [-c; b; h]).
-  bool tau_column(Engine& E);
+  /// The solve for the tau column (right side [-c; b; h]) and, on the
+  /// dense back end, the affine direction's (in the same passes).
+  bool predictor_systems(Engine& E);
   /// A search direction for centering sigma (affine: sigma = 0 and no
   /// corrector), in dx, dy, dz, dz~, ds, ds~, dtau, dkappa; returns the
   /// largest step that keeps the cones, tau and kappa (0 on failure).
@@ -167,6 +172,10 @@ class PrimalDual {
   VecX e1_, e2_, ex_, ey_;  // refinement
   double denom_ = 0, dtau_ = 0, dkappa_ = 0;
   double hdz_ = 0, ht_norm_ = 0;  // h~'dz~ of the last KKT solve; |h~|_inf
+  // The dense back end's affine system (solved with the tau column): its
+  // first right side, that less U~'rz, U~'dz~; |rz|_inf and h~'dz~.
+  VecX ra_, rva_, tp2_;
+  double affine_rz_norm_ = 0, affine_hdz_ = 0;
   // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) = L L', L^-1 A'
   // (AM_) and the factor of the Schur complement A M^-1 A'; A'A.
   bool dense_ = false;
