@@ -816,18 +816,19 @@ bool PrimalDual::factor(Engine& E, bool unit) {
     if (unit) {
       Utd_ = Ud_;
     } else {
-      for (const ConeBlock& cb : cones_)
-        for (int c = 0; c < p_; ++c) {
-          const double* u = Ud_.col(c).data() + cb.f;
-          double* ut = Utd_.col(c).data() + cb.f;
-          if (cb.sdp) {
-            E.block(cb.block).cone.mul_w_inv_t(CMapV(u, cb.d), MapV(ut, cb.d));
-            continue;
-          }
-          soc::with_dim(cb.d, [&](auto D) {
-            soc::scale<decltype(D)::value>(wbar_.data() + cb.f, cb.d, 1.0 / cb.eta, -1.0, u, ut);
-          });
+      for (const ConeBlock& cb : cones_) {
+        const double* u = Ud_.data() + cb.f;
+        double* ut = Utd_.data() + cb.f;
+        if (cb.sdp) {
+          for (int c = 0; c < p_; ++c)
+            E.block(cb.block).cone.mul_w_inv_t(CMapV(u + c * n_, cb.d), MapV(ut + c * n_, cb.d));
+          continue;
         }
+        soc::with_dim(cb.d, [&](auto D) {
+          for (int c = 0; c < p_; ++c)
+            soc::scale<decltype(D)::value>(wbar_.data() + cb.f, cb.d, cb.inv_eta, -1.0, cb.r, u + c * n_, ut + c * n_);
+        });
+      }
     }
     return dense_factor(E, unit ? 0 : n1_, !unit);
   }
@@ -863,7 +864,7 @@ bool PrimalDual::factor(Engine& E, bool unit) {
               for (int i = 0; i < d0 * nv0; ++i) usk[i] = uk[i] * f;
             } else if (const ConeBlock& cb = cones_[sp.cone]; !cb.sdp) {
               for (int a = 0; a < nv0; ++a)
-                soc::scale<d0>(wbar_.data() + cb.f, d0, 1.0 / cb.eta, -1.0, uk + a * d0, usk + a * d0);
+                soc::scale<d0>(wbar_.data() + cb.f, d0, cb.inv_eta, -1.0, cb.r, uk + a * d0, usk + a * d0);
             } else {
               factor_span(E, k, unit);
               continue;
@@ -904,7 +905,7 @@ void PrimalDual::factor_span(Engine& E, int k, bool unit) {
     const double* w = wbar_.data() + cb.f;
     soc::with_dim(cb.d, [&](auto D) {
       for (int a = 0; a < sp.nv; ++a)
-        soc::scale<decltype(D)::value>(w, cb.d, 1.0 / cb.eta, -1.0, u + a * sp.dim, us + a * sp.dim);
+        soc::scale<decltype(D)::value>(w, cb.d, cb.inv_eta, -1.0, cb.r, u + a * sp.dim, us + a * sp.dim);
     });
     if (wide) soc::nt_hessian(w, cb.d, cb.eta, bw.H.data(), static_cast<int>(bw.H.rows()));
   }
@@ -1098,23 +1099,28 @@ bool PrimalDual::scale(Engine& E) {
                              *__restrict r3 = r3_.data();
     double *__restrict winv = winv_.data(), *__restrict lam = lam_.data(), *__restrict ht = ht_.data(),
                        *__restrict r3t = r3t_.data(), *__restrict inv_s = inv_s_.data(), *__restrict inv_z = inv_z_.data();
-    bool interior = true;
-    double nh = 0;
-    for (int i = 0; i < n1_; ++i) {
-      interior = interior && s[i] > 0 && z[i] > 0;
+    Sums<Lanes, 2> sl;  // entries not interior, then the largest |h~|
+    Sums<double, 2> sd;
+    lanes::rows(0, n1_, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T* acc = lanes::pick<T>(sl, sd).v;
+      const T si = load<T>(s + i), zi = load<T>(z + i);
+      acc[0] += lanes::outside(si, zi);
       // 1/s and 1/z once: the two ratio tests and lambda \ of each
       // iteration then multiply (divisions are slow).
-      inv_s[i] = 1.0 / s[i];
-      inv_z[i] = 1.0 / z[i];
-      const double wi = std::sqrt(z[i] * inv_s[i]);  // W = sqrt(s / z)
-      winv[i] = wi;
-      lam[i] = std::sqrt(s[i] * z[i]);
-      ht[i] = h[i] * wi;
-      nh = std::max(nh, std::abs(ht[i]));
-      r3t[i] = r3[i] * wi;
-    }
-    if (!interior) return false;
-    ht_norm_ = nh;
+      const T is = 1.0 / si, iz = 1.0 / zi;
+      store(inv_s + i, is);
+      store(inv_z + i, iz);
+      const T wi = lanes::sqrt(zi * is);  // W = sqrt(s / z)
+      store(winv + i, wi);
+      store(lam + i, lanes::sqrt(si * zi));
+      const T hti = load<T>(h + i) * wi;
+      store(ht + i, hti);
+      acc[1] = lanes::max(acc[1], lanes::abs(hti));
+      store(r3t + i, load<T>(r3 + i) * wi);
+    });
+    if (lanes::sum(sl.v[0]) + sd.v[0] > 0) return false;
+    ht_norm_ = lanes::max(lanes::max_of(sl.v[1]), sd.v[1]);
   }
   double *wbar = wbar_.data(), *lam = lam_.data();
   for (ConeBlock& cb : cones_) {
@@ -1133,9 +1139,11 @@ bool PrimalDual::scale(Engine& E) {
       constexpr int k = decltype(D)::value;
       interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta);
       if (!interior) return;
-      soc::scale<k>(wbar + f, d, cb.eta, 1.0, z_.data() + f, lam + f);
-      soc::scale<k>(wbar + f, d, 1.0 / cb.eta, -1.0, h_.data() + f, ht_.data() + f);
-      soc::scale<k>(wbar + f, d, 1.0 / cb.eta, -1.0, r3_.data() + f, r3t_.data() + f);
+      cb.inv_eta = 1.0 / cb.eta;
+      cb.r = 1.0 / (1.0 + wbar[f]);
+      soc::scale<k>(wbar + f, d, cb.eta, 1.0, cb.r, z_.data() + f, lam + f);
+      soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, h_.data() + f, ht_.data() + f);
+      soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, r3_.data() + f, r3t_.data() + f);
     });
     if (!interior) return false;
     ht_norm_ = std::max(ht_norm_, amax(ht_.data() + f, d));
@@ -1196,7 +1204,11 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   if (corrector) {
     // (1 / lambda = sqrt(z / s) / z.)
     const double *winv = winv_.data(), *inv_z = inv_z_.data();
-    for (int i = 0; i < n1_; ++i) xi[i] = (target - lam[i] * lam[i] - wids[i] * dzt[i]) * (winv[i] * inv_z[i]);
+    lanes::rows(0, n1_, [&](auto tag, int i) {
+      using T = decltype(tag);
+      const T li = load<T>(lam + i);
+      store(xi + i, (target - li * li - load<T>(wids + i) * load<T>(dzt + i)) * (load<T>(winv + i) * load<T>(inv_z + i)));
+    });
     double *dc = tmp_n_.data(), *g = tmp_g_.data();
     for (const ConeBlock& cb : cones_) {
       const int f = cb.f, d = cb.d;
@@ -1264,20 +1276,29 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
                              *__restrict winv = winv_.data(), *__restrict inv_s = inv_s_.data(),
                              *__restrict inv_z = inv_z_.data();
     double *__restrict ds = ds_.data(), *__restrict dz = dz_.data(), *__restrict wd = wids, *__restrict zt = dzt;
-    double inverse = 0;
-    for (int i = 0; i < n1_; ++i) {
-      const double dzi = (zt[i] += dtau * z1t[i]) * winv[i];
-      const double dsi = (ds[i] += dtau * h[i] - keep * r3[i]);
-      dz[i] = dzi;
-      wd[i] = dsi * winv[i];
-      inverse = std::max(inverse, std::max(-dsi * inv_s[i], -dzi * inv_z[i]));
-    }
+    Lanes il = {};
+    double id = 0;
+    lanes::rows(0, n1_, [&](auto tag, int i) {
+      using T = decltype(tag);
+      const T wi = load<T>(winv + i);
+      const T zti = load<T>(zt + i) + dtau * load<T>(z1t + i);
+      const T dsi = load<T>(ds + i) + dtau * load<T>(h + i) - keep * load<T>(r3 + i);
+      const T dzi = zti * wi;
+      store(zt + i, zti);
+      store(ds + i, dsi);
+      store(dz + i, dzi);
+      store(wd + i, dsi * wi);
+      T& inverse = lanes::pick<T>(il, id);
+      inverse = lanes::max(inverse, lanes::max(-dsi * load<T>(inv_s + i), -dzi * load<T>(inv_z + i)));
+    });
+    const double inverse = lanes::max(lanes::max_of(il), id);
     if (inverse > 0) a = 1.0 / inverse;
     // The cones' entries (all after the scalars), then each cone.
-    for (int i = n1_; i < n_; ++i) {
-      zt[i] += dtau * z1t[i];
-      ds[i] += dtau * h[i] - keep * r3[i];
-    }
+    lanes::rows(n1_, n_, [&](auto tag, int i) {
+      using T = decltype(tag);
+      store(zt + i, load<T>(zt + i) + dtau * load<T>(z1t + i));
+      store(ds + i, load<T>(ds + i) + dtau * load<T>(h + i) - keep * load<T>(r3 + i));
+    });
   }
   double *ds = ds_.data(), *dz = dz_.data();
   const double *s = s_.data(), *z = z_.data();
@@ -1294,8 +1315,8 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
     const double* w = wbar_.data() + f;
     soc::with_dim(d, [&](auto D) {
       constexpr int k = decltype(D)::value;
-      soc::scale<k>(w, d, 1.0 / cb.eta, -1.0, dzt + f, dz + f);  // W^-1 = W^-T
-      soc::scale<k>(w, d, 1.0 / cb.eta, -1.0, ds + f, wids + f);
+      soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, dzt + f, dz + f);  // W^-1 = W^-T
+      soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, ds + f, wids + f);
       a = std::min({a, soc::max_step<k>(s + f, ds + f, d), soc::max_step<k>(z + f, dz + f, d)});
     });
   }
@@ -1314,19 +1335,31 @@ double PrimalDual::affine_step_length() {
   const double *__restrict z1t = z1t_.data(), *__restrict lam = lam_.data(), *__restrict winv = winv_.data(),
                            *__restrict inv_z = inv_z_.data();
   double *__restrict zt = dzt_.data(), *__restrict wd = wids_.data();
-  double inverse = 0;
-  for (int i = 0; i < n1_; ++i) {
-    const double dzi = (zt[i] += dtau * z1t[i]);
-    const double dsi = wd[i] = -lam[i] - dzi;
-    inverse = std::max(inverse, std::max(-dsi, -dzi) * (winv[i] * inv_z[i]));  // (1 / lambda = sqrt(z / s) / z)
-  }
+  Lanes il = {};
+  double id = 0;
+  lanes::rows(0, n1_, [&](auto tag, int i) {
+    using T = decltype(tag);
+    const T dzi = load<T>(zt + i) + dtau * load<T>(z1t + i);
+    const T dsi = -load<T>(lam + i) - dzi;
+    store(zt + i, dzi);
+    store(wd + i, dsi);
+    T& inverse = lanes::pick<T>(il, id);
+    // (1 / lambda = sqrt(z / s) / z)
+    inverse = lanes::max(inverse, lanes::max(-dsi, -dzi) * (load<T>(winv + i) * load<T>(inv_z + i)));
+  });
+  const double inverse = lanes::max(lanes::max_of(il), id);
   double a = inverse > 0 ? 1.0 / inverse : kInf;
-  for (int i = n1_; i < n_; ++i) wd[i] = -lam[i] - (zt[i] += dtau * z1t[i]);
+  lanes::rows(n1_, n_, [&](auto tag, int i) {
+    using T = decltype(tag);
+    const T dzi = load<T>(zt + i) + dtau * load<T>(z1t + i);
+    store(zt + i, dzi);
+    store(wd + i, -load<T>(lam + i) - dzi);
+  });
   for (const ConeBlock& cb : cones_) {
     const int f = cb.f, d = cb.d;
     soc::with_dim(d, [&](auto D) {
       constexpr int k = decltype(D)::value;
-      a = std::min({a, soc::max_step<k>(lam + f, wd + f, d), soc::max_step<k>(lam + f, zt + f, d)});
+      a = std::min(a, soc::max_step<k>(lam + f, wd + f, zt + f, d));
     });
   }
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);

@@ -76,6 +76,9 @@ class PrimalDual {
     int block, f, d;
     bool sdp;
     double eta;
+    // 1 / eta and 1 / (1 + wbar0), kept with the scaling: its applications
+    // then multiply.
+    double inv_eta = 1, r = 0.5;
   };
 
   // The cones over whole flat vectors. Scalars are one array, second-order

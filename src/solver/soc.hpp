@@ -65,6 +65,27 @@ inline double max_step(const double* w, const double* dw, int d) {
   return t;
 }
 
+/// The smaller of max_step(w, a) and max_step(w, b), sharing w's terms.
+template <int D = 0>
+inline double max_step(const double* w, const double* a, const double* b, int d) {
+  if (D > 0) d = D;
+  double uu = 0, ua = 0, aa = 0, ub = 0, bb = 0;
+  for (int i = 1; i < d; ++i) {
+    uu += w[i] * w[i];
+    ua += w[i] * a[i];
+    aa += a[i] * a[i];
+    ub += w[i] * b[i];
+    bb += b[i] * b[i];
+  }
+  const double un = std::sqrt(uu);
+  const double s = std::max((w[0] - un) * (w[0] + un), 0.0);
+  double t = std::min(first_positive_root(s, w[0] * a[0] - ua, a[0] * a[0] - aa),
+                      first_positive_root(s, w[0] * b[0] - ub, b[0] * b[0] - bb));
+  if (a[0] < 0) t = std::min(t, -w[0] / a[0]);
+  if (b[0] < 0) t = std::min(t, -w[0] / b[0]);
+  return t;
+}
+
 /// The NT scaling at interior s (primal) and z (dual): wbar (d entries) and
 /// eta. False if either point is not interior.
 template <int D = 0>
@@ -92,15 +113,20 @@ inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, do
 
 /// o = f [w0, g w1'; g w1, I + w1 w1' / (1 + w0)] x: W x with (f, g) =
 /// (eta, 1), W^-1 x with (1 / eta, -1). o must not alias x.
+/// (r = 1 / (1 + w0), where the caller keeps it: no division.)
 template <int D = 0>
-inline void scale(const double* w, int d, double f, double g, const double* x, double* o) {
+inline void scale(const double* w, int d, double f, double g, double r, const double* x, double* o) {
   if (D > 0) d = D;
   double dot = 0;
   for (int i = 1; i < d; ++i) dot += w[i] * x[i];
   dot *= g;
-  const double k = g * (dot / (1.0 + w[0]) + x[0]);
+  const double k = g * (dot * r + x[0]);
   o[0] = f * (w[0] * x[0] + dot);
   for (int i = 1; i < d; ++i) o[i] = f * (x[i] + k * w[i]);
+}
+template <int D = 0>
+inline void scale(const double* w, int d, double f, double g, const double* x, double* o) {
+  scale<D>(w, d, f, g, 1.0 / (1.0 + w[0]), x, o);
 }
 
 /// (W'W)^-1 = W^-2 = (2 J w w' J - J) / eta^2 into the column-major d x d
