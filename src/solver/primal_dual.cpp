@@ -1264,7 +1264,9 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   // The whole step: dz~ = dz~2 + dtau dz~1, and ds from the primal row,
   // ds = U dx + dtau h - (1 - sigma) r3 (rather than W^T (xi - dz~): the
   // linear row keeps the primal residual shrinking by exactly (1 - alpha));
-  // dz = W^-1 dz~ and ds~ = W^-T ds.
+  // dz = W^-1 dz~ and, for an affine step (whose ds~ the corrector reads),
+  // ds~ = W^-T ds.
+  const bool scaled_ds = !corrector;
   map(dx_, ds_);
   const double dtau = dtau_;
   double a = kInf;
@@ -1287,7 +1289,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       store(zt + i, zti);
       store(ds + i, dsi);
       store(dz + i, dzi);
-      store(wd + i, dsi * wi);
+      if (scaled_ds) store(wd + i, dsi * wi);
       T& inverse = lanes::pick<T>(il, id);
       inverse = lanes::max(inverse, lanes::max(-dsi * load<T>(inv_s + i), -dzi * load<T>(inv_z + i)));
     });
@@ -1307,7 +1309,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
     if (cb.sdp) {
       Cone& cone = E.block(cb.block).cone;
       cone.mul_w_inv(dzt_.segment(f, d), dz_.segment(f, d));
-      cone.mul_w_inv_t(ds_.segment(f, d), wids_.segment(f, d));
+      if (scaled_ds) cone.mul_w_inv_t(ds_.segment(f, d), wids_.segment(f, d));
       a = std::min({a, cone.max_step(s_.segment(f, d), ds_.segment(f, d)),
                     cone.max_step(z_.segment(f, d), dz_.segment(f, d))});
       continue;
@@ -1316,7 +1318,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
     soc::with_dim(d, [&](auto D) {
       constexpr int k = decltype(D)::value;
       soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, dzt + f, dz + f);  // W^-1 = W^-T
-      soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, ds + f, wids + f);
+      if (scaled_ds) soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, ds + f, wids + f);
       a = std::min({a, soc::max_step<k>(s + f, ds + f, d), soc::max_step<k>(z + f, dz + f, d)});
     });
   }

@@ -157,8 +157,8 @@ inline void divide(const double* l, int d, const double* y, double* o) {
   for (int i = 1; i < d; ++i) nn += l[i] * l[i], dot += l[i] * y[i];
   const double ln = std::sqrt(nn);
   const double rho = (l[0] - ln) * (l[0] + ln);
-  const double o0 = (l[0] * y[0] - dot) / rho;
-  for (int i = 1; i < d; ++i) o[i] = (y[i] - o0 * l[i]) / l[0];
+  const double o0 = (l[0] * y[0] - dot) / rho, inv_l0 = 1.0 / l[0];
+  for (int i = 1; i < d; ++i) o[i] = (y[i] - o0 * l[i]) * inv_l0;
   o[0] = o0;
 }
 
