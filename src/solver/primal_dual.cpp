@@ -918,11 +918,18 @@ void PrimalDual::factor_span(Engine& E, int k, bool unit) {
 
 bool PrimalDual::dense_factor(Engine& E, int scale_rows, bool affine) {
   // (With U~'h~, the tau column's projection, and where affine the affine
-  // direction's right side and its projection, in the same pass.)
+  // direction's right side and its projection: in the same pass up to 2
+  // variables; from 3 the pass's sums would outnumber the registers and
+  // spill, so the right side takes a pass of its own.)
+  const bool fused = affine && p_ <= 2;
   dense_kernel<GramKernel>(p_, static_cast<const double*>(Ud_.data()), static_cast<const double*>(winv_.data()),
                            scale_rows, Utd_.data(), n_, Md_.data(), static_cast<const double*>(ht_.data()),
-                           uht_.data(), affine ? static_cast<const double*>(lam_.data()) : nullptr,
+                           uht_.data(), fused ? static_cast<const double*>(lam_.data()) : nullptr,
                            static_cast<const double*>(r3t_.data()), rz_.data(), urz_.data(), &affine_rz_norm_);
+  if (affine && !fused)
+    dense_kernel<RhsKernel>(p_, static_cast<const double*>(Utd_.data()), n_, 1.0,
+                            static_cast<const double*>(r3t_.data()), 1.0, static_cast<const double*>(lam_.data()),
+                            rz_.data(), urz_.data(), &affine_rz_norm_);
   // With equality rows: M + rho A'A (A has orthonormal rows) is positive
   // definite whenever the KKT matrix is nonsingular, and the Schur
   // complement of A then completes the solve.
@@ -1107,13 +1114,17 @@ bool PrimalDual::scale(Engine& E) {
       const T si = load<T>(s + i), zi = load<T>(z + i);
       acc[0] += lanes::outside(si, zi);
       // 1/s and 1/z once: the two ratio tests and lambda \ of each
-      // iteration then multiply (divisions are slow).
-      const T is = 1.0 / si, iz = 1.0 / zi;
-      store(inv_s + i, is);
-      store(inv_z + i, iz);
-      const T wi = lanes::sqrt(zi * is);  // W = sqrt(s / z)
+      // iteration then multiply. One square root and one division for all
+      // four (they share one slow unit): with q = sqrt(s z), lambda = q,
+      // W^-1 = sqrt(z / s) = z / q, 1/s = z / q^2 and 1/z = s / q^2.
+      const T q = lanes::sqrt(si * zi);
+      const T iq = 1.0 / q;
+      const T iq2 = iq * iq;
+      store(inv_s + i, zi * iq2);
+      store(inv_z + i, si * iq2);
+      const T wi = zi * iq;
       store(winv + i, wi);
-      store(lam + i, lanes::sqrt(si * zi));
+      store(lam + i, q);
       const T hti = load<T>(h + i) * wi;
       store(ht + i, hti);
       acc[1] = lanes::max(acc[1], lanes::abs(hti));
@@ -1137,9 +1148,8 @@ bool PrimalDual::scale(Engine& E) {
     bool interior = true;
     soc::with_dim(d, [&](auto D) {
       constexpr int k = decltype(D)::value;
-      interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta);
+      interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta, cb.inv_eta);
       if (!interior) return;
-      cb.inv_eta = 1.0 / cb.eta;
       cb.r = 1.0 / (1.0 + wbar[f]);
       soc::scale<k>(wbar + f, d, cb.eta, 1.0, cb.r, z_.data() + f, lam + f);
       soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, h_.data() + f, ht_.data() + f);

@@ -86,20 +86,25 @@ inline double max_step(const double* w, const double* a, const double* b, int d)
   return t;
 }
 
-/// The NT scaling at interior s (primal) and z (dual): wbar (d entries) and
-/// eta. False if either point is not interior.
+/// The NT scaling at interior s (primal) and z (dual): wbar (d entries),
+/// eta and 1 / eta. False if either point is not interior.
 template <int D = 0>
-inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta) {
+inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta, double& inv_eta) {
   if (D > 0) d = D;
   const double sn = tail_norm<D>(s, d), zn = tail_norm<D>(z, d);
   if (!(s[0] - sn > 0) || !(z[0] - zn > 0)) return false;
-  // sqrt of the hyperbolic norms s'Js, z'Jz, factored to keep digits.
+  // sqrt of the hyperbolic norms s'Js, z'Jz, factored to keep digits. Two
+  // divisions in all (g, 1 / gamma): eta = sqrt(ss / zs) = ss sqrt(g) and
+  // 1 / eta = zs sqrt(g) with g = 1 / (ss zs); divisions and square roots
+  // share one slow unit, and the iteration waits on this chain.
   const double ss = std::sqrt((s[0] - sn) * (s[0] + sn));
   const double zs = std::sqrt((z[0] - zn) * (z[0] + zn));
+  const double g = 1.0 / (ss * zs);
   double sz = 0;
   for (int i = 0; i < d; ++i) sz += s[i] * z[i];
-  const double gamma = std::sqrt(0.5 * (1.0 + sz / (ss * zs)));  // sbar'zbar >= 1
-  const double ks = 1.0 / (2 * gamma * ss), kz = 1.0 / (2 * gamma * zs);
+  const double gamma = std::sqrt(0.5 * (1.0 + sz * g));  // sbar'zbar >= 1
+  const double half_g = 0.5 * g / gamma;
+  const double ks = half_g * zs, kz = half_g * ss;  // 1 / (2 gamma ss), 1 / (2 gamma zs)
   double w1 = 0;
   for (int i = 1; i < d; ++i) {
     wbar[i] = s[i] * ks - z[i] * kz;
@@ -107,8 +112,15 @@ inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, do
   }
   // wbar' J wbar = 1 exactly: w0 from w1 rather than from its own formula.
   wbar[0] = std::sqrt(1.0 + w1);
-  eta = std::sqrt(ss / zs);
+  const double rg = std::sqrt(g);
+  eta = ss * rg;
+  inv_eta = zs * rg;
   return true;
+}
+template <int D = 0>
+inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta) {
+  double inv_eta;
+  return nt_scaling<D>(s, z, d, wbar, eta, inv_eta);
 }
 
 /// o = f [w0, g w1'; g w1, I + w1 w1' / (1 + w0)] x: W x with (f, g) =
