@@ -46,8 +46,10 @@ inline double dot(const double* a, const double* b, int n) {
 }
 
 /// In-place Cholesky factor L (lower triangle) of the n x n column-major
-/// positive definite matrix in a. False if a pivot is not positive. N > 0
-/// fixes n = N at compile time.
+/// positive definite matrix in a, with 1 / L_jj in place of each diagonal
+/// entry: the substitutions then multiply, and a solve is no chain of 2n
+/// dependent divisions (some 15 cycles each). False if a pivot is not
+/// positive. N > 0 fixes n = N at compile time.
 template <int N = 0>
 inline bool cholesky(double* a, int n) {
   if (N > 0) n = N;
@@ -55,12 +57,12 @@ inline bool cholesky(double* a, int n) {
     double d = a[j * n + j];
     for (int k = 0; k < j; ++k) d -= a[k * n + j] * a[k * n + j];
     if (!(d > 0)) return false;
-    d = std::sqrt(d);
-    a[j * n + j] = d;
+    const double inv = 1.0 / std::sqrt(d);
+    a[j * n + j] = inv;
     for (int i = j + 1; i < n; ++i) {
       double v = a[j * n + i];
       for (int k = 0; k < j; ++k) v -= a[k * n + i] * a[k * n + j];
-      a[j * n + i] = v / d;
+      a[j * n + i] = v * inv;
     }
   }
   return true;
@@ -73,7 +75,7 @@ inline void forward_substitute(const double* L, int n, double* x) {
   for (int i = 0; i < n; ++i) {
     double v = x[i];
     for (int k = 0; k < i; ++k) v -= L[k * n + i] * x[k];
-    x[i] = v / L[i * n + i];
+    x[i] = v * L[i * n + i];
   }
 }
 template <int N = 0>
@@ -82,7 +84,7 @@ inline void back_substitute(const double* L, int n, double* x) {
   for (int i = n - 1; i >= 0; --i) {
     double v = x[i];
     for (int k = i + 1; k < n; ++k) v -= L[i * n + k] * x[k];
-    x[i] = v / L[i * n + i];
+    x[i] = v * L[i * n + i];
   }
 }
 /// x = (L L')^-1 x: both halves.
