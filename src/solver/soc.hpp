@@ -40,14 +40,17 @@ inline double first_positive_root(double s, double b, double g) {
   if (g == 0.0) return b < 0 ? -s / (2 * b) : inf;
   const double disc = b * b - g * s;
   if (disc < 0) return inf;  // only when g > 0: the quadratic stays positive
-  const double sq = std::sqrt(disc);
-  // Stable roots: r1 = (-b - sign(b) sq) / g, r2 = s / (g r1).
-  const double qq = -(b + std::copysign(sq, b));
-  const double r1 = qq / g, r2 = qq != 0.0 ? s / qq : inf;
-  double best = inf;
-  if (r1 > 0) best = std::min(best, r1);
-  if (r2 > 0) best = std::min(best, r2);
-  return best;
+  // Stable roots r1 = qq / g and r2 = s / qq, qq = -(b + sign(b) sqrt(disc)).
+  // For b < 0, qq > 0 and r2, where positive, is the smaller positive one
+  // whatever the sign of g (r1 r2 = s / g); for b >= 0, r2 <= 0. So one
+  // division where the point is interior (s > 0), not two.
+  const double qq = -(b + std::copysign(std::sqrt(disc), b));
+  if (b < 0) {
+    const double r2 = s / qq;
+    if (r2 > 0) return r2;
+  }
+  const double r1 = qq / g;
+  return r1 > 0 ? r1 : inf;
 }
 
 /// Largest t with w + t dw in the closed cone (+inf if none).
@@ -61,7 +64,9 @@ inline double max_step(const double* w, const double* dw, int d) {
   const double un = std::sqrt(uu);
   const double s = (w[0] - un) * (w[0] + un);
   double t = first_positive_root(std::max(s, 0.0), w[0] * dw[0] - ud, dw[0] * dw[0] - dd);
-  if (dw[0] < 0) t = std::min(t, -w[0] / dw[0]);
+  // (Through the apex into -K: only a double root allows it; the division
+  // only where a(t) < 0.)
+  if (dw[0] < 0 && !(w[0] + t * dw[0] >= 0)) t = std::min(t, -w[0] / dw[0]);
   return t;
 }
 
@@ -81,8 +86,8 @@ inline double max_step(const double* w, const double* a, const double* b, int d)
   const double s = std::max((w[0] - un) * (w[0] + un), 0.0);
   double t = std::min(first_positive_root(s, w[0] * a[0] - ua, a[0] * a[0] - aa),
                       first_positive_root(s, w[0] * b[0] - ub, b[0] * b[0] - bb));
-  if (a[0] < 0) t = std::min(t, -w[0] / a[0]);
-  if (b[0] < 0) t = std::min(t, -w[0] / b[0]);
+  if (a[0] < 0 && !(w[0] + t * a[0] >= 0)) t = std::min(t, -w[0] / a[0]);
+  if (b[0] < 0 && !(w[0] + t * b[0] >= 0)) t = std::min(t, -w[0] / b[0]);
   return t;
 }
 
