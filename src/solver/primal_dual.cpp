@@ -162,9 +162,6 @@ void dense_step2_p(const double* __restrict U, int n, const double* x1, const do
 }
 /// The residual pass of the dense back end: ux = U x, r3 = s - ux - tau h,
 /// utz = U'z, and the sums and maxima the measures need, in one pass.
-struct ResidualSums {
-  double hz = 0, sz = 0, nr3 = 0, nux = 0, ns = 0;
-};
 template <int P>
 void residual_p(const double* __restrict U, int n, const double* x, const double* __restrict s,
                 const double* __restrict z, const double* __restrict h, double tau, double* __restrict ux,
@@ -227,6 +224,63 @@ struct ResidualKernel<0> {
     columns_map(U, n, p, x, ux, nullptr);
     columns_map_transpose(U, n, p, z, utz);
     *sums = residual_rows(n, s, ux, z, h, tau, r3);
+  }
+};
+
+/// The step's pass down the rows: so = s + alpha ds, zo = z + alpha dz
+/// (so, zo may be s, z), ux += alpha udx (U x stepped with U dx, not
+/// formed again), r3 = so - ux - tau h and utz = U'zo, with the residual
+/// pass's sums and maxima. (U'z is formed again: stepped with the KKT
+/// solves' U~'dz~ it drifts, since U~ is ill-conditioned near the end.)
+template <int P>
+void step_rows_p(const double* __restrict U, int n, double alpha, const double* s, const double* z,
+                 const double* __restrict ds, const double* __restrict dz, const double* __restrict udx,
+                 const double* __restrict h, double tau, double* so, double* zo, double* __restrict ux,
+                 double* __restrict r3, double* utz, ResidualSums* sums) {
+  Sums<Lanes, P + 5> sl;  // U'z, h'z, s'z, then the maxima of |r3|, |U x| and |s|
+  Sums<double, P + 5> sd;
+  lanes::rows(0, n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    T* acc = lanes::pick<T>(sl, sd).v;
+    const T si = load<T>(s + i) + alpha * load<T>(ds + i), zi = load<T>(z + i) + alpha * load<T>(dz + i);
+    const T v = load<T>(ux + i) + alpha * load<T>(udx + i), hi = load<T>(h + i);
+    const T r = si - v - tau * hi;
+    store(so + i, si);
+    store(zo + i, zi);
+    store(ux + i, v);
+    store(r3 + i, r);
+    for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * zi;
+    acc[P] += hi * zi;
+    acc[P + 1] += si * zi;
+    acc[P + 2] = lanes::max(acc[P + 2], lanes::abs(r));
+    acc[P + 3] = lanes::max(acc[P + 3], lanes::abs(v));
+    acc[P + 4] = lanes::max(acc[P + 4], lanes::abs(si));
+  });
+  for (int c = 0; c < P; ++c) utz[c] = lanes::sum(sl.v[c]) + sd.v[c];
+  ResidualSums m;
+  m.hz = lanes::sum(sl.v[P]) + sd.v[P];
+  m.sz = lanes::sum(sl.v[P + 1]) + sd.v[P + 1];
+  m.nr3 = lanes::max(lanes::max_of(sl.v[P + 2]), sd.v[P + 2]);
+  m.nux = lanes::max(lanes::max_of(sl.v[P + 3]), sd.v[P + 3]);
+  m.ns = lanes::max(lanes::max_of(sl.v[P + 4]), sd.v[P + 4]);
+  *sums = m;
+}
+template <int P>
+struct StepRowsKernel {
+  static void run(int p, const double* U, int n, double alpha, const double* s, const double* z, const double* ds,
+                  const double* dz, const double* udx, const double* h, double tau, double* so, double* zo,
+                  double* ux, double* r3, double* utz, ResidualSums* sums) {
+    if constexpr (P > 0) {
+      step_rows_p<P>(U, n, alpha, s, z, ds, dz, udx, h, tau, so, zo, ux, r3, utz, sums);
+    } else {
+      for (int i = 0; i < n; ++i) {
+        so[i] = s[i] + alpha * ds[i];
+        zo[i] = z[i] + alpha * dz[i];
+        ux[i] += alpha * udx[i];
+      }
+      columns_map_transpose(U, n, p, zo, utz);
+      *sums = residual_rows(n, so, ux, zo, h, tau, r3);
+    }
   }
 };
 
@@ -530,7 +584,7 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
   yo_.setZero(meo_);
   cx0_ = 0;
   for (VecX* v : {&s_, &z_, &h_, &r3_, &ux_, &dz_, &dzt_, &ds_, &rz_, &tmp_n_, &tmp_g_, &xi_, &wids_, &bz_, &bs_,
-                  &ht_, &r3t_, &z1t_, &zo_, &wbar_, &lam_})
+                  &ht_, &r3t_, &z1t_, &zo_, &wbar_, &lam_, &udx_})
     v->setZero(n_);
   winv_.setOnes(n1_);
   inv_s_.setOnes(n1_);
@@ -1054,7 +1108,9 @@ void PrimalDual::residuals(Engine& E) {
   // r4 = kappa + c'x + b'y + h'z: all zero at a solution of the embedding.
   const double* c = c_.data();
   ResidualSums m;
-  if (dense_) {
+  if (stepped_) {
+    m = step_sums_;  // (step_rows)
+  } else if (dense_) {
     dense_kernel<ResidualKernel>(p_, static_cast<const double*>(Ud_.data()), n_, static_cast<const double*>(x_.data()),
                                  static_cast<const double*>(s_.data()), static_cast<const double*>(z_.data()),
                                  static_cast<const double*>(h_.data()), tau_, ux_.data(), r3_.data(), utz_.data(), &m);
@@ -1277,7 +1333,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   // dz = W^-1 dz~ and, for an affine step (whose ds~ the corrector reads),
   // ds~ = W^-T ds.
   const bool scaled_ds = !corrector;
-  map(dx_, ds_);
+  map(dx_, udx_);  // (kept: the dense back end's step updates U x with it)
   const double dtau = dtau_;
   double a = kInf;
   {
@@ -1287,6 +1343,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
     const double *__restrict z1t = z1t_.data(), *__restrict h = h_.data(), *__restrict r3 = r3_.data(),
                              *__restrict winv = winv_.data(), *__restrict inv_s = inv_s_.data(),
                              *__restrict inv_z = inv_z_.data();
+    const double* __restrict udx = udx_.data();
     double *__restrict ds = ds_.data(), *__restrict dz = dz_.data(), *__restrict wd = wids, *__restrict zt = dzt;
     Lanes il = {};
     double id = 0;
@@ -1294,7 +1351,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       using T = decltype(tag);
       const T wi = load<T>(winv + i);
       const T zti = load<T>(zt + i) + dtau * load<T>(z1t + i);
-      const T dsi = load<T>(ds + i) + dtau * load<T>(h + i) - keep * load<T>(r3 + i);
+      const T dsi = load<T>(udx + i) + dtau * load<T>(h + i) - keep * load<T>(r3 + i);
       const T dzi = zti * wi;
       store(zt + i, zti);
       store(ds + i, dsi);
@@ -1309,7 +1366,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
     lanes::rows(n1_, n_, [&](auto tag, int i) {
       using T = decltype(tag);
       store(zt + i, load<T>(zt + i) + dtau * load<T>(z1t + i));
-      store(ds + i, load<T>(ds + i) + dtau * load<T>(h + i) - keep * load<T>(r3 + i));
+      store(ds + i, load<T>(udx + i) + dtau * load<T>(h + i) - keep * load<T>(r3 + i));
     });
   }
   double *ds = ds_.data(), *dz = dz_.data();
@@ -1377,6 +1434,14 @@ double PrimalDual::affine_step_length() {
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
   if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
   return std::isfinite(a) || a == kInf ? a : 0;
+}
+
+void PrimalDual::step_rows(double alpha, VecX& s_out, VecX& z_out) {
+  dense_kernel<StepRowsKernel>(p_, static_cast<const double*>(Ud_.data()), n_, alpha,
+                               static_cast<const double*>(s_.data()), static_cast<const double*>(z_.data()),
+                               static_cast<const double*>(ds_.data()), static_cast<const double*>(dz_.data()),
+                               static_cast<const double*>(udx_.data()), static_cast<const double*>(h_.data()), tau_,
+                               s_out.data(), z_out.data(), ux_.data(), r3_.data(), utz_.data(), &step_sums_);
 }
 
 void PrimalDual::keep_best(const Measures& m) {
@@ -1449,6 +1514,7 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   zo_.setZero();
   pcost_ = dcost_ = 0;
   gap_ = kInf;
+  stepped_ = false;
   if (!start(E)) return Outcome::numerical_error;
 
   for (int steps = 0;; ++steps) {
@@ -1533,13 +1599,22 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     const double alpha = std::min(1.0, kStepFraction * direction(E, sigma, m.mu, true));
     if (debug_) std::fprintf(stderr, "   alpha_aff %.3f sigma %.2e alpha %.3f\n", alpha_aff, sigma, alpha);
     if (!(alpha > 1e-12)) return stop_short(Outcome::numerical_error);
+    tau_ += alpha * dtau_;
+    kappa_ += alpha * dkappa_;
+    // The dense back end steps s, z and U x and forms the next residual in
+    // one pass (step_rows).
+    const bool rows = dense_;
     if (best_current_) {
       // The best iterate stays where it is; the next one goes to the spare
       // vectors, which then swap with the current ones (pointers only).
       bx_ = x_ + alpha * dx_;
       by_v_ = y_ + alpha * dy_;
-      bz_ = z_ + alpha * dz_;
-      bs_ = s_ + alpha * ds_;
+      if (rows) {
+        step_rows(alpha, bs_, bz_);
+      } else {
+        bz_ = z_ + alpha * dz_;
+        bs_ = s_ + alpha * ds_;
+      }
       x_.swap(bx_);
       y_.swap(by_v_);
       z_.swap(bz_);
@@ -1548,11 +1623,14 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
     } else {
       x_ += alpha * dx_;
       y_ += alpha * dy_;
-      z_ += alpha * dz_;
-      s_ += alpha * ds_;
+      if (rows) {
+        step_rows(alpha, s_, z_);
+      } else {
+        z_ += alpha * dz_;
+        s_ += alpha * ds_;
+      }
     }
-    tau_ += alpha * dtau_;
-    kappa_ += alpha * dkappa_;
+    stepped_ = rows;
     if (!(tau_ > 0) || !(kappa_ > 0)) return stop_short(Outcome::numerical_error);
   }
 }

@@ -31,6 +31,12 @@
 
 namespace grasplmi::solver::detail {
 
+/// The residual pass's sums and maxima: h'z, s'z, |r3|_inf, |U x|_inf,
+/// |s|_inf.
+struct ResidualSums {
+  double hz = 0, sz = 0, nr3 = 0, nux = 0, ns = 0;
+};
+
 class PrimalDual {
  public:
   enum class Outcome { optimal, infeasible, unbounded, max_iterations, numerical_error };
@@ -144,6 +150,9 @@ class PrimalDual {
   /// The affine direction's step length, from dz~ (without its tau part)
   /// and dtau; leaves dz~ whole and ds~ in wids_. Cones of second order only.
   double affine_step_length();
+  /// The step's rows on the dense back end: s, z and U x, and the next
+  /// residual r3 with its sums (into step_sums_, which residuals() reads).
+  void step_rows(double alpha, VecX& s_out, VecX& z_out);
   void keep_best(const Measures& m);
   void set_optimal(Engine& E, const VecX& x, const VecX& s, const VecX& y, const VecX& z, double tau);
 
@@ -178,6 +187,11 @@ class PrimalDual {
   // The dense back end's affine system (solved with the tau column): its
   // first right side, that less U~'rz, U~'dz~; |rz|_inf and h~'dz~.
   VecX ra_, rva_, tp2_;
+  // U dx of the last direction (the dense back end's step updates U x
+  // with it: step_rows).
+  VecX udx_;
+  bool stepped_ = false;  // ux_, utz_, r3_ and step_sums_ came from step_rows
+  ResidualSums step_sums_;
   double affine_rz_norm_ = 0, affine_hdz_ = 0;
   // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) = L L', L^-1 A'
   // (AM_) and the factor of the Schur complement A M^-1 A'; A'A.
