@@ -1155,13 +1155,31 @@ PrimalDual::Measures PrimalDual::measure() const {
 
 bool PrimalDual::scale(Engine& E) {
   // The NT scaling of every cone, and with it lambda, h~ = W^-T h and
-  // r3~ = W^-T r3 (one pass over the scalars); then the factorization with
-  // U~ = W^-T U.
+  // r3~ = W^-T r3; then the factorization with U~ = W^-T U. The cones'
+  // scalings first, one after the other, so that their chains of square
+  // roots and divisions overlap; the scalars' pass, then each cone's
+  // products.
+  double *wbar = wbar_.data(), *lam = lam_.data();
+  for (ConeBlock& cb : cones_) {
+    const int f = cb.f, d = cb.d;
+    if (cb.sdp) {
+      if (!E.block(cb.block).cone.nt_scaling(s_.segment(f, d), z_.segment(f, d))) return false;
+      continue;
+    }
+    bool interior = true;
+    soc::with_dim(d, [&](auto D) {
+      constexpr int k = decltype(D)::value;
+      interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta, cb.inv_eta);
+    });
+    if (!interior) return false;
+    cb.r = 1.0 / (1.0 + wbar[f]);
+  }
   {
     const double *__restrict s = s_.data(), *__restrict z = z_.data(), *__restrict h = h_.data(),
                              *__restrict r3 = r3_.data();
-    double *__restrict winv = winv_.data(), *__restrict lam = lam_.data(), *__restrict ht = ht_.data(),
-                       *__restrict r3t = r3t_.data(), *__restrict inv_s = inv_s_.data(), *__restrict inv_z = inv_z_.data();
+    double *__restrict winv = winv_.data(), *__restrict ht = ht_.data(), *__restrict r3t = r3t_.data(),
+                       *__restrict inv_s = inv_s_.data(), *__restrict inv_z = inv_z_.data();
+    double* __restrict lm = lam;
     Sums<Lanes, 2> sl;  // entries not interior, then the largest |h~|
     Sums<double, 2> sd;
     lanes::rows(0, n1_, [&](auto tag, int i) {
@@ -1180,7 +1198,7 @@ bool PrimalDual::scale(Engine& E) {
       store(inv_z + i, si * iq2);
       const T wi = zi * iq;
       store(winv + i, wi);
-      store(lam + i, q);
+      store(lm + i, q);
       const T hti = load<T>(h + i) * wi;
       store(ht + i, hti);
       acc[1] = lanes::max(acc[1], lanes::abs(hti));
@@ -1189,29 +1207,21 @@ bool PrimalDual::scale(Engine& E) {
     if (lanes::sum(sl.v[0]) + sd.v[0] > 0) return false;
     ht_norm_ = lanes::max(lanes::max_of(sl.v[1]), sd.v[1]);
   }
-  double *wbar = wbar_.data(), *lam = lam_.data();
-  for (ConeBlock& cb : cones_) {
+  for (const ConeBlock& cb : cones_) {
     const int f = cb.f, d = cb.d;
     if (cb.sdp) {
       Cone& cone = E.block(cb.block).cone;
-      if (!cone.nt_scaling(s_.segment(f, d), z_.segment(f, d))) return false;
       lam_.segment(f, d) = cone.lambda();
       cone.mul_w_inv_t(h_.segment(f, d), ht_.segment(f, d));
       cone.mul_w_inv_t(r3_.segment(f, d), r3t_.segment(f, d));
-      ht_norm_ = std::max(ht_norm_, amax(ht_.data() + f, d));
-      continue;
+    } else {
+      soc::with_dim(d, [&](auto D) {
+        constexpr int k = decltype(D)::value;
+        soc::scale<k>(wbar + f, d, cb.eta, 1.0, cb.r, z_.data() + f, lam + f);
+        soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, h_.data() + f, ht_.data() + f);
+        soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, r3_.data() + f, r3t_.data() + f);
+      });
     }
-    bool interior = true;
-    soc::with_dim(d, [&](auto D) {
-      constexpr int k = decltype(D)::value;
-      interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta, cb.inv_eta);
-      if (!interior) return;
-      cb.r = 1.0 / (1.0 + wbar[f]);
-      soc::scale<k>(wbar + f, d, cb.eta, 1.0, cb.r, z_.data() + f, lam + f);
-      soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, h_.data() + f, ht_.data() + f);
-      soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, r3_.data() + f, r3t_.data() + f);
-    });
-    if (!interior) return false;
     ht_norm_ = std::max(ht_norm_, amax(ht_.data() + f, d));
   }
   return factor(E, false);
