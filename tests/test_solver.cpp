@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "../src/solver/soc.hpp"  // (private, header-only: its kernels checked directly below)
 #include "csdp_reference.hpp"
 #include "grasplmi/solver/solver.hpp"
 
@@ -456,6 +457,49 @@ TEST(ConeScaling, NesterovToddIdentities) {
       EXPECT_LT((b - y).norm(), 1e-9 * y.norm());
     }
   }
+}
+
+TEST(ConeScaling, StepLengthsFromLambdaMatchTheQuadraticRoot) {
+  // The primal-dual method measures second-order cones' step lengths from
+  // lambda = W z with the NT scaling's 1 / sqrt(lambda'J lambda), by the
+  // cone's automorphism onto the identity (soc::inverse_step), and not by
+  // the root of (a + t da)^2 - |u + t du|^2 (soc::max_step): both must give
+  // the same step, and it must end on the boundary.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g;
+  std::exponential_distribution<double> ex(1.0);
+  int finite = 0;
+  for (int d = 2; d <= 7; ++d)
+    for (int trial = 0; trial < 200; ++trial) {
+      std::vector<double> s(d), z(d), w(d), l(d), dl(d);
+      auto interior = [&](std::vector<double>& v) {
+        double nn = 0;
+        for (int i = 1; i < d; ++i) nn += (v[i] = g(rng)) * v[i];
+        v[0] = std::sqrt(nn) * (1 + 1e-3 + ex(rng));
+      };
+      interior(s);
+      interior(z);
+      double eta = 0, inv_eta = 0, k = 0;
+      ASSERT_TRUE(soc::nt_scaling(s.data(), z.data(), d, w.data(), eta, inv_eta, k));
+      EXPECT_NEAR(eta * inv_eta, 1.0, 1e-12);
+      soc::scale(w.data(), d, eta, 1.0, z.data(), l.data());  // lambda = W z
+      double ljl = l[0] * l[0];
+      for (int i = 1; i < d; ++i) ljl -= l[i] * l[i];
+      EXPECT_NEAR(k * k * ljl, 1.0, 1e-8) << "d " << d;
+      for (int i = 0; i < d; ++i) dl[i] = g(rng) * (1 + 3 * ex(rng));
+      const double inv = soc::inverse_step(l.data(), d, k, 1.0 / (k * l[0] + 1.0), dl.data());
+      const double t = soc::max_step(l.data(), dl.data(), d);
+      if (!(inv > 0)) {
+        EXPECT_EQ(t, std::numeric_limits<double>::infinity()) << "d " << d << " trial " << trial;
+        continue;
+      }
+      ++finite;
+      EXPECT_NEAR(1.0 / inv, t, 1e-8 * (1 + t)) << "d " << d << " trial " << trial;
+      std::vector<double> e(d);
+      for (int i = 0; i < d; ++i) e[i] = l[i] + dl[i] / inv;
+      EXPECT_NEAR(soc::margin(e.data(), d), 0.0, 1e-8 * (1 + std::abs(e[0])));
+    }
+  EXPECT_GT(finite, 300);  // most random directions leave the cone
 }
 
 TEST(Solver, PrimalDualAndBarrierAgree) {

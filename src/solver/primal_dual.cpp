@@ -1169,7 +1169,7 @@ bool PrimalDual::scale(Engine& E) {
     bool interior = true;
     soc::with_dim(d, [&](auto D) {
       constexpr int k = decltype(D)::value;
-      interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta, cb.inv_eta);
+      interior = soc::nt_scaling<k>(s_.data() + f, z_.data() + f, d, wbar + f, cb.eta, cb.inv_eta, cb.lam_k);
     });
     if (!interior) return false;
     cb.r = 1.0 / (1.0 + wbar[f]);
@@ -1207,7 +1207,7 @@ bool PrimalDual::scale(Engine& E) {
     if (lanes::sum(sl.v[0]) + sd.v[0] > 0) return false;
     ht_norm_ = lanes::max(lanes::max_of(sl.v[1]), sd.v[1]);
   }
-  for (const ConeBlock& cb : cones_) {
+  for (ConeBlock& cb : cones_) {
     const int f = cb.f, d = cb.d;
     if (cb.sdp) {
       Cone& cone = E.block(cb.block).cone;
@@ -1218,6 +1218,7 @@ bool PrimalDual::scale(Engine& E) {
       soc::with_dim(d, [&](auto D) {
         constexpr int k = decltype(D)::value;
         soc::scale<k>(wbar + f, d, cb.eta, 1.0, cb.r, z_.data() + f, lam + f);
+        cb.lam_c = 1.0 / (cb.lam_k * lam[f] + 1.0);
         soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, h_.data() + f, ht_.data() + f);
         soc::scale<k>(wbar + f, d, cb.inv_eta, -1.0, cb.r, r3_.data() + f, r3t_.data() + f);
       });
@@ -1340,12 +1341,13 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
   // The whole step: dz~ = dz~2 + dtau dz~1, and ds from the primal row,
   // ds = U dx + dtau h - (1 - sigma) r3 (rather than W^T (xi - dz~): the
   // linear row keeps the primal residual shrinking by exactly (1 - alpha));
-  // dz = W^-1 dz~ and, for an affine step (whose ds~ the corrector reads),
-  // ds~ = W^-T ds.
+  // dz = W^-1 dz~ and ds~ = W^-T ds (second-order cones: their step
+  // lengths are measured from lambda, as the affine step's; scalars: for an
+  // affine step, whose ds~ the corrector reads).
   const bool scaled_ds = !corrector;
   map(dx_, udx_);  // (kept: the dense back end's step updates U x with it)
   const double dtau = dtau_;
-  double a = kInf;
+  double a = kInf, inverse = 0;
   {
     // One pass over the scalars. The ratio tests keep the largest -ds/s and
     // -dz/z (inverse steps, negative where the entry grows): no branch (the
@@ -1370,8 +1372,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       T& inverse = lanes::pick<T>(il, id);
       inverse = lanes::max(inverse, lanes::max(-dsi * load<T>(inv_s + i), -dzi * load<T>(inv_z + i)));
     });
-    const double inverse = lanes::max(lanes::max_of(il), id);
-    if (inverse > 0) a = 1.0 / inverse;
+    inverse = lanes::max(lanes::max_of(il), id);
     // The cones' entries (all after the scalars), then each cone.
     lanes::rows(n1_, n_, [&](auto tag, int i) {
       using T = decltype(tag);
@@ -1380,7 +1381,6 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
     });
   }
   double *ds = ds_.data(), *dz = dz_.data();
-  const double *s = s_.data(), *z = z_.data();
   for (const ConeBlock& cb : cones_) {
     const int f = cb.f, d = cb.d;
     if (cb.sdp) {
@@ -1392,13 +1392,16 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       continue;
     }
     const double* w = wbar_.data() + f;
+    const double* l = lam_.data() + f;
     soc::with_dim(d, [&](auto D) {
       constexpr int k = decltype(D)::value;
       soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, dzt + f, dz + f);  // W^-1 = W^-T
-      if (scaled_ds) soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, ds + f, wids + f);
-      a = std::min({a, soc::max_step<k>(s + f, ds + f, d), soc::max_step<k>(z + f, dz + f, d)});
+      soc::scale<k>(w, d, cb.inv_eta, -1.0, cb.r, ds + f, wids + f);
+      inverse = std::max({inverse, soc::inverse_step<k>(l, d, cb.lam_k, cb.lam_c, wids + f),
+                          soc::inverse_step<k>(l, d, cb.lam_k, cb.lam_c, dzt + f)});
     });
   }
+  if (inverse > 0) a = std::min(a, 1.0 / inverse);
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
   if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
   return std::isfinite(a) || a == kInf ? a : 0;
@@ -1426,8 +1429,7 @@ double PrimalDual::affine_step_length() {
     // (1 / lambda = sqrt(z / s) / z)
     inverse = lanes::max(inverse, lanes::max(-dsi, -dzi) * (load<T>(winv + i) * load<T>(inv_z + i)));
   });
-  const double inverse = lanes::max(lanes::max_of(il), id);
-  double a = inverse > 0 ? 1.0 / inverse : kInf;
+  double inverse = lanes::max(lanes::max_of(il), id);
   lanes::rows(n1_, n_, [&](auto tag, int i) {
     using T = decltype(tag);
     const T dzi = load<T>(zt + i) + dtau * load<T>(z1t + i);
@@ -1438,9 +1440,11 @@ double PrimalDual::affine_step_length() {
     const int f = cb.f, d = cb.d;
     soc::with_dim(d, [&](auto D) {
       constexpr int k = decltype(D)::value;
-      a = std::min(a, soc::max_step<k>(lam + f, wd + f, zt + f, d));
+      inverse = std::max({inverse, soc::inverse_step<k>(lam + f, d, cb.lam_k, cb.lam_c, wd + f),
+                          soc::inverse_step<k>(lam + f, d, cb.lam_k, cb.lam_c, zt + f)});
     });
   }
+  double a = inverse > 0 ? 1.0 / inverse : kInf;
   if (dtau_ < 0) a = std::min(a, -tau_ / dtau_);
   if (dkappa_ < 0) a = std::min(a, -kappa_ / dkappa_);
   return std::isfinite(a) || a == kInf ? a : 0;

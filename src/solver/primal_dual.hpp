@@ -83,8 +83,9 @@ class PrimalDual {
     bool sdp;
     double eta;
     // 1 / eta and 1 / (1 + wbar0), kept with the scaling: its applications
-    // then multiply.
-    double inv_eta = 1, r = 0.5;
+    // then multiply; for the step lengths from lambda (soc::inverse_step),
+    // 1 / sqrt(lambda'J lambda) and 1 / (lambda0 / sqrt(lambda'J lambda) + 1).
+    double inv_eta = 1, r = 0.5, lam_k = 1, lam_c = 0.5;
   };
 
   // The cones over whole flat vectors. Scalars are one array, second-order

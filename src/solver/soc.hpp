@@ -70,31 +70,11 @@ inline double max_step(const double* w, const double* dw, int d) {
   return t;
 }
 
-/// The smaller of max_step(w, a) and max_step(w, b), sharing w's terms.
-template <int D = 0>
-inline double max_step(const double* w, const double* a, const double* b, int d) {
-  if (D > 0) d = D;
-  double uu = 0, ua = 0, aa = 0, ub = 0, bb = 0;
-  for (int i = 1; i < d; ++i) {
-    uu += w[i] * w[i];
-    ua += w[i] * a[i];
-    aa += a[i] * a[i];
-    ub += w[i] * b[i];
-    bb += b[i] * b[i];
-  }
-  const double un = std::sqrt(uu);
-  const double s = std::max((w[0] - un) * (w[0] + un), 0.0);
-  double t = std::min(first_positive_root(s, w[0] * a[0] - ua, a[0] * a[0] - aa),
-                      first_positive_root(s, w[0] * b[0] - ub, b[0] * b[0] - bb));
-  if (a[0] < 0 && !(w[0] + t * a[0] >= 0)) t = std::min(t, -w[0] / a[0]);
-  if (b[0] < 0 && !(w[0] + t * b[0] >= 0)) t = std::min(t, -w[0] / b[0]);
-  return t;
-}
-
 /// The NT scaling at interior s (primal) and z (dual): wbar (d entries),
 /// eta and 1 / eta. False if either point is not interior.
 template <int D = 0>
-inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta, double& inv_eta) {
+inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta, double& inv_eta,
+                       double& inv_lambda_norm) {
   if (D > 0) d = D;
   const double sn = tail_norm<D>(s, d), zn = tail_norm<D>(z, d);
   if (!(s[0] - sn > 0) || !(z[0] - zn > 0)) return false;
@@ -120,12 +100,36 @@ inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, do
   const double rg = std::sqrt(g);
   eta = ss * rg;
   inv_eta = zs * rg;
+  // lambda = W z has lambda'J lambda = sqrt(s'Js z'Jz) = ss zs = 1 / g.
+  inv_lambda_norm = rg;
   return true;
 }
 template <int D = 0>
 inline bool nt_scaling(const double* s, const double* z, int d, double* wbar, double& eta) {
-  double inv_eta;
-  return nt_scaling<D>(s, z, d, wbar, eta, inv_eta);
+  double inv_eta, inv_lambda_norm;
+  return nt_scaling<D>(s, z, d, wbar, eta, inv_eta, inv_lambda_norm);
+}
+
+/// 1 / (the largest t with l + t dl in the cone), negative or 0 where every
+/// t >= 0 stays, for interior l with k = 1 / sqrt(l'Jl) and c = 1 / (k l0 + 1)
+/// given. The quadratic representation of l^-1/2 maps l to the identity e
+/// and the cone onto itself, and dl to rho = k (rho0; rho1) with
+/// rho0 = a = k (l0 dl0 - l1'dl1) and rho1 = dl1 - k c (a + dl0) l1; e + t rho
+/// stays in the cone while t (|rho1| - rho0) <= 1. One square root and no
+/// division, where max_step() takes a square root and a division.
+template <int D = 0>
+inline double inverse_step(const double* l, int d, double k, double c, const double* dl) {
+  if (D > 0) d = D;
+  double dot = 0;
+  for (int i = 1; i < d; ++i) dot += l[i] * dl[i];
+  const double a = k * (l[0] * dl[0] - dot);
+  const double f = k * c * (a + dl[0]);
+  double vv = 0;
+  for (int i = 1; i < d; ++i) {
+    const double v = dl[i] - f * l[i];
+    vv += v * v;
+  }
+  return k * (std::sqrt(vv) - a);
 }
 
 /// o = f [w0, g w1'; g w1, I + w1 w1' / (1 + w0)] x: W x with (f, g) =
