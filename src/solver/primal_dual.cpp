@@ -160,33 +160,22 @@ void dense_step2_p(const double* __restrict U, int n, const double* x1, const do
   *hdot1 = lanes::sum(sl.v[2 * P]) + sd.v[2 * P];
   *hdot2 = lanes::sum(sl.v[2 * P + 1]) + sd.v[2 * P + 1];
 }
-/// The residual pass of the dense back end: ux = U x, r3 = s - ux - tau h,
-/// utz = U'z, and the sums and maxima the measures need, in one pass.
+/// One row's share of the residual pass's sums (acc: U'z in [0, P), then
+/// h'z, s'z and the maxima of |r3|, |U x| and |s|) at s, z, h, U x = v and
+/// r3 = r.
+template <int P, typename T>
+inline void residual_sums_row(T* acc, const double* __restrict U, int n, int i, T si, T zi, T hi, T v, T r) {
+  for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * zi;
+  acc[P] += hi * zi;
+  acc[P + 1] += si * zi;
+  acc[P + 2] = lanes::max(acc[P + 2], lanes::abs(r));
+  acc[P + 3] = lanes::max(acc[P + 3], lanes::abs(v));
+  acc[P + 4] = lanes::max(acc[P + 4], lanes::abs(si));
+}
+/// utz and the sums, from the row pairs' accumulators and the last row's.
 template <int P>
-void residual_p(const double* __restrict U, int n, const double* x, const double* __restrict s,
-                const double* __restrict z, const double* __restrict h, double tau, double* __restrict ux,
-                double* __restrict r3, double* utz, ResidualSums* sums) {
-  double xc[P];
-  for (int c = 0; c < P; ++c) xc[c] = x[c];
-  // U'z, then h'z and s'z, then the maxima of |r3|, |U x| and |s|.
-  Sums<Lanes, P + 5> sl;
-  Sums<double, P + 5> sd;
-  lanes::rows(0, n, [&](auto tag, int i) {
-    using T = decltype(tag);
-    T* acc = lanes::pick<T>(sl, sd).v;
-    const T si = load<T>(s + i), zi = load<T>(z + i), hi = load<T>(h + i);
-    T v = load<T>(U + i) * xc[0];
-    for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
-    for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * zi;
-    const T r = si - v - tau * hi;
-    store(ux + i, v);
-    store(r3 + i, r);
-    acc[P] += hi * zi;
-    acc[P + 1] += si * zi;
-    acc[P + 2] = lanes::max(acc[P + 2], lanes::abs(r));
-    acc[P + 3] = lanes::max(acc[P + 3], lanes::abs(v));
-    acc[P + 4] = lanes::max(acc[P + 4], lanes::abs(si));
-  });
+inline void residual_sums_total(const Sums<Lanes, P + 5>& sl, const Sums<double, P + 5>& sd, double* utz,
+                                ResidualSums* sums) {
   for (int c = 0; c < P; ++c) utz[c] = lanes::sum(sl.v[c]) + sd.v[c];
   ResidualSums m;
   m.hz = lanes::sum(sl.v[P]) + sd.v[P];
@@ -195,6 +184,28 @@ void residual_p(const double* __restrict U, int n, const double* x, const double
   m.nux = lanes::max(lanes::max_of(sl.v[P + 3]), sd.v[P + 3]);
   m.ns = lanes::max(lanes::max_of(sl.v[P + 4]), sd.v[P + 4]);
   *sums = m;
+}
+/// The residual pass of the dense back end: ux = U x, r3 = s - ux - tau h,
+/// utz = U'z, and the sums and maxima the measures need, in one pass.
+template <int P>
+void residual_p(const double* __restrict U, int n, const double* x, const double* __restrict s,
+                const double* __restrict z, const double* __restrict h, double tau, double* __restrict ux,
+                double* __restrict r3, double* utz, ResidualSums* sums) {
+  double xc[P];
+  for (int c = 0; c < P; ++c) xc[c] = x[c];
+  Sums<Lanes, P + 5> sl;
+  Sums<double, P + 5> sd;
+  lanes::rows(0, n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    const T si = load<T>(s + i), zi = load<T>(z + i), hi = load<T>(h + i);
+    T v = load<T>(U + i) * xc[0];
+    for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+    const T r = si - v - tau * hi;
+    store(ux + i, v);
+    store(r3 + i, r);
+    residual_sums_row<P>(lanes::pick<T>(sl, sd).v, U, n, i, si, zi, hi, v, r);
+  });
+  residual_sums_total<P>(sl, sd, utz, sums);
 }
 template <int P>
 struct ResidualKernel {
@@ -237,11 +248,10 @@ void step_rows_p(const double* __restrict U, int n, double alpha, const double* 
                  const double* __restrict ds, const double* __restrict dz, const double* __restrict udx,
                  const double* __restrict h, double tau, double* so, double* zo, double* __restrict ux,
                  double* __restrict r3, double* utz, ResidualSums* sums) {
-  Sums<Lanes, P + 5> sl;  // U'z, h'z, s'z, then the maxima of |r3|, |U x| and |s|
+  Sums<Lanes, P + 5> sl;
   Sums<double, P + 5> sd;
   lanes::rows(0, n, [&](auto tag, int i) {
     using T = decltype(tag);
-    T* acc = lanes::pick<T>(sl, sd).v;
     const T si = load<T>(s + i) + alpha * load<T>(ds + i), zi = load<T>(z + i) + alpha * load<T>(dz + i);
     const T v = load<T>(ux + i) + alpha * load<T>(udx + i), hi = load<T>(h + i);
     const T r = si - v - tau * hi;
@@ -249,21 +259,9 @@ void step_rows_p(const double* __restrict U, int n, double alpha, const double* 
     store(zo + i, zi);
     store(ux + i, v);
     store(r3 + i, r);
-    for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * zi;
-    acc[P] += hi * zi;
-    acc[P + 1] += si * zi;
-    acc[P + 2] = lanes::max(acc[P + 2], lanes::abs(r));
-    acc[P + 3] = lanes::max(acc[P + 3], lanes::abs(v));
-    acc[P + 4] = lanes::max(acc[P + 4], lanes::abs(si));
+    residual_sums_row<P>(lanes::pick<T>(sl, sd).v, U, n, i, si, zi, hi, v, r);
   });
-  for (int c = 0; c < P; ++c) utz[c] = lanes::sum(sl.v[c]) + sd.v[c];
-  ResidualSums m;
-  m.hz = lanes::sum(sl.v[P]) + sd.v[P];
-  m.sz = lanes::sum(sl.v[P + 1]) + sd.v[P + 1];
-  m.nr3 = lanes::max(lanes::max_of(sl.v[P + 2]), sd.v[P + 2]);
-  m.nux = lanes::max(lanes::max_of(sl.v[P + 3]), sd.v[P + 3]);
-  m.ns = lanes::max(lanes::max_of(sl.v[P + 4]), sd.v[P + 4]);
-  *sums = m;
+  residual_sums_total<P>(sl, sd, utz, sums);
 }
 template <int P>
 struct StepRowsKernel {
