@@ -188,12 +188,12 @@ class PrimalDual {
   // The dense back end's affine system (solved with the tau column): its
   // first right side, that less U~'rz, U~'dz~; |rz|_inf and h~'dz~.
   VecX ra_, rva_, tp2_;
+  double affine_rz_norm_ = 0, affine_hdz_ = 0;
   // U dx of the last direction (the dense back end's step updates U x
   // with it: step_rows).
   VecX udx_;
   bool stepped_ = false;  // ux_, utz_, r3_ and step_sums_ came from step_rows
   ResidualSums step_sums_;
-  double affine_rz_norm_ = 0, affine_hdz_ = 0;
   // Dense back end: U, U~ (n x p), M = U~'U~ (+ rho A'A) = L L', L^-1 A'
   // (AM_) and the factor of the Schur complement A M^-1 A'; A'A.
   bool dense_ = false;
