@@ -75,19 +75,20 @@ inline Lanes sqrt(Lanes a) { return {{std::sqrt(a.v[0]), std::sqrt(a.v[1])}}; }
 inline double max(double a, double b) { return a < b ? b : a; }
 inline double abs(double a) { return std::abs(a); }
 inline double sqrt(double a) { return std::sqrt(a); }
-inline double sum(double a) { return a; }
-inline double max_of(double a) { return a; }
 
-/// Of a kernel's two sets of accumulators (lanes for the row pairs, one
-/// double for an odd last row), the one of type T.
-template <typename T, typename A, typename B>
-inline auto& pick(A& for_lanes, B& for_double) {
-  if constexpr (sizeof(T) == sizeof(double)) {
-    return for_double;
-  } else {
-    return for_lanes;
-  }
-}
+/// A kernel's K running sums (or maxima), one set for the row pairs and
+/// one for an odd last row: of(tag) is the set a row of the tag's type
+/// adds to (rows() passes the tag); sum(k) and max(k) combine both at the
+/// end.
+template <int K>
+struct RowSums {
+  Lanes pairs[K] = {};
+  double last[K] = {};
+  Lanes* of(Lanes) { return pairs; }
+  double* of(double) { return last; }
+  double sum(int k) const { return lanes::sum(pairs[k]) + last[k]; }
+  double max(int k) const { return lanes::max(max_of(pairs[k]), last[k]); }
+};
 
 /// The value of type T at p (two consecutive doubles for Lanes).
 template <typename T>

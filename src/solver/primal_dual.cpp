@@ -62,11 +62,7 @@ using lanes::Lanes;
 using lanes::load;
 using lanes::store;
 
-/// Accumulators of a kernel, for the row pairs (T = Lanes) or a last row.
-template <typename T, int K>
-struct Sums {
-  T v[K] = {};
-};
+using lanes::RowSums;
 
 /// o = U x, or o = -(U x + z) where z is given.
 template <int P>
@@ -105,11 +101,10 @@ void dense_step_p(const double* __restrict U, int n, const double* x, double* __
                   const double* __restrict z, double* t, const double* __restrict hv, double* hdot) {
   double xc[P];
   for (int c = 0; c < P; ++c) xc[c] = x[c];
-  Sums<Lanes, P + 1> sl;  // U'o, then hv'o
-  Sums<double, P + 1> sd;
+  RowSums<P + 1> row_sums;  // U'o, then hv'o
   lanes::rows(0, n, [&](auto tag, int i) {
     using T = decltype(tag);
-    T* acc = lanes::pick<T>(sl, sd).v;
+    T* acc = row_sums.of(tag);
     T v = load<T>(U + i) * xc[0];
     for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
     const T oi = z ? T(-(v + load<T>(z + i))) : T(load<T>(o + i) - v);
@@ -117,8 +112,8 @@ void dense_step_p(const double* __restrict U, int n, const double* x, double* __
     for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * oi;
     acc[P] += load<T>(hv + i) * oi;
   });
-  for (int c = 0; c < P; ++c) t[c] = lanes::sum(sl.v[c]) + sd.v[c];
-  *hdot = lanes::sum(sl.v[P]) + sd.v[P];
+  for (int c = 0; c < P; ++c) t[c] = row_sums.sum(c);
+  *hdot = row_sums.sum(P);
 }
 /// The same for two right sides at once (the tau column and the affine
 /// direction share the factorization): o_k = -(U x_k + z_k), t_k = U'o_k
@@ -129,11 +124,10 @@ void dense_step2_p(const double* __restrict U, int n, const double* x1, const do
                    double* __restrict o2, double* t2, double* hdot2, const double* __restrict hv) {
   double xa[P], xb[P];
   for (int c = 0; c < P; ++c) xa[c] = x1[c], xb[c] = x2[c];
-  Sums<Lanes, 2 * P + 2> sl;  // U'o1, U'o2, hv'o1, hv'o2
-  Sums<double, 2 * P + 2> sd;
+  RowSums<2 * P + 2> row_sums;  // U'o1, U'o2, hv'o1, hv'o2
   lanes::rows(0, n, [&](auto tag, int i) {
     using T = decltype(tag);
-    T* acc = lanes::pick<T>(sl, sd).v;
+    T* acc = row_sums.of(tag);
     const T u0 = load<T>(U + i);
     T va = u0 * xa[0], vb = u0 * xb[0];
     for (int c = 1; c < P; ++c) {
@@ -154,11 +148,11 @@ void dense_step2_p(const double* __restrict U, int n, const double* x1, const do
     acc[2 * P + 1] += hi * ob;
   });
   for (int c = 0; c < P; ++c) {
-    t1[c] = lanes::sum(sl.v[c]) + sd.v[c];
-    t2[c] = lanes::sum(sl.v[P + c]) + sd.v[P + c];
+    t1[c] = row_sums.sum(c);
+    t2[c] = row_sums.sum(P + c);
   }
-  *hdot1 = lanes::sum(sl.v[2 * P]) + sd.v[2 * P];
-  *hdot2 = lanes::sum(sl.v[2 * P + 1]) + sd.v[2 * P + 1];
+  *hdot1 = row_sums.sum(2 * P);
+  *hdot2 = row_sums.sum(2 * P + 1);
 }
 /// One row's share of the residual pass's sums (acc: U'z in [0, P), then
 /// h'z, s'z and the maxima of |r3|, |U x| and |s|) at s, z, h, U x = v and
@@ -174,15 +168,14 @@ inline void residual_sums_row(T* acc, const double* __restrict U, int n, int i, 
 }
 /// utz and the sums, from the row pairs' accumulators and the last row's.
 template <int P>
-inline void residual_sums_total(const Sums<Lanes, P + 5>& sl, const Sums<double, P + 5>& sd, double* utz,
-                                ResidualSums* sums) {
-  for (int c = 0; c < P; ++c) utz[c] = lanes::sum(sl.v[c]) + sd.v[c];
+inline void residual_sums_total(const RowSums<P + 5>& row_sums, double* utz, ResidualSums* sums) {
+  for (int c = 0; c < P; ++c) utz[c] = row_sums.sum(c);
   ResidualSums m;
-  m.hz = lanes::sum(sl.v[P]) + sd.v[P];
-  m.sz = lanes::sum(sl.v[P + 1]) + sd.v[P + 1];
-  m.nr3 = lanes::max(lanes::max_of(sl.v[P + 2]), sd.v[P + 2]);
-  m.nux = lanes::max(lanes::max_of(sl.v[P + 3]), sd.v[P + 3]);
-  m.ns = lanes::max(lanes::max_of(sl.v[P + 4]), sd.v[P + 4]);
+  m.hz = row_sums.sum(P);
+  m.sz = row_sums.sum(P + 1);
+  m.nr3 = row_sums.max(P + 2);
+  m.nux = row_sums.max(P + 3);
+  m.ns = row_sums.max(P + 4);
   *sums = m;
 }
 /// The residual pass of the dense back end: ux = U x, r3 = s - ux - tau h,
@@ -193,8 +186,7 @@ void residual_p(const double* __restrict U, int n, const double* x, const double
                 double* __restrict r3, double* utz, ResidualSums* sums) {
   double xc[P];
   for (int c = 0; c < P; ++c) xc[c] = x[c];
-  Sums<Lanes, P + 5> sl;
-  Sums<double, P + 5> sd;
+  RowSums<P + 5> row_sums;
   lanes::rows(0, n, [&](auto tag, int i) {
     using T = decltype(tag);
     const T si = load<T>(s + i), zi = load<T>(z + i), hi = load<T>(h + i);
@@ -203,9 +195,9 @@ void residual_p(const double* __restrict U, int n, const double* x, const double
     const T r = si - v - tau * hi;
     store(ux + i, v);
     store(r3 + i, r);
-    residual_sums_row<P>(lanes::pick<T>(sl, sd).v, U, n, i, si, zi, hi, v, r);
+    residual_sums_row<P>(row_sums.of(tag), U, n, i, si, zi, hi, v, r);
   });
-  residual_sums_total<P>(sl, sd, utz, sums);
+  residual_sums_total<P>(row_sums, utz, sums);
 }
 template <int P>
 struct ResidualKernel {
@@ -248,8 +240,7 @@ void step_rows_p(const double* __restrict U, int n, double alpha, const double* 
                  const double* __restrict ds, const double* __restrict dz, const double* __restrict udx,
                  const double* __restrict h, double tau, double* so, double* zo, double* __restrict ux,
                  double* __restrict r3, double* utz, ResidualSums* sums) {
-  Sums<Lanes, P + 5> sl;
-  Sums<double, P + 5> sd;
+  RowSums<P + 5> row_sums;
   lanes::rows(0, n, [&](auto tag, int i) {
     using T = decltype(tag);
     const T si = load<T>(s + i) + alpha * load<T>(ds + i), zi = load<T>(z + i) + alpha * load<T>(dz + i);
@@ -259,9 +250,9 @@ void step_rows_p(const double* __restrict U, int n, double alpha, const double* 
     store(zo + i, zi);
     store(ux + i, v);
     store(r3 + i, r);
-    residual_sums_row<P>(lanes::pick<T>(sl, sd).v, U, n, i, si, zi, hi, v, r);
+    residual_sums_row<P>(row_sums.of(tag), U, n, i, si, zi, hi, v, r);
   });
-  residual_sums_total<P>(sl, sd, utz, sums);
+  residual_sums_total<P>(row_sums, utz, sums);
 }
 template <int P>
 struct StepRowsKernel {
@@ -296,18 +287,17 @@ void rhs_rows(int n, double keep, const double* __restrict r3t, double sign, con
 template <int P>
 void rhs_p(const double* __restrict U, int n, double keep, const double* __restrict r3t, double sign,
            const double* __restrict xi, double* __restrict rz, double* t, double* norm) {
-  Sums<Lanes, P + 1> sl;  // U'rz, then the largest |rz|
-  Sums<double, P + 1> sd;
+  RowSums<P + 1> row_sums;  // U'rz, then the largest |rz|
   lanes::rows(0, n, [&](auto tag, int i) {
     using T = decltype(tag);
-    T* acc = lanes::pick<T>(sl, sd).v;
+    T* acc = row_sums.of(tag);
     const T v = -keep * load<T>(r3t + i) + sign * load<T>(xi + i);
     store(rz + i, v);
     acc[P] = lanes::max(acc[P], lanes::abs(v));
     for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * v;
   });
-  for (int c = 0; c < P; ++c) t[c] = lanes::sum(sl.v[c]) + sd.v[c];
-  *norm = lanes::max(lanes::max_of(sl.v[P]), sd.v[P]);
+  for (int c = 0; c < P; ++c) t[c] = row_sums.sum(c);
+  *norm = row_sums.max(P);
 }
 /// The scaled coefficients of the first n1 rows (scalars: U~ = w U, into Ut;
 /// the rest of Ut is given), M = U~'U~ (both triangles; M is P x P
@@ -321,11 +311,10 @@ void gram_p(const double* __restrict U, const double* __restrict w, int n1, doub
   // The lower triangle of U~'U~ (column by column), U~'v, then U~'rz and
   // the largest |rz|.
   constexpr int G = P * (P + 1) / 2;
-  Sums<Lanes, G + 2 * P + 1> sl;
-  Sums<double, G + 2 * P + 1> sd;
+  RowSums<G + 2 * P + 1> row_sums;
   auto row = [&](auto tag, int i, bool scale) {
     using T = decltype(tag);
-    T* acc = lanes::pick<T>(sl, sd).v;
+    T* acc = row_sums.of(tag);
     T ui[P];
     if (scale) {
       const T wi = load<T>(w + i);
@@ -352,12 +341,12 @@ void gram_p(const double* __restrict U, const double* __restrict w, int n1, doub
   lanes::rows(n1, n, [&](auto tag, int i) { row(tag, i, false); });
   int k = 0;
   for (int c = 0; c < P; ++c)
-    for (int r = c; r < P; ++r, ++k) M[c * P + r] = M[r * P + c] = lanes::sum(sl.v[k]) + sd.v[k];
+    for (int r = c; r < P; ++r, ++k) M[c * P + r] = M[r * P + c] = row_sums.sum(k);
   for (int c = 0; c < P; ++c) {
-    u[c] = lanes::sum(sl.v[G + c]) + sd.v[G + c];
-    if constexpr (Affine) urz[c] = lanes::sum(sl.v[G + P + c]) + sd.v[G + P + c];
+    u[c] = row_sums.sum(G + c);
+    if constexpr (Affine) urz[c] = row_sums.sum(G + P + c);
   }
-  if constexpr (Affine) *rz_norm = lanes::max(lanes::max_of(sl.v[G + 2 * P]), sd.v[G + 2 * P]);
+  if constexpr (Affine) *rz_norm = row_sums.max(G + 2 * P);
 }
 
 /// Calls K<P>::run(p, args...) with P = p for 1..6, P = 0 otherwise.
@@ -448,21 +437,24 @@ template <int P>
 struct SolveKernel {
   static void run(int p, const double* L, double* x) { cholesky_solve<P>(L, p, x); }
 };
+// Up to this many variables the Gram pass also forms the affine right
+// side; from 3 its sums would outnumber the registers and spill, so the
+// right side takes a pass of its own (dense_factor).
+constexpr int kAffineInGram = 2;
 template <int P>
 struct GramKernel {
   static void run(int, const double* Ud, const double* w, int n1, double* U, int n, double* M, const double* v,
                   double* u, const double* lam, const double* r3t, double* rz, double* urz, double* rz_norm) {
-    if (lam) {
-      gram_p<P, true>(Ud, w, n1, U, n, M, v, u, lam, r3t, rz, urz, rz_norm);
-    } else {
-      gram_p<P, false>(Ud, w, n1, U, n, M, v, u, nullptr, nullptr, nullptr, nullptr, nullptr);
+    if constexpr (P <= kAffineInGram) {
+      if (lam) return gram_p<P, true>(Ud, w, n1, U, n, M, v, u, lam, r3t, rz, urz, rz_norm);
     }
+    gram_p<P, false>(Ud, w, n1, U, n, M, v, u, nullptr, nullptr, nullptr, nullptr, nullptr);
   }
 };
 template <>
 struct GramKernel<0> {
   static void run(int p, const double* Ud, const double* w, int n1, double* U, int n, double* M, const double* v,
-                  double* u, const double* lam, const double* r3t, double* rz, double* urz, double* rz_norm) {
+                  double* u, const double*, const double*, double*, double*, double*) {
     for (int c = 0; c < p; ++c) {
       const Eigen::Index o = static_cast<Eigen::Index>(c) * n;
       for (int i = 0; i < n1; ++i) U[o + i] = Ud[o + i] * w[i];
@@ -472,10 +464,6 @@ struct GramKernel<0> {
       for (int r = c; r < p; ++r) M[c * p + r] = M[r * p + c] = dot(U + static_cast<Eigen::Index>(r) * n, uc, n);
     }
     columns_map_transpose(U, n, p, v, u);
-    if (lam) {
-      rhs_rows(n, 1.0, r3t, 1.0, lam, rz, rz_norm);
-      columns_map_transpose(U, n, p, rz, urz);
-    }
   }
 };
 
@@ -970,10 +958,9 @@ void PrimalDual::factor_span(Engine& E, int k, bool unit) {
 
 bool PrimalDual::dense_factor(Engine& E, int scale_rows, bool affine) {
   // (With U~'h~, the tau column's projection, and where affine the affine
-  // direction's right side and its projection: in the same pass up to 2
-  // variables; from 3 the pass's sums would outnumber the registers and
-  // spill, so the right side takes a pass of its own.)
-  const bool fused = affine && p_ <= 2;
+  // direction's right side and its projection: in the same pass up to
+  // kAffineInGram variables, else in a pass of its own.)
+  const bool fused = affine && p_ <= kAffineInGram;
   dense_kernel<GramKernel>(p_, static_cast<const double*>(Ud_.data()), static_cast<const double*>(winv_.data()),
                            scale_rows, Utd_.data(), n_, Md_.data(), static_cast<const double*>(ht_.data()),
                            uht_.data(), fused ? static_cast<const double*>(lam_.data()) : nullptr,
@@ -1178,11 +1165,10 @@ bool PrimalDual::scale(Engine& E) {
     double *__restrict winv = winv_.data(), *__restrict ht = ht_.data(), *__restrict r3t = r3t_.data(),
                        *__restrict inv_s = inv_s_.data(), *__restrict inv_z = inv_z_.data();
     double* __restrict lm = lam;
-    Sums<Lanes, 2> sl;  // entries not interior, then the largest |h~|
-    Sums<double, 2> sd;
+    RowSums<2> row_sums;  // entries not interior, then the largest |h~|
     lanes::rows(0, n1_, [&](auto tag, int i) {
       using T = decltype(tag);
-      T* acc = lanes::pick<T>(sl, sd).v;
+      T* acc = row_sums.of(tag);
       const T si = load<T>(s + i), zi = load<T>(z + i);
       acc[0] += lanes::outside(si, zi);
       // 1/s and 1/z once: the two ratio tests and lambda \ of each
@@ -1202,8 +1188,8 @@ bool PrimalDual::scale(Engine& E) {
       acc[1] = lanes::max(acc[1], lanes::abs(hti));
       store(r3t + i, load<T>(r3 + i) * wi);
     });
-    if (lanes::sum(sl.v[0]) + sd.v[0] > 0) return false;
-    ht_norm_ = lanes::max(lanes::max_of(sl.v[1]), sd.v[1]);
+    if (row_sums.sum(0) > 0) return false;
+    ht_norm_ = row_sums.max(1);
   }
   for (ConeBlock& cb : cones_) {
     const int f = cb.f, d = cb.d;
@@ -1355,8 +1341,7 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
                              *__restrict inv_z = inv_z_.data();
     const double* __restrict udx = udx_.data();
     double *__restrict ds = ds_.data(), *__restrict dz = dz_.data(), *__restrict wd = wids, *__restrict zt = dzt;
-    Lanes il = {};
-    double id = 0;
+    RowSums<1> inverse_of;  // the largest inverse step
     lanes::rows(0, n1_, [&](auto tag, int i) {
       using T = decltype(tag);
       const T wi = load<T>(winv + i);
@@ -1367,10 +1352,10 @@ double PrimalDual::direction(Engine& E, double sigma, double mu, bool corrector)
       store(ds + i, dsi);
       store(dz + i, dzi);
       if (scaled_ds) store(wd + i, dsi * wi);
-      T& inverse = lanes::pick<T>(il, id);
+      T& inverse = *inverse_of.of(tag);
       inverse = lanes::max(inverse, lanes::max(-dsi * load<T>(inv_s + i), -dzi * load<T>(inv_z + i)));
     });
-    inverse = lanes::max(lanes::max_of(il), id);
+    inverse = inverse_of.max(0);
     // The cones' entries (all after the scalars), then each cone.
     lanes::rows(n1_, n_, [&](auto tag, int i) {
       using T = decltype(tag);
@@ -1415,19 +1400,18 @@ double PrimalDual::affine_step_length() {
   const double *__restrict z1t = z1t_.data(), *__restrict lam = lam_.data(), *__restrict winv = winv_.data(),
                            *__restrict inv_z = inv_z_.data();
   double *__restrict zt = dzt_.data(), *__restrict wd = wids_.data();
-  Lanes il = {};
-  double id = 0;
+  RowSums<1> inverse_of;  // the largest inverse step
   lanes::rows(0, n1_, [&](auto tag, int i) {
     using T = decltype(tag);
     const T dzi = load<T>(zt + i) + dtau * load<T>(z1t + i);
     const T dsi = -load<T>(lam + i) - dzi;
     store(zt + i, dzi);
     store(wd + i, dsi);
-    T& inverse = lanes::pick<T>(il, id);
+    T& inverse = *inverse_of.of(tag);
     // (1 / lambda = sqrt(z / s) / z)
     inverse = lanes::max(inverse, lanes::max(-dsi, -dzi) * (load<T>(winv + i) * load<T>(inv_z + i)));
   });
-  double inverse = lanes::max(lanes::max_of(il), id);
+  double inverse = inverse_of.max(0);
   lanes::rows(n1_, n_, [&](auto tag, int i) {
     using T = decltype(tag);
     const T dzi = load<T>(zt + i) + dtau * load<T>(z1t + i);
