@@ -111,9 +111,16 @@ int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::str
   out.precision(12);
   for (const auto& s : rep.steps) {
     out << s.step << "," << s.angle_deg << "," << grasplmi::solver::to_string(s.result.status);
-    for (Eigen::Index l = 0; l < s.result.x.size(); ++l) out << "," << s.result.x[l];
-    for (const auto& c : s.result.contacts) out << "," << c.normal << "," << c.tangential << "," << c.torsion;
-    out << "," << s.result.objective << "," << s.result.iterations << "," << s.result.solve_time_us << "\n";
+    // (empty cells: what a failed step did not compute)
+    for (int l = 0; l < problem.wrench_size(); ++l) out << "," << (s.result.x ? std::to_string((*s.result.x)[l]) : "");
+    if (s.result.x) {
+      for (const auto& c : s.result.contacts) out << "," << c.normal << "," << c.tangential << "," << c.torsion;
+    } else {
+      for (size_t i = 0; i < k; ++i) out << ",,,";
+    }
+    out << ",";
+    if (s.result.objective) out << *s.result.objective;
+    out << "," << s.result.iterations << "," << s.result.solve_time_us << "\n";
   }
   std::cout << grasplmi::trajectory_json(rep, csv) << "\n";
   return 0;

@@ -278,18 +278,80 @@ double objective_value(const GraspProblem& p, const Objective& obj, const VecX& 
   return 0;
 }
 
-void fill_common(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr) {
-  r.status = sr.info.status;
-  r.x = f.force(sr.y);
-  r.equilibrium_residual = (f.G * r.x - p.wrench).cwiseAbs().maxCoeff();
-  r.contacts = contact_forces(p.contacts, r.x);
-  r.iterations = sr.info.iterations;
-  r.solve_time_us = sr.info.solve_time_us;
-  if (p.hand) r.tau = p.hand->joint_efforts(r.x);
+/// What a force x satisfies, measured from x and the problem alone (not
+/// through the solver): the smallest cone margin, the smallest slack of the
+/// bounds and effort limits, and ||G x - F||_inf.
+struct ForceCheck {
+  double cone_margin = kInf;
+  double slack = kInf;
+  double residual = kInf;
+  double margin() const { return std::min(cone_margin, slack); }
+};
+ForceCheck check_force(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
+  ForceCheck c;
+  if (!x.allFinite()) return c = ForceCheck{-kInf, -kInf, kInf};
+  const auto off = f.offsets;
+  for (size_t i = 0; i < p.contacts.size(); ++i) {
+    const auto xi = x.segment(off[i], p.contacts[i].size());
+    if (p.linearize > 0) {
+      c.cone_margin = std::min(c.cone_margin, (linearized_cone(p.contacts[i], p.linearize) * xi).minCoeff());
+    } else {
+      c.cone_margin = std::min(c.cone_margin, FrictionCone(p.contacts[i]).margin(xi));
+    }
+  }
+  const VecX sl = f.slacks.evaluate(x);
+  if (sl.size()) c.slack = sl.minCoeff();
+  c.residual = (f.G * x - wrench).cwiseAbs().maxCoeff();
+  return c;
 }
 
-/// Sets up and runs the solver on a formulation, filling what every result
-/// reports; returns the solver's result.
+/// Rounding a check of x must allow: in proportion to the data and to x.
+double check_tolerance(const GraspProblem& p, const Formulation& f, const VecX& x) {
+  return 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff() + f.G.cwiseAbs().maxCoeff() * x.cwiseAbs().maxCoeff());
+}
+
+/// Whether x is a feasible force of the problem (G x = F, every cone, bound
+/// and limit), within rounding; `strict`: strictly inside.
+bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict) {
+  const ForceCheck c = check_force(p, f, x, wrench);
+  const double tol = check_tolerance(p, f, x);
+  // With the paper's internal basis G x = F holds only as well as the basis
+  // was printed; the residual is reported, not imposed.
+  const bool balanced = p.internal_basis || c.residual <= tol;
+  return balanced && (strict ? c.margin() > 0 : c.margin() >= -tol);
+}
+
+/// The force x and everything reported at it.
+void set_force(GraspResult& r, const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
+  r.x = x;
+  r.equilibrium_residual = (f.G * x - wrench).cwiseAbs().maxCoeff();
+  r.contacts = contact_forces(p.contacts, x);
+  if (p.hand) r.tau = p.hand->joint_efforts(x);
+}
+void clear_force(GraspResult& r) {
+  r.x.reset();
+  r.equilibrium_residual.reset();
+  r.contacts.clear();
+  r.tau.reset();
+}
+
+void fill_stats(GraspResult& r, const solver::Result& sr) {
+  r.status = sr.info.status;
+  r.iterations = sr.info.iterations;
+  r.solve_time_us = sr.info.solve_time_us;
+}
+
+bool solved(solver::Status s) { return s == solver::Status::optimal || s == solver::Status::optimal_inaccurate; }
+
+/// The solver's gap as a bound that survives rounding: the primal and dual
+/// objectives each carry a few ulps of their size.
+double certified_gap(const solver::Info& info) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double size = 1 + std::abs(info.primal_objective) + std::abs(info.dual_objective);
+  return std::max(info.gap, 0.0) + 8 * eps * size;
+}
+
+/// Sets up and runs the solver on a formulation.
 solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
                                  bool margin_only, GraspResult& r, const VecX* start = nullptr) {
   solver::Settings s = settings_for(p, o);
@@ -298,13 +360,19 @@ solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, co
   sv.setup(f.problem, s);
   attach_trace(sv, f, o);
   solver::Result sr = start ? sv.solve(*start) : sv.solve();
-  fill_common(r, p, f, sr);
-  r.duality_gap = sr.info.gap;
+  fill_stats(r, sr);
   return sr;
 }
 
 /// Margins this far below zero still count as feasible (rounding).
 double feasibility_tolerance(const GraspProblem& p) { return 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff()); }
+
+/// The contact-force direction of a solver ray (no offset x0).
+VecX force_direction(const Formulation& f, const VecX& ray) {
+  VecX d = f.identity ? VecX(ray.head(f.m)) : VecX(f.V * ray.head(f.r));
+  if (d.norm() > 0) d /= d.norm();
+  return d;
+}
 
 /// The Farkas multipliers of a Phase I dual, grouped as the spec reports them.
 Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts) {
@@ -356,43 +424,43 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
   const GraspMapAnalysis ga = analyze_grasp_map(f.G);
   r.rank = ga.rank;
   const solver::Result sr = solve_formulation(p, f, o, true, r);
-  GraspResult& res = r;
-  res.equilibrium_residual = (f.G * res.x).cwiseAbs().maxCoeff();  // internal: F = 0
-  if (sr.info.status == solver::Status::optimal || sr.info.status == solver::Status::infeasible) {
-    res.margin = sr.info.margin;
-  } else if (sr.info.status == solver::Status::unbounded) {
-    res.margin = std::nullopt;
-  } else {
-    res.margin = sr.info.margin;
+  const VecX zero = VecX::Zero(6);  // internal forces: F = 0
+  const VecX x = f.force(sr.y);
+  bool internal_exists = false;
+  if (solved(sr.info.status)) {
+    r.margin = sr.info.margin;
+    set_force(r, p, f, x, zero);
+    internal_exists = sr.info.margin > 1e-9;
+  } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true)) {
+    set_force(r, p, f, x, zero);  // margin null; the witness is strictly internal
+    r.ray = force_direction(f, sr.ray);
+    internal_exists = true;
   }
-  const bool internal_exists = sr.info.status == solver::Status::optimal && sr.info.margin > 1e-9;
-  res.force_closure = ga.rank == 6 && internal_exists;
-  res.feasible = internal_exists;
-  if (!res.force_closure) {
+  // (infeasible: no internal force has sum n_i = 1; failed solves: nothing
+  // computed. Both leave margin and x null.)
+  r.force_closure = ga.rank == 6 && internal_exists;
+  r.feasible = internal_exists;
+  if (!r.force_closure) {
     Certificate c;
     if (ga.rank < 6) {
       c.wrench = Vec6(ga.range_complement.col(0));
-    } else {
+    } else if (!p.internal_basis && (solved(sr.info.status) || sr.info.status == solver::Status::infeasible)) {
       // From the dual: for every admissible cone force x, u' G x <= 0, so the
-      // wrench u is out of reach.
-      Vec6 u = Vec6::Zero();
-      // Inconsistent equality rows (no internal force with sum n = 1 at all)
-      // leave their multipliers in the certificate.
+      // wrench u is out of reach. Inconsistent equality rows (no internal
+      // force with sum n = 1 at all) leave their multipliers in the
+      // certificate.
       const VecX& y_eq = sr.info.status == solver::Status::infeasible ? sr.certificate.y_eq : sr.y_eq;
-      if (f.identity || p.admissible_basis) {
-        u = y_eq.head(6);
-      } else {
-        // With an internal basis every admissible force is x = V z; a unit
-        // wrench orthogonal to G V (it exists: V has fewer than 6 columns
-        // when the closure test fails) is out of reach of all of them.
-        const MatX GV = f.G * f.V;
-        Eigen::JacobiSVD<MatX> svd(GV, Eigen::ComputeFullU);
-        u = svd.matrixU().col(5);
-      }
-      if (u.norm() > 0) u.normalize();
-      c.wrench = u;
+      Vec6 u = y_eq.head(6);
+      if (u.norm() > 0) c.wrench = Vec6(u.normalized());
+    } else if (p.internal_basis) {
+      // With an internal basis every admissible force is x = V z; a unit
+      // wrench orthogonal to G V (it exists: V has fewer than 6 columns
+      // when the closure test fails) is out of reach of all of them.
+      const MatX GV = f.G * f.V;
+      Eigen::JacobiSVD<MatX> svd(GV, Eigen::ComputeFullU);
+      c.wrench = Vec6(svd.matrixU().col(5));
     }
-    res.certificate = c;
+    if (c.wrench) r.certificate = c;
   }
   return r;
 }
@@ -404,37 +472,39 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
   r.rank = analyze_grasp_map(f.G).rank;
   const solver::Result sr = solve_formulation(p, f, o, true, r);
   const double tol = feasibility_tolerance(p);
+  const VecX x = f.force(sr.y);
   switch (sr.info.status) {
     case solver::Status::unbounded:
-      r.feasible = true;
-      r.margin = std::nullopt;
-      r.duality_gap = kInf;
+      if (is_witness(p, f, x, p.wrench, true)) {
+        r.feasible = true;
+        set_force(r, p, f, x, p.wrench);
+        r.ray = force_direction(f, sr.ray);
+      } else {
+        r.status = solver::Status::numerical_error;
+      }
       break;
     case solver::Status::optimal:
+    case solver::Status::optimal_inaccurate:
       r.margin = sr.info.margin;
+      r.duality_gap = certified_gap(sr.info);
+      set_force(r, p, f, x, p.wrench);
       r.feasible = sr.info.margin >= -tol;
       if (!r.feasible) r.status = solver::Status::infeasible;
       break;
-    case solver::Status::infeasible:  // A y = b itself inconsistent
-      r.margin = std::nullopt;
+    case solver::Status::infeasible:  // A y = b itself inconsistent: no x at all
       r.feasible = false;
       break;
-    default: {
-      // Not solved to tolerance: the point found still proves feasibility
-      // if it is one (checked here directly, not through the solver).
-      double witness = std::numeric_limits<double>::infinity();
-      for (const auto& c : r.contacts) witness = std::min(witness, c.cone_margin);
-      const VecX slack = f.slacks.evaluate(r.x);
-      if (slack.size()) witness = std::min(witness, slack.minCoeff());
-      // Relative to the forces' size too: a huge but valid witness carries
-      // rounding in proportion.
-      const bool in_equilibrium =
-          p.internal_basis || r.equilibrium_residual <= 1e-8 * (1 + p.wrench.norm() + f.G.norm() * r.x.norm());
-      r.feasible = in_equilibrium && witness >= -tol;
-      r.margin = r.feasible ? std::optional<double>(witness) : std::optional<double>(sr.info.margin);
-    }
+    default:
+      // Not solved: the point found still proves feasibility if it is one
+      // (checked here from x, not through the solver); the margin was not
+      // computed.
+      if (is_witness(p, f, x, p.wrench, false)) {
+        r.feasible = true;
+        set_force(r, p, f, x, p.wrench);
+      }
   }
-  if (!r.feasible) r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+  if (!r.feasible && r.status == solver::Status::infeasible)
+    r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
   return r;
 }
 
@@ -449,6 +519,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
   r.analysis = Analysis::optimize;
   r.objective_type = obj.type;
   r.rank = analyze_grasp_map(f.G).rank;
+  const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
   std::optional<VecX> start;
   int feasibility_iterations = 0;
   double feasibility_time = 0;
@@ -457,45 +528,80 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
     // problem would chase s upward; the feasibility problem (Remark 4)
     // decides feasibility and gives the strictly feasible start instead.
     // (The primal-dual method needs no start: it solves the problem as is.)
-    const GraspResult feas = force_feasibility(p, o);
+    GraspResult feas = force_feasibility(p, o);
     if (!feas.feasible || (feas.margin && !(*feas.margin > 0))) {
-      GraspResult no = feas;
-      no.analysis = Analysis::optimize;
-      no.objective_type = obj.type;
-      no.status = feas.feasible ? solver::Status::numerical_error : solver::Status::infeasible;  // no interior
-      no.objective = objective_value(p, obj, no.x, f.slacks);
-      no.duality_gap = kInf;
-      return no;
+      feas.analysis = Analysis::optimize;
+      feas.objective_type = obj.type;
+      // A feasible problem without interior is beyond the barrier method.
+      if (feas.feasible) feas.status = solver::Status::numerical_error;
+      feas.margin.reset();
+      feas.duality_gap.reset();
+      feas.certificate.reset();
+      if (!feas.feasible) clear_force(feas);
+      return feas;
     }
-    start = f.variables_for(feas.x, 1.1, 1e-6);
+    start = f.variables_for(*feas.x, 1.1, 1e-6);
     feasibility_iterations = feas.iterations;
     feasibility_time = feas.solve_time_us;
   }
-  const solver::Result sr = solve_formulation(p, f, o, obj.type == ObjectiveType::max_margin, r, start ? &*start : nullptr);
+  const bool margin_only = obj.type == ObjectiveType::max_margin;
+  const solver::Result sr = solve_formulation(p, f, o, margin_only, r, start ? &*start : nullptr);
   r.iterations += feasibility_iterations;  // both phases, as the trace shows them
   r.solve_time_us += feasibility_time;
   const double tol = feasibility_tolerance(p);
-  if (obj.type == ObjectiveType::max_margin) {
-    r.margin = sr.info.status == solver::Status::unbounded ? std::nullopt : std::optional<double>(sr.info.margin);
-    r.feasible = sr.info.status == solver::Status::unbounded ||
-                 (sr.info.status == solver::Status::optimal && sr.info.margin >= -tol);
-    if (sr.info.status == solver::Status::optimal && !r.feasible) r.status = solver::Status::infeasible;
-  } else {
-    r.feasible = sr.info.status != solver::Status::infeasible;
-    if (sr.info.status == solver::Status::no_interior) {
-      // Feasible, but with no strictly feasible point. The spec: a maxdet
-      // objective then has no solution ("infeasible", feasible still true);
-      // a barrier method cannot reach the others' optimum on the boundary.
+  const VecX x = f.force(sr.y);
+  switch (sr.info.status) {
+    case solver::Status::optimal:
+    case solver::Status::optimal_inaccurate:
+      set_force(r, p, f, x, p.wrench);
+      if (margin_only) {
+        r.margin = sr.info.margin;
+        r.feasible = sr.info.margin >= -tol;
+        if (!r.feasible) {  // x is the closest force: the margin's
+          r.status = solver::Status::infeasible;
+          r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+          break;
+        }
+      }
       r.feasible = true;
-      const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
+      r.objective = objective_value(p, obj, x, f.slacks);
+      r.duality_gap = certified_gap(sr.info);
+      break;
+    case solver::Status::unbounded:
+      // The objective has no lower bound; x (when it checks out) is a
+      // feasible force, strictly so for an unbounded margin.
+      if (is_witness(p, f, x, p.wrench, margin_only)) {
+        r.feasible = true;
+        set_force(r, p, f, x, p.wrench);
+        r.ray = force_direction(f, sr.ray);
+      } else {
+        r.status = solver::Status::numerical_error;
+      }
+      break;
+    case solver::Status::infeasible:
+      r.feasible = false;
+      r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+      break;
+    case solver::Status::no_interior:
+      // Feasible perhaps, but with no strictly feasible point. The spec: a
+      // maxdet objective then has no solution ("infeasible", `feasible`
+      // saying whether a non-strict point exists); a barrier method cannot
+      // reach the others' optimum on the boundary.
       r.status = maxdet ? solver::Status::infeasible : solver::Status::numerical_error;
-    }
+      if (is_witness(p, f, x, p.wrench, false)) {
+        r.feasible = true;
+        set_force(r, p, f, x, p.wrench);
+      }
+      break;
+    default:
+      // Not solved: a force that checks out is reported with its objective
+      // (but no gap); otherwise nothing.
+      if (is_witness(p, f, x, p.wrench, maxdet)) {
+        r.feasible = true;
+        set_force(r, p, f, x, p.wrench);
+        r.objective = objective_value(p, obj, x, f.slacks);
+      }
   }
-  r.objective = objective_value(p, obj, r.x, f.slacks);
-  if (sr.info.status == solver::Status::unbounded) r.objective = -kInf;
-  if (!r.feasible || r.status != solver::Status::optimal) r.duality_gap = kInf;  // no certified bound
-  if (r.status == solver::Status::infeasible && !r.feasible)
-    r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
   return r;
 }
 
@@ -565,13 +671,19 @@ const GraspResult& GraspSequence::solve(const GraspProblem& p) {
   r.analysis = Analysis::optimize;
   r.objective_type = s.objective.type;
   r.rank = analyze_grasp_map(s.f.G).rank;
-  fill_common(r, p, s.f, *sr);
-  r.duality_gap = sr->info.gap;
-  r.feasible = sr->info.status == solver::Status::optimal;
-  r.objective = objective_value(p, s.objective, r.x, s.f.slacks);
-  if (r.feasible) {
-    s.last_x = r.x;
+  fill_stats(r, *sr);
+  const VecX x = s.f.force(sr->y);
+  if (solved(sr->info.status)) {
+    set_force(r, p, s.f, x, p.wrench);
+    r.feasible = true;
+    r.objective = objective_value(p, s.objective, x, s.f.slacks);
+    r.duality_gap = certified_gap(sr->info);
+    s.last_x = x;
     s.have_last = true;
+  } else if (sr->info.status != solver::Status::infeasible && is_witness(p, s.f, x, p.wrench, false)) {
+    set_force(r, p, s.f, x, p.wrench);
+    r.feasible = true;
+    r.objective = objective_value(p, s.objective, x, s.f.slacks);
   }
   return r;
 }

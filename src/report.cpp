@@ -35,14 +35,15 @@ std::string result_json(const GraspResult& r, int indent) {
   }
   if (r.analysis != Analysis::optimize) out["margin"] = optional_number(r.margin);
   if (r.analysis != Analysis::closure) out["feasible"] = r.feasible;
-  out["x"] = vec_json(r.x);
+  out["x"] = r.x ? vec_json(*r.x) : json();
+  if (r.ray) out["ray"] = vec_json(*r.ray);
   if (r.analysis == Analysis::optimize) {
-    out["objective"] = number(r.objective);
+    out["objective"] = optional_number(r.objective);
     if (r.objective_type) out["objective_type"] = std::string(to_string(*r.objective_type));
     if (r.margin) out["margin"] = optional_number(r.margin);
   }
-  if (r.analysis != Analysis::closure) out["duality_gap"] = number(r.duality_gap);
-  out["equilibrium_residual"] = number(r.equilibrium_residual);
+  if (r.analysis != Analysis::closure) out["duality_gap"] = optional_number(r.duality_gap);
+  out["equilibrium_residual"] = optional_number(r.equilibrium_residual);
   if (r.tau) out["tau"] = vec_json(*r.tau);
   json contacts = json::array();
   for (const auto& c : r.contacts)
@@ -51,7 +52,7 @@ std::string result_json(const GraspResult& r, int indent) {
                         {"torsion", number(c.torsion)},
                         {"weighted_tangential", number(c.weighted_tangential)},
                         {"cone_margin", number(c.cone_margin)}});
-  out["contacts"] = contacts;
+  out["contacts"] = r.x ? contacts : json();
   if (r.certificate) {
     json cert;
     if (r.certificate->wrench) {

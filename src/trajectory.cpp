@@ -90,13 +90,15 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
     if (step > 0) {
       rep.total_solve_time_us += ts.result.solve_time_us;
       rep.total_iterations += ts.result.iterations;
-      rep.max_force_change =
-          std::max(rep.max_force_change, (ts.result.x - rep.steps.back().result.x).cwiseAbs().maxCoeff());
+      const auto& before = rep.steps.back().result.x;
+      if (ts.result.x && before)
+        rep.max_force_change = std::max(rep.max_force_change, (*ts.result.x - *before).cwiseAbs().maxCoeff());
     }
     const auto off = wrench_offsets(p.contacts);
-    for (size_t i = 0; i < k; ++i) {
+    for (size_t i = 0; i < k && ts.result.x; ++i) {
       if (p.contacts[i].model == ContactModel::frictionless) continue;
-      const double a = std::atan2(ts.result.x[off[i] + 1], ts.result.x[off[i]]);
+      const VecX& x = *ts.result.x;
+      const double a = std::atan2(x[off[i] + 1], x[off[i]]);
       if (step > 0) {
         double d = a - last_angle[i];
         while (d > kPi) d -= 2 * kPi;

@@ -43,20 +43,25 @@ struct Certificate {
 /// What was analysed.
 enum class Analysis { closure, feasibility, optimize };
 
-/// The result of any of the three problems (spec's output table).
+/// The result of any of the three problems (spec's output table and its
+/// section "Answers without exceptions"): an empty optional is a value that
+/// was not computed (null in JSON), never a placeholder.
 struct GraspResult {
   Analysis analysis = Analysis::optimize;
   solver::Status status = solver::Status::not_solved;
+  /// A true verdict always comes with `x`, checked against every constraint.
   bool feasible = false;
   bool force_closure = false;
   int rank = 0;
-  std::optional<double> margin;    ///< null where unbounded
-  VecX x;
-  double objective = 0;
-  double duality_gap = 0;
-  double equilibrium_residual = 0;
-  std::optional<VecX> tau;         ///< joint efforts when a hand is given
-  std::vector<ContactForce> contacts;
+  std::optional<double> margin;    ///< null where unbounded or not computed
+  std::optional<VecX> x;           ///< the force found (null where none was)
+  /// unbounded margin: a direction of contact forces along which it grows
+  std::optional<VecX> ray;
+  std::optional<double> objective; ///< at `x`; null where infeasible or unbounded
+  std::optional<double> duality_gap;  ///< certified bound, rounding included
+  std::optional<double> equilibrium_residual;  ///< ||G x - F||_inf, with x
+  std::optional<VecX> tau;         ///< joint efforts at x when a hand is given
+  std::vector<ContactForce> contacts;  ///< per contact at x (empty without x)
   std::optional<Certificate> certificate;
   int iterations = 0;
   double solve_time_us = 0;

@@ -2,6 +2,8 @@
 // Results cross as the very JSON the command line prints (so `to_dict()`
 // equals it by construction) plus NumPy views built in Python; the GIL is
 // released around every solve.
+#include <limits>
+
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
@@ -218,14 +220,21 @@ PYBIND11_MODULE(_core, m) {
         for (Eigen::Index s = 0; s < n; ++s) {
           const auto& st = rep.steps[s];
           angle[s] = st.angle_deg;
-          objective_value[s] = st.result.objective;
+          // (NaN marks what a failed step did not compute)
+          const double nan = std::numeric_limits<double>::quiet_NaN();
+          objective_value[s] = st.result.objective.value_or(nan);
           iterations[s] = st.result.iterations;
           status.emplace_back(solver::to_string(st.result.status));
-          x.row(s) = st.result.x.transpose();
+          if (st.result.x) {
+            x.row(s) = st.result.x->transpose();
+          } else {
+            x.row(s).setConstant(nan);
+          }
           for (Eigen::Index i = 0; i < k; ++i) {
-            normal(s, i) = st.result.contacts[i].normal;
-            tangential(s, i) = st.result.contacts[i].tangential;
-            torsion(s, i) = st.result.contacts[i].torsion;
+            const bool have = i < static_cast<Eigen::Index>(st.result.contacts.size());
+            normal(s, i) = have ? st.result.contacts[i].normal : nan;
+            tangential(s, i) = have ? st.result.contacts[i].tangential : nan;
+            torsion(s, i) = have ? st.result.contacts[i].torsion : nan;
           }
         }
         py::dict steps_out;

@@ -227,6 +227,17 @@ double Engine::evaluate(const Eigen::Ref<const VecX>& y) {
   return m;
 }
 
+double Engine::margin_at(const Eigen::Ref<const VecX>& y, bool with_offsets) {
+  double m = kInf;
+  VecX w;
+  for (auto& bw : blocks_) {
+    w = with_offsets ? bw.offset : VecX(VecX::Zero(bw.offset.size()));
+    for (size_t a = 0; a < bw.vars.size(); ++a) w.noalias() += y[bw.vars[a]] * bw.coef.col(a);
+    m = std::min(m, bw.cone.margin(w));
+  }
+  return m;
+}
+
 double Engine::objective(const Eigen::Ref<const VecX>& y) {
   double f = c_.dot(y);
   for (auto& bw : blocks_)

@@ -65,6 +65,10 @@ class Engine {
 
   /// Fills w_j at y; returns the smallest block margin.
   double evaluate(const Eigen::Ref<const VecX>& y);
+  /// The smallest block margin at y, from the data alone (no workspace:
+  /// valid whether or not the elimination was prepared); without offsets,
+  /// that of the blocks' linear parts (a ray's).
+  double margin_at(const Eigen::Ref<const VecX>& y, bool with_offsets = true);
   /// F_mu at y + alpha * dy, from the w_j and d_j of the last Newton step.
   double merit(double alpha, double mu);
   /// The primal objective c'y + sum_L w_j phi_j at the last evaluated y.

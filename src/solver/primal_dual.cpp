@@ -15,9 +15,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Fraction of the way to the boundary a step goes.
 constexpr double kStepFraction = 0.99;
-// A run stopped short still counts as solved when every measure is within
-// this (reduced accuracy); its true gap is reported.
-constexpr double kAccuracyLimit = 1e-6;
 // Problems of at most this many variables use the dense back end (its
 // kernels compiled for each width); so do dense problems of at most
 // kDenseMax that the grouped elimination does not take.
@@ -1516,17 +1513,22 @@ PrimalDual::Outcome PrimalDual::solve(Engine& E, const Settings& st, int& iterat
   for (int steps = 0;; ++steps) {
     residuals(E);
     const Measures m = measure();
+    // Stopped before the requested tolerances: the best iterate, graded by
+    // what it meets (the requested tolerances, or only the reduced one).
     auto stop_short = [&](Outcome o) {
       if (!std::isfinite(bscore_)) return o;  // no iterate worth reporting: zeros
-      const double relgap = bm_.gap / std::max(1e-300, std::min(std::abs(bm_.pcost), std::abs(bm_.dcost)));
-      const double loose = std::sqrt(st.feastol);
+      const double size = std::min(std::abs(bm_.pcost), std::abs(bm_.dcost));
       if (best_current_) {
         set_optimal(E, x_, s_, y_, z_, tau_);
       } else {
         set_optimal(E, bx_, bs_, by_v_, bz_, btau_);
       }
-      const bool close = (bm_.gap <= st.abstol || relgap <= kAccuracyLimit) && bm_.pres <= loose && bm_.dres <= loose;
-      return close ? Outcome::optimal : o;
+      const bool met = bm_.pres <= st.feastol && bm_.dres <= st.feastol &&
+                       (bm_.gap <= st.abstol || bm_.gap <= st.reltol * size);
+      if (met) return Outcome::optimal;
+      const double reduced = st.reduced_tol;
+      const bool near = bm_.pres <= reduced && bm_.dres <= reduced && bm_.gap <= reduced * std::max(1.0, size);
+      return near ? Outcome::optimal_inaccurate : o;
     };
     if (!std::isfinite(m.pres + m.dres + m.gap)) return stop_short(Outcome::numerical_error);
     keep_best(m);

@@ -39,7 +39,7 @@ struct ResidualSums {
 
 class PrimalDual {
  public:
-  enum class Outcome { optimal, infeasible, unbounded, max_iterations, numerical_error };
+  enum class Outcome { optimal, optimal_inaccurate, infeasible, unbounded, max_iterations, numerical_error };
   /// Called after each iteration with (x / tau, objective, gap, mu).
   using Observer = std::function<void(const VecX& x, double objective, double gap, double mu)>;
 

@@ -15,7 +15,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // When rounding stops a solve short of its tolerance, a certified point
 // whose relative gap is within this still counts as solved (its true gap is
 // reported).
-constexpr double kAccuracyLimit = 1e-6;
 using Clock = std::chrono::steady_clock;
 double micros_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
@@ -25,6 +24,7 @@ double micros_since(Clock::time_point t0) {
 std::string_view to_string(Status status) {
   switch (status) {
     case Status::optimal: return "optimal";
+    case Status::optimal_inaccurate: return "optimal_inaccurate";
     case Status::infeasible: return "infeasible";
     case Status::unbounded: return "unbounded";
     case Status::max_iterations: return "max_iterations";
@@ -63,6 +63,7 @@ void Settings::validate() const {
   if (abstol == 0 && reltol == 0) bad("abstol/reltol", "cannot both be 0");
   if (!(feastol > 0) || !(feastol < 1)) bad("feastol", "must be a number in (0, 1)");
   if (max_iterations < 1) bad("max_iterations", "must be >= 1");
+  if (!(reduced_tol > 0) || !(reduced_tol < 1)) bad("reduced_tol", "must be a number in (0, 1)");
   if (!(mu_factor > 1) || !std::isfinite(mu_factor)) bad("mu_factor", "must be > 1");
 }
 
@@ -248,7 +249,7 @@ struct Solver::Impl {
     callback(Iterate{it, ph1, ycb, t, obj, gap, mu});
   }
 
-  enum class Outcome { converged, found_interior, infeasible, unbounded, max_iterations, numerical_error };
+  enum class Outcome { converged, inaccurate, found_interior, infeasible, unbounded, max_iterations, numerical_error };
 
   /// A Phase I dual bound above this proves infeasibility.
   double infeasibility_tolerance(double t) const {
@@ -283,7 +284,8 @@ struct Solver::Impl {
       if (!std::isfinite(g)) return o;
       gap_out = g;
       primal_out = E.objective(yy);
-      return g <= kAccuracyLimit * std::max(1.0, std::abs(primal_out)) ? Outcome::converged : o;
+      if (g <= s.abstol || g <= s.reltol * std::abs(primal_out)) return Outcome::converged;
+      return g <= s.reduced_tol * std::max(1.0, std::abs(primal_out)) ? Outcome::inaccurate : o;
     };
     // A point far out along a ray of the feasible set that lowers the
     // objective proves unboundedness.
@@ -420,6 +422,32 @@ struct Solver::Impl {
     }
   }
 
+  /// An unbounded margin's witness: from the least-norm solution y0 of
+  /// A y = b out along the ray r (projected onto A r = 0). The margin is
+  /// concave, so margin(y0 + a r) >= margin(y0) + a margin_lin(r), where
+  /// margin_lin(r) > 0 is the ray's own margin; the step aims at a margin as
+  /// large as the distance y0 lies outside (at least 1 in the data's units),
+  /// and doubles while rounding keeps it from being strictly feasible.
+  /// Leaves y unchanged and returns false if no such point is found.
+  bool interior_along_ray(const VecX& r_in, VecX& y_out) {
+    const MatX& Ar = main.A();
+    VecX r = r_in;
+    if (Ar.rows() > 0) r.noalias() -= Ar.transpose() * (Ar * r);
+    VecX y0 = Ar.rows() > 0 ? VecX(Ar.transpose() * main.b()) : VecX(VecX::Zero(p));
+    const double m0 = main.margin_at(y0);
+    if (m0 > 0 && std::isfinite(m0)) return y_out = y0, true;
+    const double lin = main.margin_at(r, false);
+    if (!(lin > 0) || !std::isfinite(m0)) return false;
+    const double target = std::max(1.0, -m0);
+    double a = (target - m0) / lin;
+    for (int tries = 0; tries < 60 && std::isfinite(a); ++tries, a *= 2) {
+      VecX y = y0 + a * r;
+      const double m = main.margin_at(y);
+      if (m > 0 && std::isfinite(m)) return y_out = y, true;
+    }
+    return false;
+  }
+
   void copy_duals(detail::Engine& E, std::vector<VecX>& s, VecX& y_eq) {
     for (size_t j = 0; j < s.size(); ++j) s[j] = E.block(static_cast<int>(j)).s;
     if (eq_map.cols() > 0) {
@@ -462,6 +490,7 @@ struct Solver::Impl {
       info.gap = pd.gap();
       copy_duals(E, pd, result.s, result.y_eq);
       if (o == PD::optimal) return Status::optimal;
+      if (o == PD::optimal_inaccurate) return Status::optimal_inaccurate;
       return o == PD::max_iterations ? Status::max_iterations : Status::numerical_error;
     };
     const bool pd_allowed = settings.method != Method::barrier;
@@ -473,12 +502,14 @@ struct Solver::Impl {
         if (result.ray.norm() > 0) result.ray /= result.ray.norm();
         info.margin_unbounded = true;
         info.margin = kInf;
+        if (!interior_along_ray(result.ray, result.y)) return finish(Status::numerical_error);
         return finish(Status::unbounded);
       }
       if (o == PD::infeasible) return finish(Status::numerical_error);  // t free: cannot happen
       info.margin = -x[p];
       const Status st = take(phase1, pd_phase1, o);
-      if (st == Status::optimal && info.dual_objective > infeasibility_tolerance(x[p]))
+      const bool solved = st == Status::optimal || st == Status::optimal_inaccurate;
+      if (solved && info.dual_objective > infeasibility_tolerance(x[p]))
         copy_duals(phase1, pd_phase1, result.certificate.s, result.certificate.y_eq);
       return finish(st);
     }
@@ -525,7 +556,8 @@ struct Solver::Impl {
           result.y = y1.head(p);
           info.margin = -y1[p];
           return finish(Status::infeasible);
-        case Outcome::converged: {
+        case Outcome::converged:
+        case Outcome::inaccurate: {
           const double tstar = y1[p];
           info.margin = -tstar;
           result.y = y1.head(p);
@@ -535,17 +567,22 @@ struct Solver::Impl {
           copy_duals(phase1, result.s, result.y_eq);
           const bool certified = info.dual_objective > infeasibility_tolerance(tstar);
           if (certified) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
-          if (settings.margin_only) return finish(Status::optimal);
+          if (settings.margin_only)
+            return finish(o == Outcome::converged ? Status::optimal : Status::optimal_inaccurate);
           if (tstar >= 0) return finish(certified ? Status::infeasible : Status::no_interior);
           y = y1.head(p);
           break;
         }
-        case Outcome::unbounded:
+        case Outcome::unbounded: {
           result.y = y1.head(p);
           result.ray = ray.head(p);
           info.margin_unbounded = true;
           info.margin = kInf;
+          const double m = main.margin_at(result.y);
+          const bool interior = m > 0 && std::isfinite(m);
+          if (!interior && !interior_along_ray(result.ray, result.y)) return finish(Status::numerical_error);
           return finish(Status::unbounded);
+        }
         case Outcome::max_iterations:
           result.y = y1.head(p);
           info.margin = -y1[p];
@@ -565,6 +602,7 @@ struct Solver::Impl {
     copy_duals(main, result.s, result.y_eq);
     switch (o) {
       case Outcome::converged: return finish(Status::optimal);
+      case Outcome::inaccurate: return finish(Status::optimal_inaccurate);
       case Outcome::unbounded: result.ray = ray.head(p); return finish(Status::unbounded);
       case Outcome::max_iterations: return finish(Status::max_iterations);
       default: return finish(Status::numerical_error);

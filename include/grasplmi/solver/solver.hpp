@@ -103,6 +103,10 @@ struct Settings {
   double reltol = 1e-9;        ///< ... or gap <= reltol * |objective|
   /// primal-dual method: relative residuals of the equations at most this
   double feastol = 1e-9;
+  /// A solve that stops short of abstol/reltol/feastol (rounding jams it)
+  /// but whose best point has a certified gap and residuals within this
+  /// (relative) ends `optimal_inaccurate` (ECOS's and CVXPY's convention).
+  double reduced_tol = 1e-6;
   Method method = Method::automatic;
   LinearSolver linear_solver = LinearSolver::automatic;  ///< primal-dual method only
   int max_iterations = 500;    ///< iterations of either method, Phase I included
@@ -119,7 +123,9 @@ struct Settings {
 };
 
 enum class Status {
-  optimal,          ///< certified gap within tolerance
+  optimal,          ///< certified gap and residuals within the requested tolerances
+  /// stopped short of the requested tolerances, within `reduced_tol`
+  optimal_inaccurate,
   infeasible,       ///< Farkas certificate in `Result::certificate`
   unbounded,        ///< a primal ray in `Result::ray`
   max_iterations,   ///< iteration limit reached; best point returned
@@ -174,7 +180,10 @@ struct Result {
   std::vector<VecX> s;        ///< dual variable of every block (vector form of its matrix dual)
   VecX y_eq;                  ///< equality multipliers: c = sum coef' s + A' y_eq
   Certificate certificate;    ///< filled when infeasible
-  VecX ray;                   ///< filled when unbounded: A r = 0, B_j's linear part at r in K_j, c'r < 0
+  /// filled when unbounded: A r = 0, B_j's linear part at r in K_j, c'r < 0.
+  /// A margin-only solve then also gives in `y` a strictly feasible point
+  /// (A y = b, every B_j(y) > 0) reached along the ray.
+  VecX ray;
   Info info;
 };
 
