@@ -68,7 +68,7 @@ TEST(PaperExample, FeasibilityVerdictsAndMargins) {
   EXPECT_TRUE(yes.feasible);
   ASSERT_TRUE(yes.margin.has_value());
   EXPECT_NEAR(*yes.margin, 2.0921406, 2e-6);
-  expect_admissible(first_out, yes.x, 1e-3);  // the printed 4-digit basis leaves ~1e-4
+  expect_admissible(first_out, yes.x.value(), 1e-3);  // the printed 4-digit basis leaves ~1e-4
   EXPECT_GT(yes.equilibrium_residual, 1e-6);
   EXPECT_LT(yes.duality_gap, 1e-8);
 
@@ -199,8 +199,8 @@ TEST(PaperExample, ObjectivesBehaveAsSectionVCReports) {
   const GraspResult m2 = force_optimization(p, objective(ObjectiveType::maxdet_all, 0.01));
   for (const GraspResult* r : {&d10, &d06, &d001, &m2}) {
     EXPECT_EQ(r->status, solver::Status::optimal);
-    expect_admissible(p, r->x, 1e-3);
-    EXPECT_LT(r->duality_gap, 1e-9 * (1 + std::abs(r->objective)));
+    expect_admissible(p, r->x.value(), 1e-3);
+    EXPECT_LT(r->duality_gap.value(), 1e-9 * (1 + std::abs(r->objective.value())));
   }
   // Larger weights give smaller normal forces.
   EXPECT_LT(sum_normals(d10), sum_normals(d06));
@@ -215,7 +215,7 @@ TEST(PaperExample, ObjectivesBehaveAsSectionVCReports) {
   double max_normal = 0;
   for (const auto& c : d001.contacts) max_normal = std::max(max_normal, c.normal);
   EXPECT_GT(max_normal, 10 - 1e-4);
-  EXPECT_LT(m2.x.cwiseAbs().maxCoeff(), 10 - 0.5);
+  EXPECT_LT(m2.x.value().cwiseAbs().maxCoeff(), 10 - 0.5);
 }
 
 TEST(GraspProblems, SocpAndSdpFormsAgreeOnEveryObjective) {
@@ -268,10 +268,10 @@ TEST(GraspProblems, HandEffortLimitsAndExternalLoad) {
   const GraspResult r = force_optimization(p, objective(ObjectiveType::maxdet_all, 0.01));
   ASSERT_EQ(r.status, solver::Status::optimal);
   ASSERT_TRUE(r.tau.has_value());
-  EXPECT_NEAR((*r.tau)[0], 0.05 * r.x[4] + 0.05, 1e-12);
+  EXPECT_NEAR((*r.tau)[0], 0.05 * r.x.value()[4] + 0.05, 1e-12);
   EXPECT_LT((*r.tau)[0], 0.2);
-  EXPECT_LT(r.x[4], (0.2 - 0.05) / 0.05);
-  expect_admissible(p, r.x, 1e-8);
+  EXPECT_LT(r.x.value()[4], (0.2 - 0.05) / 0.05);
+  expect_admissible(p, r.x.value(), 1e-8);
   // A limit the grasp cannot meet: infeasible, with a certificate.
   p.hand->tau_max[0] = 0.05 + 0.05 * 0.5;  // contact 3 normal force <= 0.5
   const GraspResult f = force_feasibility(p);
@@ -292,8 +292,8 @@ TEST(GraspProblems, SequenceWarmStartsMatchColdSolves) {
     const GraspResult warm = seq.solve(q);
     const GraspResult cold = force_optimization(q, obj);
     ASSERT_EQ(warm.status, solver::Status::optimal);
-    EXPECT_NEAR(warm.objective, cold.objective, 1e-8 * (1 + std::abs(cold.objective)));
-    EXPECT_LT((warm.x - cold.x).norm(), 1e-5);
+    EXPECT_NEAR(warm.objective.value(), cold.objective.value(), 1e-8 * (1 + std::abs(cold.objective.value())));
+    EXPECT_LT((warm.x.value() - cold.x.value()).norm(), 1e-5);
     if (step > 0) EXPECT_LT(warm.iterations, cold.iterations);
   }
 }
@@ -341,14 +341,18 @@ TEST(GraspProblems, RandomGraspsVerdictsAgreeAndSolutionsCheckOut) {
     if (trial % 3 != 0) p.force_bounds = ForceBounds{VecX::Constant(m, -10), VecX::Constant(m, 10)};
     const GraspResult f = force_feasibility(p);
     const GraspResult o = force_optimization(p, Objective{ObjectiveType::min_normal, std::vector<double>(k, 1.0)});
-    if (f.status == solver::Status::max_iterations || o.status == solver::Status::max_iterations ||
-        f.status == solver::Status::numerical_error || o.status == solver::Status::numerical_error)
-      continue;  // no verdict to compare (rare; see the closing notes)
+    // Every trial must reach a verdict: a failed solve is a failure here.
+    const auto verdict = [](solver::Status s) {
+      return s == solver::Status::optimal || s == solver::Status::optimal_inaccurate ||
+             s == solver::Status::infeasible || s == solver::Status::unbounded;
+    };
+    EXPECT_TRUE(verdict(f.status)) << "trial " << trial << ": " << solver::to_string(f.status);
+    EXPECT_TRUE(verdict(o.status)) << "trial " << trial << ": " << solver::to_string(o.status);
     EXPECT_EQ(f.feasible, o.feasible) << "trial " << trial;
     if (o.feasible && o.status == solver::Status::optimal) {
       ++yes;
-      expect_admissible(p, o.x, 1e-7);
-      EXPECT_LE(o.duality_gap, 1e-8 * (1 + std::abs(o.objective)));
+      expect_admissible(p, o.x.value(), 1e-7);
+      EXPECT_LE(o.duality_gap.value(), 1e-8 * (1 + std::abs(o.objective.value())));
     }
     if (!f.feasible) {
       ++no;

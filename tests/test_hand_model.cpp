@@ -216,7 +216,7 @@ TEST(HandModel, AllegroExampleLimitsDecideFeasibility) {
   ASSERT_TRUE(yes.tau);
   // The found forces keep every joint within its 0.7 Nm.
   EXPECT_LE(yes.tau->cwiseAbs().maxCoeff(), 0.7 + 1e-9);
-  EXPECT_LT((light.hand->joint_efforts(yes.x) - *yes.tau).norm(), 1e-12);
+  EXPECT_LT((light.hand->joint_efforts(yes.x.value()) - *yes.tau).norm(), 1e-12);
 
   GraspProblem heavy = load_problem(dir + "allegro_sphere_2kg.json");
   const GraspResult no = force_feasibility(heavy);

@@ -214,8 +214,10 @@ class Result:
     (``status``, ``feasible``, ``force_closure``, ``rank``, ``margin``, ``x``,
     ``objective``, ``duality_gap``, ``equilibrium_residual``, ``tau``,
     ``certificate``, ``iterations``, ``solve_time_us``; None where the
-    analysis has no such key), NumPy arrays for vectors; ``contacts`` holds a
-    :class:`ContactForce` per contact, ``forces`` the pieces of ``x``."""
+    analysis has no such key or did not compute it), NumPy arrays for
+    vectors; ``ray`` the direction of an unbounded margin, where given;
+    ``contacts`` holds a :class:`ContactForce` per contact and ``forces`` the
+    pieces of ``x`` (both empty when no ``x`` was found)."""
 
     def __init__(self, data: dict, problem: Problem):
         self._data = data
@@ -225,7 +227,8 @@ class Result:
         self.force_closure: Optional[bool] = data.get("force_closure")
         self.rank: Optional[int] = data.get("rank")
         self.margin: Optional[float] = data.get("margin")
-        self.x = np.array([np.nan if v is None else v for v in data["x"]], dtype=float)
+        self.x = None if data["x"] is None else np.array(data["x"], dtype=float)
+        self.ray = np.array(data["ray"], dtype=float) if data.get("ray") is not None else None
         self.objective: Optional[float] = data.get("objective")
         self.objective_type: Optional[str] = data.get("objective_type")
         self.duality_gap: Optional[float] = data.get("duality_gap")
@@ -234,10 +237,10 @@ class Result:
         self.certificate: Optional[dict] = data.get("certificate")
         self.iterations: int = data["iterations"]
         self.solve_time_us: float = data["solve_time_us"]
-        self.forces = problem.split(self.x)
+        self.forces = [] if self.x is None else problem.split(self.x)
         self.contacts = [
             ContactForce(c["normal"], c["tangential"], c["torsion"], c["weighted_tangential"], c["cone_margin"], f)
-            for c, f in zip(data["contacts"], self.forces)
+            for c, f in zip(data["contacts"] or [], self.forces)
         ]
 
     @property

@@ -674,6 +674,9 @@ void PrimalDual::prepare(Engine& E) {
   hnorm_ = inf_norm(h_);
   cnorm_ = inf_norm(c_);
   anorm_ = me_ > 0 ? E.A().cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
+  unorm_ = 0;
+  for (const auto& bw : E.blocks())
+    if (bw.coef.size()) unorm_ = std::max(unorm_, bw.coef.cwiseAbs().rowwise().sum().maxCoeff());
   if (dense_ && me_ > 0) {  // (A'A by columns of A: no product's temporary)
     const double* A = E.A().data();
     for (int i = 0; i < p_; ++i)
@@ -1120,12 +1123,15 @@ void PrimalDual::residuals(Engine& E) {
 PrimalDual::Measures PrimalDual::measure() const {
   // Residuals relative to the size of the terms of their equation: the
   // measures do not change when the data are scaled. (|A| |x| rather than
-  // |A x|, which the residual itself may be.)
+  // |A x|, which the residual itself may be.) The maps' own sizes (|A| and
+  // |U| at a unit x) are terms too: where the solution is the apex (x = 0,
+  // s = 0, h = 0) the other terms shrink with the residual and would keep
+  // its ratio at 1 for ever.
   constexpr double tiny = 1e-300;
   Measures m;
   const double ax = anorm_ * inf_norm(x_), aty = anorm_ * inf_norm(y_);
-  const double p2 = inf_norm(r2_) / std::max({tau_ * bnorm_, ax, tiny});
-  const double p3 = norm_r3_ / std::max({tau_ * hnorm_, norm_ux_, norm_s_, tiny});
+  const double p2 = inf_norm(r2_) / std::max({tau_ * bnorm_, tau_ * anorm_, ax, tiny});
+  const double p3 = norm_r3_ / std::max({tau_ * hnorm_, tau_ * unorm_, norm_ux_, norm_s_, tiny});
   m.pres = std::max(p2, p3);
   m.dres = inf_norm(r1_) / std::max({tau_ * cnorm_, aty, inf_norm(utz_), tiny});
   m.pcost = cx_ / tau_ + cx0_;

@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -457,30 +458,10 @@ struct Solver::Impl {
     }
   }
 
-  const Result& run(const VecX* start) {
-    const auto t0 = Clock::now();
+  /// The primal-dual method where it applies (nothing where it does not:
+  /// log-det terms, or a warm start under `automatic`).
+  std::optional<Status> run_primal_dual(const VecX* start) {
     Info& info = result.info;
-    const double setup_time = info.setup_time_us;
-    info = Info{};
-    info.setup_time_us = setup_time;
-    for (auto& sj : result.certificate.s) sj.setZero();
-    result.certificate.y_eq.setZero();
-    result.ray.setZero();
-    // A verdict reached before any iterate (inconsistent A y = b) reports
-    // zeros, never what an earlier solve left.
-    result.y.setZero();
-    for (auto& sj : result.s) sj.setZero();
-    result.y_eq.setZero();
-    auto finish = [&](Status st) -> const Result& {
-      info.status = st;
-      info.solve_time_us = micros_since(t0);
-      return result;
-    };
-
-    if (!eq_consistent) {
-      result.certificate.y_eq = eq_residual;
-      return finish(Status::infeasible);
-    }
     using PD = detail::PrimalDual::Outcome;
     // What both primal-dual runs report: the point, objectives, gap, duals.
     auto take = [&](const detail::Engine& E, const detail::PrimalDual& pd, PD o) {
@@ -502,30 +483,49 @@ struct Solver::Impl {
         if (result.ray.norm() > 0) result.ray /= result.ray.norm();
         info.margin_unbounded = true;
         info.margin = kInf;
-        if (!interior_along_ray(result.ray, result.y)) return finish(Status::numerical_error);
-        return finish(Status::unbounded);
+        if (!interior_along_ray(result.ray, result.y)) return (Status::numerical_error);
+        return (Status::unbounded);
       }
-      if (o == PD::infeasible) return finish(Status::numerical_error);  // t free: cannot happen
+      if (o == PD::infeasible) return (Status::numerical_error);  // t free: cannot happen
       info.margin = -x[p];
       const Status st = take(phase1, pd_phase1, o);
       const bool solved = st == Status::optimal || st == Status::optimal_inaccurate;
       if (solved && info.dual_objective > infeasibility_tolerance(x[p]))
         copy_duals(phase1, pd_phase1, result.certificate.s, result.certificate.y_eq);
-      return finish(st);
+      return (st);
     }
     if (pd_allowed && !has_log_det && (!start || settings.method == Method::primal_dual)) {
       const PD o = primal_dual(main, pd_main, false);
       if (o == PD::infeasible) {
         copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
-        return finish(Status::infeasible);
+        return (Status::infeasible);
       }
       if (o == PD::unbounded) {
         result.ray = pd_main.x();
-        return finish(Status::unbounded);
+        return (Status::unbounded);
       }
-      return finish(take(main, pd_main, o));
+      return (take(main, pd_main, o));
     }
 
+    return std::nullopt;
+  }
+
+  /// Ranks what a run can end with, best first (fallback runs keep the
+  /// better of two).
+  static int standing(Status s) {
+    switch (s) {
+      case Status::optimal:
+      case Status::infeasible:
+      case Status::unbounded: return 0;
+      case Status::optimal_inaccurate: return 1;
+      default: return 2;
+    }
+  }
+
+  /// The barrier method (section IV.D): Phase I from the start projected
+  /// onto A y = b, or from its least-norm solution, then the main problem.
+  Status run_barrier(const VecX* start) {
+    Info& info = result.info;
     info.method = Method::barrier;
     info.linear_solver = LinearSolver::block_elimination;
     // The barrier method: from the start projected onto A y = b, or the
@@ -555,7 +555,7 @@ struct Solver::Impl {
           copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
           result.y = y1.head(p);
           info.margin = -y1[p];
-          return finish(Status::infeasible);
+          return (Status::infeasible);
         case Outcome::converged:
         case Outcome::inaccurate: {
           const double tstar = y1[p];
@@ -568,8 +568,8 @@ struct Solver::Impl {
           const bool certified = info.dual_objective > infeasibility_tolerance(tstar);
           if (certified) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
           if (settings.margin_only)
-            return finish(o == Outcome::converged ? Status::optimal : Status::optimal_inaccurate);
-          if (tstar >= 0) return finish(certified ? Status::infeasible : Status::no_interior);
+            return (o == Outcome::converged ? Status::optimal : Status::optimal_inaccurate);
+          if (tstar >= 0) return (certified ? Status::infeasible : Status::no_interior);
           y = y1.head(p);
           break;
         }
@@ -580,17 +580,17 @@ struct Solver::Impl {
           info.margin = kInf;
           const double m = main.margin_at(result.y);
           const bool interior = m > 0 && std::isfinite(m);
-          if (!interior && !interior_along_ray(result.ray, result.y)) return finish(Status::numerical_error);
-          return finish(Status::unbounded);
+          if (!interior && !interior_along_ray(result.ray, result.y)) return (Status::numerical_error);
+          return (Status::unbounded);
         }
         case Outcome::max_iterations:
           result.y = y1.head(p);
           info.margin = -y1[p];
-          return finish(Status::max_iterations);
+          return (Status::max_iterations);
         case Outcome::numerical_error:
           result.y = y1.head(p);
           info.margin = -y1[p];
-          return finish(Status::numerical_error);
+          return (Status::numerical_error);
       }
     }
 
@@ -601,13 +601,63 @@ struct Solver::Impl {
     info.dual_objective = primal - gap;
     copy_duals(main, result.s, result.y_eq);
     switch (o) {
-      case Outcome::converged: return finish(Status::optimal);
-      case Outcome::inaccurate: return finish(Status::optimal_inaccurate);
-      case Outcome::unbounded: result.ray = ray.head(p); return finish(Status::unbounded);
-      case Outcome::max_iterations: return finish(Status::max_iterations);
-      default: return finish(Status::numerical_error);
+      case Outcome::converged: return (Status::optimal);
+      case Outcome::inaccurate: return (Status::optimal_inaccurate);
+      case Outcome::unbounded: result.ray = ray.head(p); return (Status::unbounded);
+      case Outcome::max_iterations: return (Status::max_iterations);
+      default: return (Status::numerical_error);
     }
   }
+
+  const Result& run(const VecX* start) {
+    const auto t0 = Clock::now();
+    Info& info = result.info;
+    const double setup_time = info.setup_time_us;
+    info = Info{};
+    info.setup_time_us = setup_time;
+    for (auto& sj : result.certificate.s) sj.setZero();
+    result.certificate.y_eq.setZero();
+    result.ray.setZero();
+    // A verdict reached before any iterate (inconsistent A y = b) reports
+    // zeros, never what an earlier solve left.
+    result.y.setZero();
+    for (auto& sj : result.s) sj.setZero();
+    result.y_eq.setZero();
+    auto finish = [&](Status st) -> const Result& {
+      info.status = st;
+      info.solve_time_us = micros_since(t0);
+      return result;
+    };
+
+    if (!eq_consistent) {
+      result.certificate.y_eq = eq_residual;
+      return finish(Status::infeasible);
+    }
+    const std::optional<Status> pd = run_primal_dual(start);
+    if (pd && standing(*pd) == 0) return finish(*pd);
+    if (pd && settings.method == Method::automatic) {
+      // The primal-dual method stopped short (degenerate problems without a
+      // strict interior jam its embedding): the barrier method, whose Phase I
+      // always has an interior, tries from scratch with its own iteration
+      // budget; the better of the two answers stands. Only this rare path
+      // builds the block elimination after setup.
+      const Result primal_dual_result = result;
+      const int primal_dual_iterations = info.iterations;
+      if (!main.elimination_ready()) main.prepare_elimination();
+      if (!phase1.elimination_ready()) phase1.prepare_elimination();
+      info.iterations = info.phase1_iterations = 0;
+      const Status b = run_barrier(nullptr);
+      info.iterations += primal_dual_iterations;
+      if (standing(b) <= standing(*pd)) return finish(b);
+      const int iterations = info.iterations;
+      result = primal_dual_result;
+      info.iterations = iterations;
+      return finish(*pd);
+    }
+    if (pd) return finish(*pd);
+    return finish(run_barrier(start));
+  }
+
 };
 
 Solver::Solver() : impl_(new Impl) {}
