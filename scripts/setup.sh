@@ -16,7 +16,8 @@ packages=(
   libsdp-dev                         # CSDP: reference SDP solver for cross-checks
   libdsdp-dev                        # DSDP: a second SDP solver for the benchmarks
   libglpk-dev                        # GLPK: reference LP solver for the linearized cones
-  python3 python3-numpy              # spec checker and scripts
+  python3 python3-numpy              # the result checker and scripts
+  python3-cvxopt                     # independent answers for the corpus of hard instances (generate.py)
   python3-dev pybind11-dev           # the Python module
   python3-pytest python3-matplotlib  # its tests, and the pictures
 )

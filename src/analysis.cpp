@@ -594,6 +594,27 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
       }
       break;
     default:
+      if (maxdet) {
+        // The barrier method's Phase I creeps towards a margin of zero where
+        // the constraints have no interior; the feasibility problem, solved
+        // by the primal-dual method, settles it: no interior makes a maxdet
+        // objective "infeasible", `feasible` still saying whether a
+        // non-strict point exists.
+        const GraspResult feas = force_feasibility(p, o);
+        r.iterations += feas.iterations;
+        r.solve_time_us += feas.solve_time_us;
+        const bool decided = solved(feas.status) || feas.status == solver::Status::infeasible;
+        if (decided && !(feas.margin && *feas.margin > feasibility_tolerance(p))) {
+          r.status = solver::Status::infeasible;
+          r.feasible = feas.feasible;
+          if (feas.feasible) {
+            set_force(r, p, f, *feas.x, p.wrench);
+          } else {
+            r.certificate = feas.certificate;
+          }
+          break;
+        }
+      }
       // Not solved: a force that checks out is reported with its objective
       // (but no gap); otherwise nothing.
       if (is_witness(p, f, x, p.wrench, maxdet)) {

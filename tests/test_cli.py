@@ -162,7 +162,7 @@ class Inspect(unittest.TestCase):
             self.assertIn("inspect", out)
 
 
-CHECK_RESULT = os.path.join(SRC, "..", "shared", "tools", "check-result")
+CHECK_RESULT = os.path.join(SRC, "tests", "check_result.py")  # the project's checker of the contract
 EXAMPLES = os.path.join(SRC, "examples")
 
 
@@ -172,10 +172,9 @@ class Analyses(unittest.TestCase):
         rc, out, err = run([command, path] + list(extra))
         self.assertEqual(rc, 0, err)
         r = json.loads(out)
-        if os.path.exists(CHECK_RESULT):  # the contract's own checker, where shared/ is beside the clone
-            p = subprocess.run([sys.executable, CHECK_RESULT, command, path, "-"], input=out, capture_output=True,
-                               text=True)
-            self.assertEqual(p.returncode, 0, p.stdout)
+        p = subprocess.run([sys.executable, CHECK_RESULT, command, path, "-"], input=out, capture_output=True,
+                           text=True)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         return r
 
     def test_paper_feasibility_verdicts(self):

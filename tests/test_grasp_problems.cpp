@@ -473,3 +473,118 @@ TEST(GraspProblems, DenseZFormTakesTheDenseBackEnd) {
     expect_admissible(p, form.force(dense.y), 1e-6);
   }
 }
+
+// ---------------------------------------------------------------------------
+// Contract 1.1, "Answers without exceptions": every yes with its witness,
+// nothing printed that was not computed.
+
+namespace {
+/// Two fingers pinch a ball of radius 1 along x, mu = 0.5.
+GraspProblem pinch(const Vec6& wrench) {
+  GraspProblem p;
+  for (double side : {1.0, -1.0}) {
+    Contact c;
+    c.model = ContactModel::point_friction;
+    c.position = Vec3(side, 0, 0);
+    c.frame = frame_from_normal(Vec3(-side, 0, 0));
+    c.mu = 0.5;
+    p.contacts.push_back(c);
+  }
+  p.wrench = wrench;
+  return p;
+}
+}  // namespace
+
+TEST(Contract, UnboundedMarginComesWithAStrictlyFeasibleForce) {
+  // The margin grows with the squeeze: unbounded. The witness must hold the
+  // weight (G x = F) strictly inside both cones: checked here by the cone's
+  // closed form mu n - ||t||, not through the solver.
+  const GraspProblem p = pinch((Vec6() << 0, 0, -1, 0, 0, 0).finished());
+  for (const GraspResult& r : {force_feasibility(p), force_optimization(p, Objective{ObjectiveType::max_margin, {1, 1}})}) {
+    EXPECT_EQ(r.status, solver::Status::unbounded);
+    EXPECT_TRUE(r.feasible);
+    EXPECT_FALSE(r.margin.has_value());
+    ASSERT_TRUE(r.x.has_value());
+    const VecX& x = *r.x;
+    EXPECT_LT((grasp_map(p.contacts) * x - p.wrench).cwiseAbs().maxCoeff(), 1e-12);
+    for (int i = 0; i < 2; ++i) EXPECT_GT(0.5 * x[3 * i + 2] - std::hypot(x[3 * i], x[3 * i + 1]), 0) << i;
+    // The ray: a pure squeeze, G r = 0 with r strictly inside the cones.
+    ASSERT_TRUE(r.ray.has_value());
+    EXPECT_LT((grasp_map(p.contacts) * *r.ray).cwiseAbs().maxCoeff(), 1e-9);
+    for (int i = 0; i < 2; ++i) EXPECT_GT(0.5 * (*r.ray)[3 * i + 2] - std::hypot((*r.ray)[3 * i], (*r.ray)[3 * i + 1]), 0);
+    EXPECT_FALSE(r.objective.has_value());  // max_margin's optimum is -inf: none printed
+  }
+}
+
+TEST(Contract, InfeasibleOptimizeHasNoObjectiveAndNoGap) {
+  // A moment about the line through both contacts: no point contact force
+  // makes it, whatever the bounds.
+  GraspProblem p = pinch((Vec6() << 0, 0, 0, 1, 0, 0).finished());
+  p.force_bounds = ForceBounds{VecX::Constant(6, -10), VecX::Constant(6, 10)};
+  for (ObjectiveType t : {ObjectiveType::min_normal, ObjectiveType::min_max_force, ObjectiveType::max_margin,
+                          ObjectiveType::maxdet_all}) {
+    const GraspResult r = force_optimization(p, Objective{t, {1, 1}});
+    EXPECT_EQ(r.status, solver::Status::infeasible) << to_string(t);
+    EXPECT_FALSE(r.feasible) << to_string(t);
+    EXPECT_FALSE(r.objective.has_value()) << to_string(t);
+    EXPECT_FALSE(r.duality_gap.has_value()) << to_string(t);
+  }
+  const GraspResult f = force_feasibility(p);
+  EXPECT_EQ(f.status, solver::Status::infeasible);
+  ASSERT_TRUE(f.certificate.has_value());
+  EXPECT_GT(f.certificate->value, 0);
+}
+
+TEST(Contract, OptimumAtTheApexIsOptimal) {
+  // Zero wrench, bounds around zero: x = 0 is optimal for min_normal (every
+  // n_i >= 0) and min_max_force (every norm >= 0), with optimum exactly 0.
+  GraspProblem p = pinch(Vec6::Zero());
+  p.force_bounds = ForceBounds{VecX::Constant(6, -1), VecX::Constant(6, 1)};
+  for (ObjectiveType t : {ObjectiveType::min_normal, ObjectiveType::min_max_force}) {
+    const GraspResult r = force_optimization(p, Objective{t, {1, 1}});
+    EXPECT_EQ(r.status, solver::Status::optimal) << to_string(t);
+    ASSERT_TRUE(r.objective.has_value());
+    EXPECT_LT(std::abs(*r.objective), 1e-8) << to_string(t);
+    ASSERT_TRUE(r.duality_gap.has_value());
+    EXPECT_GT(*r.duality_gap, 0) << "a gap of exactly 0 would not allow for rounding";
+    EXPECT_LT(r.x.value().cwiseAbs().maxCoeff(), 1e-8);
+  }
+}
+
+TEST(Contract, ClosureOfAnInconsistentGraspPrintsNoMargin) {
+  // Frictionless contacts all pushing the same way: no internal force has
+  // sum n = 1 (G x = 0 forces n = 0), so nothing attains a margin.
+  GraspProblem p;
+  for (double y : {-1.0, 1.0}) {
+    Contact c;
+    c.model = ContactModel::frictionless;
+    c.position = Vec3(1, y, 0);
+    c.frame = frame_from_normal(Vec3(-1, 0, 0));
+    p.contacts.push_back(c);
+  }
+  const GraspResult r = force_closure(p);
+  EXPECT_FALSE(r.force_closure);
+  EXPECT_FALSE(r.margin.has_value());
+  EXPECT_FALSE(r.x.has_value());
+  EXPECT_TRUE(r.contacts.empty());
+  ASSERT_TRUE(r.certificate.has_value());
+}
+
+TEST(Contract, UnreachableTolerancesEndOptimalInaccurateNeverOptimal) {
+  // Tolerances below rounding cannot be met; the answer is still given, as
+  // optimal_inaccurate, with its certified gap within solver.reduced_tol.
+  GraspProblem p = load("paper_ball.json");
+  solver::Settings s;
+  s.abstol = s.reltol = 1e-300;
+  s.feastol = 1e-30;
+  for (solver::Method m : {solver::Method::primal_dual, solver::Method::barrier}) {
+    s.method = m;
+    AnalysisOptions o;
+    o.settings = s;
+    const GraspResult r = force_optimization(p, Objective{ObjectiveType::min_normal, std::vector<double>(4, 1.0)}, o);
+    EXPECT_EQ(r.status, solver::Status::optimal_inaccurate) << to_string(m);
+    ASSERT_TRUE(r.duality_gap.has_value());
+    EXPECT_LE(*r.duality_gap, 1e-6 * (1 + std::abs(r.objective.value())));
+    expect_admissible(p, r.x.value(), 1e-3);
+  }
+}

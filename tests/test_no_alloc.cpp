@@ -57,9 +57,15 @@ long allocations_during_solve(const solver::Problem& problem, solver::Settings s
   solver.solve();  // first solve may touch lazily sized buffers of the runtime
   g_allocations = 0;
   g_counting = true;
-  const auto& r = solver.solve();
-  solver.solve(r.y);
+  const solver::Status cold = solver.solve().info.status;
   g_counting = false;
+  const VecX y = solver.result().y;  // (copied outside the count)
+  g_counting = true;
+  const solver::Status warm = solver.solve(y).info.status;
+  g_counting = false;
+  // A count is only worth something for solves that did their whole work.
+  EXPECT_EQ(cold, solver::Status::optimal);
+  EXPECT_EQ(warm, solver::Status::optimal);
   return g_allocations.load();
 }
 

@@ -78,6 +78,7 @@ void Engine::prepare_elimination() {
   classify();
   grad_.resize(p_);
   dy_.resize(p_);
+  y_newton_.resize(p_);
   y_eq_.resize(me_);
   rc_.resize(nc_);
   sol_.resize(nc_);
@@ -263,6 +264,7 @@ double Engine::merit(double alpha, double mu) {
 }
 
 bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
+  y_newton_ = y;
   grad_ = c_;
   for (auto& bw : blocks_) {
     const double rho = bw.in_log_det ? bw.weight : mu;
@@ -603,7 +605,10 @@ double Engine::certificate(double mu) {
       scale = std::max(scale, std::abs(v));
     }
   if (!(grad_.cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + scale))) return kInf;
-  return std::max(gap, 0.0);
+  // What the dual equality misses by, r = c - sum coef' s - A' y_eq, moves
+  // the dual objective by r'y: small r is not enough where y is large (a
+  // margin reached far out, forces of 1e9), so the bound carries |r'y|.
+  return std::max(gap, 0.0) + std::abs(grad_.dot(y_newton_));
 }
 
 }  // namespace grasplmi::solver::detail

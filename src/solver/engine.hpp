@@ -120,6 +120,7 @@ class Engine {
   std::vector<int> var_group_, var_local_, var_global_;
   std::vector<int> globals_;
   // workspace
+  VecX y_newton_;  // the point of the last newton(): the certificate's bound needs it
   VecX grad_, dy_, y_eq_, rc_, sol_, resid_, dsol_, rhs_c_, res_c_, rhs_v_, res_v_, ddy_, prox_;
   MatX C_, S_;
   Eigen::PartialPivLU<MatX> lu_;

@@ -1,0 +1,343 @@
+#!/usr/bin/env python3
+"""Checks a grasplmi result against the result contract (docs/format.md, the
+spec's version 1.1), from the problem and the printed x alone: no part of
+grasplmi is used, so a wrong answer cannot vouch for itself.
+
+usage: check_result.py COMMAND PROBLEM.json RESULT.json   (RESULT may be -)
+
+Checked: keys, types and shapes; a "yes" carries an x in equilibrium, in the
+admissible subspace, inside every friction cone, force bound and effort
+limit; the margin, objective, residual and per-contact figures are those of
+that x; a "no" carries nothing that was not computed (null objective and gap
+on an infeasible optimize); a closure certificate's wrench is out of reach of
+every cone force. Prints one line per fault and exits 1 if there is any.
+"""
+import json
+import math
+import sys
+
+import numpy as np
+
+STATUSES = {"optimal", "optimal_inaccurate", "infeasible", "unbounded", "max_iterations", "numerical_error"}
+SIZES = {"frictionless": 1, "point_friction": 3, "soft_elliptic": 4, "soft_linear": 4}
+NORMAL = {"frictionless": 0, "point_friction": 2, "soft_elliptic": 2, "soft_linear": 2}
+SOLVED = {"optimal", "optimal_inaccurate"}
+
+
+def unit(v):
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+def frame(c):
+    """(p, t1, t2, n) of a contact, as the format defines them."""
+    if "sphere" in c:
+        r, u, v = c["sphere"]["radius"], c["sphere"]["u"], c["sphere"]["v"]
+        p = r * np.array([math.cos(u) * math.cos(v), math.cos(u) * math.sin(v), math.sin(u)])
+        t1 = unit([-math.sin(u) * math.cos(v), -math.sin(u) * math.sin(v), math.cos(u)])
+        dv = np.array([-math.cos(u) * math.sin(v), math.cos(u) * math.cos(v), 0.0])
+        t2 = unit(dv) if np.linalg.norm(dv) > 1e-12 else np.array([-math.sin(v), math.cos(v), 0.0])
+        return p, t1, t2, np.cross(t1, t2)
+    p = np.asarray(c["position"], dtype=float)
+    n = unit(c["normal"])
+    if "tangent" in c:
+        t = np.asarray(c["tangent"], dtype=float)
+        t1 = unit(t - t.dot(n) * n)
+    else:
+        axis = np.eye(3)[int(np.argmin(np.abs(n)))]
+        t1 = unit(axis - axis.dot(n) * n)
+    return p, t1, np.cross(n, t1), n
+
+
+def grasp_map(contacts):
+    cols = []
+    for c in contacts:
+        p, t1, t2, n = frame(c)
+        R = np.column_stack([t1, t2, n])
+        full = np.zeros((6, 6))
+        full[:3, :3] = R
+        full[3:, :3] = np.cross(p, R.T).T  # [p]x R
+        full[3:, 3:] = R
+        pick = {"frictionless": [2], "point_friction": [0, 1, 2], "soft_elliptic": [0, 1, 2, 5],
+                "soft_linear": [0, 1, 2, 5]}[c["model"]]
+        cols.append(full[:, pick])
+    return np.hstack(cols)
+
+
+def cone_margin(c, xi):
+    """lambda_min(P_i(x_i)) by the arrow structure of the LMI blocks."""
+    model = c["model"]
+    if model == "frictionless":
+        return xi[0]
+    mu = c["mu"]
+    t = math.hypot(xi[0], xi[1])
+    if model == "point_friction":
+        return mu * xi[2] - t
+    mt, n, tau = c["mu_torsion"], xi[2], xi[3]
+    if model == "soft_elliptic":
+        return n - math.sqrt((xi[0] / mu) ** 2 + (xi[1] / mu) ** 2 + (tau / mt) ** 2)
+    d, s = mu * (n + tau / mt), mu * (n - tau / mt)
+    return min(n, d - t, s - t)
+
+
+def log_det_cone(c, xi):
+    model = c["model"]
+    if model == "frictionless":
+        return math.log(xi[0])
+    mu = c["mu"]
+    t2 = xi[0] ** 2 + xi[1] ** 2
+    if model == "point_friction":
+        a = mu * xi[2]
+        return math.log(a) + math.log(a * a - t2)
+    mt, n, tau = c["mu_torsion"], xi[2], xi[3]
+    if model == "soft_elliptic":
+        return 2 * math.log(n) + math.log(n * n - t2 / mu ** 2 - (tau / mt) ** 2)
+    d, s = mu * (n + tau / mt), mu * (n - tau / mt)
+    return math.log(n) + math.log(d) + math.log(d * d - t2) + math.log(s) + math.log(s * s - t2)
+
+
+def slacks(problem, x):
+    """Every row of T(x): force bounds, then effort limits."""
+    out = []
+    m = len(x)
+    fb = problem.get("force_bounds")
+    if fb:
+        for side, sign in (("lower", 1.0), ("upper", -1.0)):
+            v = fb.get(side)
+            if v is None:
+                continue
+            v = np.full(m, float(v)) if np.isscalar(v) else np.asarray(v, dtype=float)
+            out += [sign * (x[j] - v[j]) for j in range(m) if np.isfinite(v[j])]
+    hand = problem.get("hand")
+    if hand and "jacobian" in hand:
+        J = np.asarray(hand["jacobian"], dtype=float)
+        ext = np.asarray(hand.get("tau_ext") or np.zeros(J.shape[1]), dtype=float)
+        tau = J.T @ x + ext
+        for side, sign in (("tau_min", 1.0), ("tau_max", -1.0)):
+            for j, v in enumerate(hand.get(side) or []):
+                if v is not None:
+                    out.append(sign * (tau[j] - v))
+    return out
+
+
+class Checker:
+    def __init__(self, command, problem, result):
+        self.command, self.p, self.r = command, problem, result
+        self.faults = []
+        self.contacts = problem["contacts"]
+        self.m = sum(SIZES[c["model"]] for c in self.contacts)
+        self.G = grasp_map(self.contacts)
+        self.F = np.zeros(6) if command == "closure" else np.asarray(problem.get("wrench", [0] * 6), dtype=float)
+
+    def fault(self, text):
+        self.faults.append(text)
+
+    def pieces(self, x):
+        at = 0
+        for c in self.contacts:
+            yield c, x[at:at + SIZES[c["model"]]]
+            at += SIZES[c["model"]]
+
+    def margin_at(self, x, with_limits):
+        cones = min(cone_margin(c, xi) for c, xi in self.pieces(x))
+        rows = slacks(self.p, x) if with_limits else []
+        return min([cones] + rows)
+
+    def tolerance(self, x):
+        scale = 1 + np.abs(self.F).max() + np.abs(self.G).max() * np.abs(x).max()
+        return 1e-7 * scale
+
+    def check_subspace(self, x, tol):
+        if "internal_basis" in self.p and self.command != "closure":
+            V = np.asarray(self.p["internal_basis"], dtype=float).reshape(self.m, -1)
+            x0 = np.linalg.pinv(self.G) @ self.F
+            rest = x - x0
+        elif "admissible_basis" in self.p:
+            V = np.asarray(self.p["admissible_basis"], dtype=float).reshape(self.m, -1)
+            rest = x
+        else:
+            return
+        if V.shape[1] == 0:
+            off = np.abs(rest).max()
+        else:
+            z = np.linalg.lstsq(V, rest, rcond=None)[0]
+            off = np.abs(V @ z - rest).max()
+        if off > tol:
+            self.fault(f"x leaves the admissible subspace by {off:.3g}")
+
+    def check_witness(self, x, strict):
+        """x is a feasible force (strictly, for an unbounded margin)."""
+        tol = self.tolerance(x)
+        res = np.abs(self.G @ x - self.F).max()
+        basis = "internal_basis" in self.p
+        if not basis and res > tol:
+            self.fault(f"||G x - F|| = {res:.3g} for a 'yes'")
+        margin = self.margin_at(x, self.command != "closure")
+        if margin < (0 if strict else -tol) or not math.isfinite(margin):
+            self.fault(f"x is outside a cone, bound or limit by {-margin:.3g} for a 'yes'")
+        self.check_subspace(x, tol)
+        if self.command == "closure":
+            total = sum(xi[NORMAL[c["model"]]] for c, xi in self.pieces(x))
+            if abs(total - 1) > tol:
+                self.fault(f"a closure x should have normal forces summing to 1, not {total:.9g}")
+
+    def check_figures(self, x):
+        r = self.r
+        tol = self.tolerance(x)
+        res = np.abs(self.G @ x - self.F).max()
+        if r.get("equilibrium_residual") is None or abs(r["equilibrium_residual"] - res) > tol:
+            self.fault(f"equilibrium_residual {r.get('equilibrium_residual')} is not ||G x - F|| = {res:.3g}")
+        contacts = r.get("contacts")
+        if not isinstance(contacts, list) or len(contacts) != len(self.contacts):
+            return self.fault("contacts should have one entry per contact where x is given")
+        for i, ((c, xi), out) in enumerate(zip(self.pieces(x), contacts)):
+            want = cone_margin(c, xi)
+            if not isinstance(out.get("cone_margin"), (int, float)) or abs(out["cone_margin"] - want) > tol:
+                self.fault(f"contacts[{i}].cone_margin {out.get('cone_margin')} is not lambda_min(P_i) = {want:.9g}")
+            if abs(out.get("normal", math.nan) - xi[NORMAL[c["model"]]]) > tol:
+                self.fault(f"contacts[{i}].normal is not x's")
+
+    def objective_at(self, x):
+        obj = self.p.get("objective") or {}
+        kind = self.r.get("objective_type") or obj.get("type", "maxdet_all")
+        w = obj.get("weights", 1.0)
+        w = [float(w)] * len(self.contacts) if np.isscalar(w) else [float(v) for v in w]
+        if len(w) != len(self.contacts):
+            return None
+        lin = sum(d * xi[NORMAL[c["model"]]] for d, (c, xi) in zip(w, self.pieces(x)))
+        hand = self.p.get("hand")
+        if hand and "jacobian" not in hand and kind in ("maxdet_all", "max_margin"):
+            return None  # a URDF hand's limits need its kinematics: not checked here
+        if kind == "min_normal":
+            return lin
+        if kind == "min_max_force":
+            return max(float(np.linalg.norm(xi)) for _, xi in self.pieces(x))
+        if kind == "max_margin":
+            return -self.margin_at(x, True)
+        try:
+            ld = sum(log_det_cone(c, xi) for c, xi in self.pieces(x))
+            if kind == "maxdet_all":
+                ld += sum(math.log(v) for v in slacks(self.p, x))
+        except ValueError:
+            return math.nan
+        return lin - ld
+
+    def check_closure_certificate(self):
+        cert = self.r.get("certificate")
+        if not isinstance(cert, dict) or "wrench" not in cert:
+            return self.fault("a closure 'no' should carry certificate.wrench")
+        u = np.asarray(cert["wrench"], dtype=float)
+        if u.shape != (6,) or abs(np.linalg.norm(u) - 1) > 1e-6:
+            return self.fault("certificate.wrench should be a unit 6-vector")
+        if "admissible_basis" in self.p or "internal_basis" in self.p:
+            return  # out of reach of the admissible forces only: not a cone-wise condition
+        rank = np.linalg.matrix_rank(self.G, tol=1e-9 * np.linalg.svd(self.G, compute_uv=False)[0])
+        if rank < 6:
+            if np.abs(self.G.T @ u).max() > 1e-6 * np.abs(self.G).max():
+                self.fault("certificate.wrench should be orthogonal to the range of G when rank < 6")
+            return
+        # u' G x <= 0 for every cone force x: -G_i' u in each dual cone.
+        g = -(self.G.T @ u)
+        slack = 1e-6 * (1 + np.abs(self.G).max())
+        for c, gi in self.pieces(g):
+            model = c["model"]
+            if model == "frictionless":
+                ok = gi[0] >= -slack
+            elif model == "point_friction":
+                ok = gi[2] >= c["mu"] * math.hypot(gi[0], gi[1]) - slack
+            elif model == "soft_elliptic":
+                ok = gi[2] >= math.hypot(c["mu"] * math.hypot(gi[0], gi[1]), c["mu_torsion"] * gi[3]) - slack
+            else:
+                ok = gi[2] >= max(c["mu"] * math.hypot(gi[0], gi[1]), c["mu_torsion"] * abs(gi[3])) - slack
+            if not ok:
+                return self.fault("certificate.wrench is reachable by a cone force")
+
+    def run(self):
+        r, command = self.r, self.command
+        required = ["status", "x", "equilibrium_residual", "contacts", "iterations", "solve_time_us"]
+        required += {"closure": ["force_closure", "rank", "margin"], "feasibility": ["feasible", "margin", "duality_gap"],
+                     "optimize": ["feasible", "objective", "duality_gap"]}[command]
+        for key in required:
+            if key not in r:
+                self.fault(f"missing key '{key}'")
+        if self.faults:
+            return self.faults
+        status = r["status"]
+        if status not in STATUSES:
+            self.fault(f"status {status!r} is not one of {sorted(STATUSES)}")
+        for key in ("margin", "objective", "duality_gap", "equilibrium_residual"):
+            v = r.get(key)
+            if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
+                self.fault(f"{key} should be a finite number or null")
+        gap = r.get("duality_gap")
+        if gap is not None and gap <= 0:
+            self.fault(f"duality_gap {gap} is not a bound that allows for rounding")
+        x = r["x"]
+        if x is not None:
+            if not (isinstance(x, list) and len(x) == self.m and all(isinstance(v, (int, float)) for v in x)):
+                return self.faults + [f"x should be null or a list of {self.m} numbers"]
+            x = np.asarray(x, dtype=float)
+            self.check_figures(x)
+        elif r.get("contacts") is not None or r.get("equilibrium_residual") is not None:
+            self.fault("contacts and equilibrium_residual should be null without x")
+        yes = r.get("force_closure") if command == "closure" else r.get("feasible")
+        if not isinstance(yes, bool):
+            return self.faults + ["the verdict should be true or false"]
+        if yes:
+            if x is None:
+                return self.faults + ["a 'yes' should carry its witness x"]
+            self.check_witness(x, strict=status == "unbounded")
+        margin = r.get("margin")
+        if command == "closure":
+            if margin is not None and x is None:
+                self.fault("a closure margin should come with the x that attains it")
+            if yes and margin is not None and margin <= 0:
+                self.fault("force_closure with a margin that is not positive")
+            if not yes and status not in ("max_iterations", "numerical_error"):
+                self.check_closure_certificate()  # (a failed solve is no verdict: nothing to certify)
+        if command == "feasibility":
+            if status == "unbounded" and (margin is not None or not yes):
+                self.fault("an unbounded margin is null with feasible true")
+            if status in SOLVED and margin is None:
+                self.fault("a solved feasibility should print its margin")
+            if not yes and status not in ("max_iterations", "numerical_error"):
+                if status != "infeasible":
+                    self.fault(f"a feasibility 'no' should have status infeasible, not {status}")
+                if "certificate" not in r:
+                    self.fault("a feasibility 'no' should carry its certificate")
+                if margin is not None and margin >= 0:
+                    self.fault("a feasibility 'no' with a margin that is not negative")
+        if margin is not None and x is not None and status in SOLVED | {"infeasible"}:
+            at_x = self.margin_at(x, command != "closure")
+            if abs(at_x - margin) > self.tolerance(x) * 10 + 1e-6 * abs(margin):
+                self.fault(f"margin {margin} is not that of its x ({at_x:.9g})")
+        if command == "optimize":
+            objective = r.get("objective")
+            if not yes and (objective is not None or gap is not None):
+                self.fault("an infeasible optimize should have null objective and duality_gap")
+            if objective is not None:
+                if x is None:
+                    self.fault("an objective without the x it is the value at")
+                else:
+                    want = self.objective_at(x)
+                    if want is not None and not (abs(want - objective) <= 1e-6 * (1 + abs(want))):
+                        self.fault(f"objective {objective} is not its value at x ({want:.12g})")
+            if status in SOLVED and yes and (objective is None or gap is None):
+                self.fault("a solved optimize should print its objective and duality_gap")
+        return self.faults
+
+
+def main(argv):
+    if len(argv) != 4 or argv[1] not in ("closure", "feasibility", "optimize"):
+        sys.exit(__doc__)
+    with open(argv[2]) as f:
+        problem = json.load(f)
+    result = json.load(sys.stdin if argv[3] == "-" else open(argv[3]))
+    faults = Checker(argv[1], problem, result).run()
+    for f in faults:
+        print(f)
+    return 1 if faults else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

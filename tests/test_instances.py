@@ -1,0 +1,118 @@
+#!/usr/bin/env python3
+"""Runs every analysis, under every method, on the corpus of hard instances
+(tests/instances/, see its generate.py) and checks each answer twice: against
+the contract, from x alone (tests/check_result.py), and against the
+instance's expected answer, found without grasplmi (CVXOPT on a second
+formulation, and closed forms).
+
+A verdict (closure, feasible) must agree with the expected one wherever that
+one is certain; under `automatic` every answer must be a verdict, under the
+other methods a failed solve is allowed (the barrier method cannot reach an
+optimum on the boundary) but must then print nothing it did not compute.
+Margins and min_normal optima must match to 1e-6 relative.
+
+usage: test_instances.py GRASPLMI [--table]   (--table: the README's counts)
+"""
+import json
+import os
+import subprocess
+import sys
+from collections import defaultdict
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from check_result import Checker  # noqa: E402
+
+INSTANCES = os.path.join(HERE, "instances")
+METHODS = ("automatic", "primal_dual", "barrier")
+ANALYSES = [("closure", None), ("feasibility", None), ("optimize", "min_normal"), ("optimize", "max_margin"),
+            ("optimize", "min_max_force"), ("optimize", "maxdet_all")]
+VERDICTS = {"optimal", "optimal_inaccurate", "infeasible", "unbounded"}
+
+
+def close(a, b, rel=1e-6):
+    return abs(a - b) <= rel * (1 + abs(b))
+
+
+def disagreements(command, objective, method, expected, r):
+    """What the answer r gets wrong against the expected answer."""
+    out = []
+    status = r["status"]
+    if method == "automatic" and status not in VERDICTS:
+        out.append(f"no verdict: {status}")
+    if status not in VERDICTS:
+        return out
+    if command == "closure":
+        e = expected["closure"]
+        if r["rank"] != e["rank"]:
+            out.append(f"rank {r['rank']}, expected {e['rank']}")
+        if "force_closure" in e and r["force_closure"] != e["force_closure"]:
+            out.append(f"force_closure {r['force_closure']}, expected {e['force_closure']}")
+        if e.get("margin") is not None and r["margin"] is not None and not close(r["margin"], e["margin"]):
+            out.append(f"margin {r['margin']}, expected {e['margin']}")
+        return out
+    e = expected.get("feasibility")
+    if e is None:
+        return out
+    if "feasible" in e and r["feasible"] != e["feasible"] and objective != "maxdet_all":
+        out.append(f"feasible {r['feasible']}, expected {e['feasible']}")
+    if command == "feasibility" or objective == "max_margin":
+        if e["status"] == "unbounded" and status != "unbounded":
+            out.append(f"status {status}, expected an unbounded margin")
+        if e["status"] == "optimal" and r.get("margin") is not None and not close(r["margin"], e["margin"]):
+            out.append(f"margin {r['margin']}, expected {e['margin']}")
+    if objective == "min_normal" and expected.get("min_normal") is not None and r["objective"] is not None:
+        if not close(r["objective"], expected["min_normal"], 1e-6):
+            out.append(f"min_normal {r['objective']}, expected {expected['min_normal']}")
+    return out
+
+
+def main(argv):
+    grasplmi = argv[1]
+    with open(os.path.join(INSTANCES, "expected.json")) as f:
+        expected = json.load(f)
+    counts = defaultdict(lambda: [0, 0, 0, 0])  # instances, answers, contract faults, disagreements
+    failures = []
+    for rel, e in sorted(expected.items()):
+        path = os.path.join(INSTANCES, rel)
+        with open(path) as f:
+            problem = json.load(f)
+        fam = counts[e["family"]]
+        fam[0] += 1
+        for command, objective in ANALYSES:
+            for method in METHODS:
+                args = [grasplmi, command, path, "--method", method]
+                if objective:
+                    args += ["--objective", objective]
+                p = subprocess.run(args, capture_output=True, text=True, timeout=120)
+                where = f"{rel} {command}{' ' + objective if objective else ''} --method {method}"
+                if p.returncode != 0:
+                    failures.append(f"{where}: exit {p.returncode}: {p.stderr.strip()[:200]}")
+                    fam[2] += 1
+                    continue
+                r = json.loads(p.stdout)
+                fam[1] += 1
+                faults = Checker(command, problem, r).run()
+                if faults:
+                    fam[2] += 1
+                    failures.append(f"{where}: contract: {'; '.join(faults)}")
+                wrong = disagreements(command, objective, method, e, r)
+                if wrong:
+                    fam[3] += 1
+                    failures.append(f"{where}: {'; '.join(wrong)}")
+    if "--table" in argv:
+        print("| family | instances | answers checked | contract faults | disagreements |")
+        print("|---|---:|---:|---:|---:|")
+        for name in sorted(counts):
+            print("| {} | {} | {} | {} | {} |".format(name, *counts[name]))
+        total = [sum(c[i] for c in counts.values()) for i in range(4)]
+        print("| all | {} | {} | {} | {} |".format(*total))
+    for f in failures:
+        print(f)
+    total = sum(c[1] for c in counts.values())
+    print(f"{len(expected)} instances, {total} answers, {len(failures)} failures", file=sys.stderr)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
