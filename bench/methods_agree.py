@@ -64,9 +64,14 @@ def main():
             verdict = "force_closure" if analysis == "closure" else "feasible"
             value = "objective" if analysis == "optimize" else "margin"
             stalled = "numerical_error" in (a["status"], b["status"])
+            solved = {"optimal", "optimal_inaccurate"}
+            bounded_vs_not = {a["status"], b["status"]} & solved and "unbounded" in (a["status"], b["status"])
             if a[verdict] != b[verdict] and not stalled:
                 disagreements += 1
                 print(f"  problem {i}: {verdict} {a[verdict]} (primal-dual) vs {b[verdict]} (barrier)")
+            elif bounded_vs_not:
+                disagreements += 1
+                print(f"  problem {i}: {a['status']} (primal-dual) vs {b['status']} (barrier)")
             elif (a["status"] == b["status"] == "optimal" and a[value] is not None and b[value] is not None
                   and abs(a[value] - b[value]) > 1e-6 * (1 + abs(b[value]))):
                 disagreements += 1

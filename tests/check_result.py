@@ -3,7 +3,8 @@
 spec's version 1.1), from the problem and the printed x alone: no part of
 grasplmi is used, so a wrong answer cannot vouch for itself.
 
-usage: check_result.py COMMAND PROBLEM.json RESULT.json   (RESULT may be -)
+usage: check_result.py COMMAND PROBLEM.json RESULT.json [--weights D]
+       (RESULT may be -; --weights as given to grasplmi optimize, when it was)
 
 Checked: keys, types and shapes; a "yes" carries an x in equilibrium, in the
 admissible subspace, inside every friction cone, force bound and effort
@@ -121,8 +122,9 @@ def slacks(problem, x):
 
 
 class Checker:
-    def __init__(self, command, problem, result):
+    def __init__(self, command, problem, result, weights=None):
         self.command, self.p, self.r = command, problem, result
+        self.weights = weights
         self.faults = []
         self.contacts = problem["contacts"]
         self.m = sum(SIZES[c["model"]] for c in self.contacts)
@@ -200,7 +202,7 @@ class Checker:
     def objective_at(self, x):
         obj = self.p.get("objective") or {}
         kind = self.r.get("objective_type") or obj.get("type", "maxdet_all")
-        w = obj.get("weights", 1.0)
+        w = self.weights if self.weights is not None else obj.get("weights", 1.0)
         w = [float(w)] * len(self.contacts) if np.isscalar(w) else [float(v) for v in w]
         if len(w) != len(self.contacts):
             return None
@@ -328,12 +330,17 @@ class Checker:
 
 
 def main(argv):
+    weights = None
+    if len(argv) == 6 and argv[4] == "--weights":
+        parts = [float(v) for v in argv[5].split(",")]
+        weights = parts[0] if len(parts) == 1 else parts
+        argv = argv[:4]
     if len(argv) != 4 or argv[1] not in ("closure", "feasibility", "optimize"):
         sys.exit(__doc__)
     with open(argv[2]) as f:
         problem = json.load(f)
     result = json.load(sys.stdin if argv[3] == "-" else open(argv[3]))
-    faults = Checker(argv[1], problem, result).run()
+    faults = Checker(argv[1], problem, result, weights).run()
     for f in faults:
         print(f)
     return 1 if faults else 0

@@ -172,8 +172,9 @@ class Analyses(unittest.TestCase):
         rc, out, err = run([command, path] + list(extra))
         self.assertEqual(rc, 0, err)
         r = json.loads(out)
-        p = subprocess.run([sys.executable, CHECK_RESULT, command, path, "-"], input=out, capture_output=True,
-                           text=True)
+        weights = list(extra[extra.index("--weights"):][:2]) if "--weights" in extra else []
+        p = subprocess.run([sys.executable, CHECK_RESULT, command, path, "-"] + weights, input=out,
+                           capture_output=True, text=True)
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         return r
 

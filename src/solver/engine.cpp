@@ -239,6 +239,13 @@ double Engine::margin_at(const Eigen::Ref<const VecX>& y, bool with_offsets) {
   return m;
 }
 
+double Engine::coefficient_size() const {
+  double c = 0;
+  for (const auto& bw : blocks_)
+    if (bw.coef.size()) c = std::max(c, bw.coef.cwiseAbs().maxCoeff());
+  return c;
+}
+
 double Engine::objective(const Eigen::Ref<const VecX>& y) {
   double f = c_.dot(y);
   for (auto& bw : blocks_)

@@ -69,6 +69,8 @@ class Engine {
   /// valid whether or not the elimination was prepared); without offsets,
   /// that of the blocks' linear parts (a ray's).
   double margin_at(const Eigen::Ref<const VecX>& y, bool with_offsets = true);
+  /// The largest coefficient of any block's linear part (the maps' scale).
+  double coefficient_size() const;
   /// F_mu at y + alpha * dy, from the w_j and d_j of the last Newton step.
   double merit(double alpha, double mu);
   /// The primal objective c'y + sum_L w_j phi_j at the last evaluated y.

@@ -423,22 +423,28 @@ struct Solver::Impl {
     }
   }
 
-  /// An unbounded margin's witness: from the least-norm solution y0 of
-  /// A y = b out along the ray r (projected onto A r = 0). The margin is
-  /// concave, so margin(y0 + a r) >= margin(y0) + a margin_lin(r), where
-  /// margin_lin(r) > 0 is the ray's own margin; the step aims at a margin as
-  /// large as the distance y0 lies outside (at least 1 in the data's units),
-  /// and doubles while rounding keeps it from being strictly feasible.
-  /// Leaves y unchanged and returns false if no such point is found.
-  bool interior_along_ray(const VecX& r_in, VecX& y_out) {
+  /// Certifies an unbounded margin and gives its witness. The ray r
+  /// (projected onto A r = 0) must lie strictly inside the cones, by a
+  /// margin of its own above rounding: a ray that only grazes them (a grasp
+  /// whose internal forces reach a margin of 0 and no more) lets the margin
+  /// rise towards a finite limit at infinity, and would be mistaken for one.
+  /// The witness starts from the least-norm solution y0 of A y = b: the
+  /// margin is concave, so margin(y0 + a r) >= margin(y0) + a margin_lin(r);
+  /// the step aims at a margin as large as the distance y0 lies outside (at
+  /// least 1 in the data's units), and doubles while rounding keeps the point
+  /// from being strictly feasible. Leaves y unchanged and returns false if
+  /// the ray or the point fails.
+  bool certify_unbounded_margin(const VecX& r_in, VecX& y_out) {
     const MatX& Ar = main.A();
     VecX r = r_in;
     if (Ar.rows() > 0) r.noalias() -= Ar.transpose() * (Ar * r);
+    const double lin = main.margin_at(r, false);
+    const double size = main.coefficient_size() * r.cwiseAbs().maxCoeff();
+    if (!(lin > 1e-8 * size)) return false;
     VecX y0 = Ar.rows() > 0 ? VecX(Ar.transpose() * main.b()) : VecX(VecX::Zero(p));
     const double m0 = main.margin_at(y0);
-    if (m0 > 0 && std::isfinite(m0)) return y_out = y0, true;
-    const double lin = main.margin_at(r, false);
-    if (!(lin > 0) || !std::isfinite(m0)) return false;
+    if (!std::isfinite(m0)) return false;
+    if (m0 > 0) return y_out = y0, true;
     const double target = std::max(1.0, -m0);
     double a = (target - m0) / lin;
     for (int tries = 0; tries < 60 && std::isfinite(a); ++tries, a *= 2) {
@@ -483,7 +489,7 @@ struct Solver::Impl {
         if (result.ray.norm() > 0) result.ray /= result.ray.norm();
         info.margin_unbounded = true;
         info.margin = kInf;
-        if (!interior_along_ray(result.ray, result.y)) return (Status::numerical_error);
+        if (!certify_unbounded_margin(result.ray, result.y)) return (Status::numerical_error);
         return (Status::unbounded);
       }
       if (o == PD::infeasible) return (Status::numerical_error);  // t free: cannot happen
@@ -578,9 +584,7 @@ struct Solver::Impl {
           result.ray = ray.head(p);
           info.margin_unbounded = true;
           info.margin = kInf;
-          const double m = main.margin_at(result.y);
-          const bool interior = m > 0 && std::isfinite(m);
-          if (!interior && !interior_along_ray(result.ray, result.y)) return (Status::numerical_error);
+          if (!certify_unbounded_margin(result.ray, result.y)) return (Status::numerical_error);
           return (Status::unbounded);
         }
         case Outcome::max_iterations:

@@ -251,3 +251,20 @@ def test_bad_plot_arguments_exit_2(tmp_path, capsys):
     assert gplot.main(["grasp", PAPER, "-o", str(tmp_path / "x.gif")]) == 2
     assert gplot.main(["grasp", "/no/such.json", "-o", str(tmp_path / "x.png")]) == 2
     assert "error:" in capsys.readouterr().err
+
+
+def test_pinch_holds_the_weight_with_a_printed_force():
+    """The contract's "yes" carries its witness even where the margin has no
+    bound: two fingers pinch a ball and hold a unit weight; x must hold it
+    (G x = F) strictly inside both cones, checked here from x alone."""
+    p = grasplmi.make_problem(
+        [grasplmi.Contact("point_friction", position=[1, 0, 0], normal=[-1, 0, 0], mu=0.5),
+         grasplmi.Contact("point_friction", position=[-1, 0, 0], normal=[1, 0, 0], mu=0.5)],
+        wrench=[0, 0, -1, 0, 0, 0])
+    r = grasplmi.feasibility(p)
+    assert r.status == "unbounded" and r.feasible and r.margin is None
+    for t1, t2, n in r.forces:  # each x_i = [t1, t2, n]: strictly inside ||t|| <= mu n
+        assert 0.5 * n - np.hypot(t1, t2) > 0
+    G = np.array(grasplmi.inspect(p)["grasp_map"])
+    assert np.abs(G @ r.x - np.array([0, 0, -1, 0, 0, 0])).max() < 1e-12
+    assert r.ray is not None and np.abs(G @ r.ray).max() < 1e-9
