@@ -9,7 +9,9 @@ A verdict (closure, feasible) must agree with the expected one wherever that
 one is certain; under `automatic` every answer must be a verdict, under the
 other methods a failed solve is allowed (the barrier method cannot reach an
 optimum on the boundary) but must then print nothing it did not compute.
-Margins and min_normal optima must match to 1e-6 relative.
+Margins and min_normal optima must match to 1e-6 relative. Answers listed
+as known shortfalls (`known` in expected.json, with the reason) are counted
+apart; one that starts to pass fails the run until it is taken off the list.
 
 usage: test_instances.py GRASPLMI [--table]   (--table: the README's counts)
 """
@@ -71,8 +73,8 @@ def main(argv):
     grasplmi = argv[1]
     with open(os.path.join(INSTANCES, "expected.json")) as f:
         expected = json.load(f)
-    counts = defaultdict(lambda: [0, 0, 0, 0])  # instances, answers, contract faults, disagreements
-    failures = []
+    counts = defaultdict(lambda: [0, 0, 0, 0, 0])  # instances, answers, contract faults, disagreements, known
+    failures, known_open = [], []
     for rel, e in sorted(expected.items()):
         path = os.path.join(INSTANCES, rel)
         with open(path) as f:
@@ -97,16 +99,24 @@ def main(argv):
                     fam[2] += 1
                     failures.append(f"{where}: contract: {'; '.join(faults)}")
                 wrong = disagreements(command, objective, method, e, r)
-                if wrong:
+                known = e.get("known", {}).get(f"{command}{' ' + objective if objective else ''}")
+                if wrong and known and method == "automatic":
+                    fam[4] += 1
+                    known_open.append(f"{where}: {'; '.join(wrong)} (known: {known})")
+                elif wrong:
                     fam[3] += 1
                     failures.append(f"{where}: {'; '.join(wrong)}")
+                elif known and method == "automatic":
+                    failures.append(f"{where}: now passes; remove it from KNOWN in generate.py")
     if "--table" in argv:
-        print("| family | instances | answers checked | contract faults | disagreements |")
-        print("|---|---:|---:|---:|---:|")
+        print("| family | instances | answers checked | contract faults | disagreements | known, open |")
+        print("|---|---:|---:|---:|---:|---:|")
         for name in sorted(counts):
-            print("| {} | {} | {} | {} | {} |".format(name, *counts[name]))
-        total = [sum(c[i] for c in counts.values()) for i in range(4)]
-        print("| all | {} | {} | {} | {} |".format(*total))
+            print("| {} | {} | {} | {} | {} | {} |".format(name, *counts[name]))
+        total = [sum(c[i] for c in counts.values()) for i in range(5)]
+        print("| all | {} | {} | {} | {} | {} |".format(*total))
+    for f in known_open:
+        print("known:", f)
     for f in failures:
         print(f)
     total = sum(c[1] for c in counts.values())

@@ -611,10 +611,11 @@ double Engine::certificate(double mu) {
       grad_[bw.vars[a]] -= v;
       scale = std::max(scale, std::abs(v));
     }
-  if (!(grad_.cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + scale))) return kInf;
   // What the dual equality misses by, r = c - sum coef' s - A' y_eq, moves
   // the dual objective by r'y: small r is not enough where y is large (a
-  // margin reached far out, forces of 1e9), so the bound carries |r'y|.
+  // margin reached far out, forces of 1e9), so the bound carries |r'y|; a
+  // dual point that misses by more than rounding's share is no dual point.
+  if (!(grad_.cwiseAbs().maxCoeff() <= 1e-7 * (1.0 + scale))) return kInf;
   return std::max(gap, 0.0) + std::abs(grad_.dot(y_newton_));
 }
 

@@ -413,6 +413,14 @@ struct Solver::Impl {
       if (tries == 60) return along_ray() ? Outcome::unbounded : stalled(Outcome::numerical_error);
       yy.noalias() += alpha * E.dy();
       margin = E.evaluate(yy);
+      // The largest step is computed, the margins evaluated, each with
+      // rounding in proportion to the forces: where these are large the
+      // step to 0.99 of the boundary may land just outside. Shorter steps.
+      for (int shorter = 0; !(margin > 0) && shorter < 30; ++shorter) {
+        alpha *= 0.5;
+        yy.noalias() -= alpha * E.dy();
+        margin = E.evaluate(yy);
+      }
       if (!(margin > 0)) return along_ray() ? Outcome::unbounded : stalled(Outcome::numerical_error);
       const double far = 1e6 * (1.0 + y_begin.head(yy.size()).cwiseAbs().maxCoeff());
       if (yy.cwiseAbs().maxCoeff() > far && along_ray()) return Outcome::unbounded;

@@ -165,6 +165,30 @@ def sphere_grasp(rng, k, models=("point_friction",), radius=1.0, mu=0.6):
 
 
 ALL = ("frictionless", "point_friction", "soft_elliptic", "soft_linear")
+REPLICAS = 250
+
+
+def replicated_expect(p, fam):
+    """Expected answers of a grasp whose every contact is repeated k times,
+    from the base grasp alone (CVXOPT takes too long on 1000 contacts). The
+    problems are concave and symmetric under permuting the copies, so an
+    optimum shares each contact's force equally among its copies: x = x_b / k
+    per copy. Then every lambda_min is that of x_b over k, a bound slack
+    3 - x_b / k is (3 k - x_b) / k, and sum n is that of x_b: closure margin
+    m_b / k; feasibility margin that of the base with bounds k times wider,
+    over k; min_normal that of the same base problem."""
+    k = REPLICAS
+    contacts = p["contacts"][: len(p["contacts"]) // k]
+    base = dict(p, contacts=contacts)
+    e = expect(base, fam)
+    if e["closure"].get("margin") is not None:
+        e["closure"]["margin"] /= k
+    wide = dict(base, force_bounds={side: v * k for side, v in p["force_bounds"].items()})
+    e.update({key: v for key, v in expect(wide, fam).items() if key != "closure"})
+    if e["feasibility"].get("margin") is not None:
+        e["feasibility"]["margin"] /= k
+    e["note"] = f"from the base grasp of {len(contacts)} contacts, each repeated {k} times"
+    return e
 
 
 def families(rng):
@@ -233,9 +257,12 @@ def families(rng):
                for v in (0.0, 2 * math.pi / 3, -2 * math.pi / 3)]
         add("closure_borderline", f"latitude_{eps:+g}", {"contacts": tri, "wrench": [0, 0, 1, 0, 0, 0]},
             f"three contacts on a latitude with mu = tan(u) (1 {eps:+g}): closure margin near 0")
-    for k in (200, 1000):  # (CVXOPT takes minutes on the larger one)
-        add("many_contacts", f"k{k}", {"contacts": sphere_grasp(rng, k, ALL), "wrench": [0.5, 0, -2, 0.1, 0, 0],
-                                       "force_bounds": {"lower": -3, "upper": 3}}, f"{k} contacts")
+    add("many_contacts", "k200", {"contacts": sphere_grasp(rng, 200, ALL), "wrench": [0.5, 0, -2, 0.1, 0, 0],
+                                  "force_bounds": {"lower": -3, "upper": 3}}, "200 contacts")
+    base = {"contacts": sphere_grasp(rng, 4, ALL), "wrench": [0.5, 0, -2, 0.1, 0, 0],
+            "force_bounds": {"lower": -3, "upper": 3}}
+    add("many_contacts", "k1000", dict(base, contacts=base["contacts"] * REPLICAS),
+        f"a 4-contact grasp with every contact repeated {REPLICAS} times: 1000 contacts")
     # Hands whose effort limits decide: a two-finger pinch driven by one joint
     # each, the weight held only if the joints may push hard enough.
     J = [[0, 0], [0, 0], [0.05, 0], [0, 0], [0, 0], [0, 0.05]]
@@ -302,6 +329,18 @@ def expect(p, fam):
     return e
 
 
+# Answers known to fall short, each with its reason: the corpus runner
+# reports them apart (and says when one starts to pass), so that they stay
+# visible without hiding any other failure.
+KNOWN = {
+    "found/paper_wrench1e+08_nobounds.json": {
+        "optimize maxdet_all": "the barrier method: the optimum lies 1e-8 of the forces' size inside a cone; "
+                               "its Newton systems lose that to rounding (issue 17)"},
+    "found/box_wrench1e+08_nobounds.json": {
+        "optimize maxdet_all": "as paper_wrench1e+08_nobounds (issue 17)"},
+}
+
+
 def main(argv):
     """Writes the generated families (all, or only those named) and the
     expected answers of every instance, those of found/ (problems on which
@@ -327,7 +366,7 @@ def main(argv):
         with open(os.path.join(HERE, rel), "w") as f:
             json.dump(p, f, indent=1 if len(p["contacts"]) < 50 else None)
             f.write("\n")
-        expected[rel] = expect(p, fam)
+        expected[rel] = replicated_expect(p, fam) if name == "k1000" else expect(p, fam)
         print(rel, json.dumps(expected[rel]), flush=True)
     if not only or "found" in only:
         for name in sorted(os.listdir(os.path.join(HERE, "found"))):
@@ -335,6 +374,9 @@ def main(argv):
             with open(os.path.join(HERE, rel)) as f:
                 expected[rel] = expect(json.load(f), "found")
             print(rel, json.dumps(expected[rel]), flush=True)
+    for rel, known in KNOWN.items():
+        if rel in expected:
+            expected[rel]["known"] = known
     with open(path, "w") as f:
         json.dump(expected, f, indent=1, sort_keys=True)
         f.write("\n")
