@@ -176,7 +176,7 @@ void register_paper() {
   static std::vector<std::pair<int, ConicForm>> reduced;
   for (int k : {4, 16}) {
     GraspProblem p = random_grasp(k, 7);
-    p.internal_basis = analyze_grasp_map(grasp_map(p.contacts)).null_space;
+    p.internal_basis = analyze_grasp_map(grasp_map(p.contacts), true).null_space;
     reduced.emplace_back(k, conic_form(p, Analysis::optimize));
   }
   for (auto& [k, form] : reduced) {

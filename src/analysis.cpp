@@ -337,6 +337,7 @@ void clear_force(GraspResult& r) {
 
 void fill_stats(GraspResult& r, const solver::Result& sr) {
   r.status = sr.info.status;
+  r.method = sr.info.method;
   r.iterations = sr.info.iterations;
   r.solve_time_us = sr.info.solve_time_us;
 }
@@ -438,9 +439,15 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
   }
   // (infeasible: no internal force has sum n_i = 1; failed solves: nothing
   // computed. Both leave margin and x null.)
-  r.force_closure = ga.rank == 6 && internal_exists;
-  r.feasible = internal_exists;
-  if (!r.force_closure) {
+  // A verdict where the solve reached one; rank < 6 decides by itself.
+  const bool decided = solved(sr.info.status) || sr.info.status == solver::Status::infeasible || internal_exists;
+  if (decided) r.feasible = internal_exists;
+  if (ga.rank < 6) {
+    r.force_closure = false;
+  } else if (decided) {
+    r.force_closure = internal_exists;
+  }
+  if (r.force_closure == false) {
     Certificate c;
     if (ga.rank < 6) {
       c.wrench = Vec6(ga.range_complement.col(0));
@@ -489,7 +496,7 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
       r.duality_gap = certified_gap(sr.info);
       set_force(r, p, f, x, p.wrench);
       r.feasible = sr.info.margin >= -tol;
-      if (!r.feasible) r.status = solver::Status::infeasible;
+      if (r.feasible == false) r.status = solver::Status::infeasible;
       break;
     case solver::Status::infeasible:  // A y = b itself inconsistent: no x at all
       r.feasible = false;
@@ -503,7 +510,7 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
         set_force(r, p, f, x, p.wrench);
       }
   }
-  if (!r.feasible && r.status == solver::Status::infeasible)
+  if (r.feasible == false && r.status == solver::Status::infeasible)
     r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
   return r;
 }
@@ -529,15 +536,15 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
     // decides feasibility and gives the strictly feasible start instead.
     // (The primal-dual method needs no start: it solves the problem as is.)
     GraspResult feas = force_feasibility(p, o);
-    if (!feas.feasible || (feas.margin && !(*feas.margin > 0))) {
+    if (feas.feasible != true || (feas.margin && !(*feas.margin > 0))) {
       feas.analysis = Analysis::optimize;
       feas.objective_type = obj.type;
       // A feasible problem without interior is beyond the barrier method.
-      if (feas.feasible) feas.status = solver::Status::numerical_error;
+      if (feas.feasible == true) feas.status = solver::Status::numerical_error;
       feas.margin.reset();
       feas.duality_gap.reset();
       feas.certificate.reset();
-      if (!feas.feasible) clear_force(feas);
+      if (feas.feasible != true) clear_force(feas);
       return feas;
     }
     start = f.variables_for(*feas.x, 1.1, 1e-6);
@@ -557,7 +564,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
       if (margin_only) {
         r.margin = sr.info.margin;
         r.feasible = sr.info.margin >= -tol;
-        if (!r.feasible) {  // x is the closest force: the margin's
+        if (r.feasible == false) {  // x is the closest force: the margin's
           r.status = solver::Status::infeasible;
           r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
           break;
@@ -607,7 +614,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
         if (decided && !(feas.margin && *feas.margin > feasibility_tolerance(p))) {
           r.status = solver::Status::infeasible;
           r.feasible = feas.feasible;
-          if (feas.feasible) {
+          if (feas.feasible == true) {
             set_force(r, p, f, *feas.x, p.wrench);
           } else {
             r.certificate = feas.certificate;

@@ -47,12 +47,12 @@ MatX null_space_of(const MatX& A, int rank) {
 }
 }  // namespace
 
-GraspMapAnalysis analyze_grasp_map(const MatX& G) {
+GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space) {
   GraspMapAnalysis a;
   Eigen::JacobiSVD<MatX> svd(G, Eigen::ComputeFullU);
   a.singular_values = svd.singularValues();
   a.rank = numerical_rank(a.singular_values);
-  a.null_space = null_space_of(G, a.rank);
+  if (with_null_space) a.null_space = null_space_of(G, a.rank);
   a.range_complement = svd.matrixU().rightCols(G.rows() - a.rank);
   return a;
 }

@@ -30,11 +30,11 @@ std::string result_json(const GraspResult& r, int indent) {
   json out;
   out["status"] = std::string(solver::to_string(r.status));
   if (r.analysis == Analysis::closure) {
-    out["force_closure"] = r.force_closure;
+    out["force_closure"] = r.force_closure ? json(*r.force_closure) : json();
     out["rank"] = r.rank;
   }
   if (r.analysis != Analysis::optimize) out["margin"] = optional_number(r.margin);
-  if (r.analysis != Analysis::closure) out["feasible"] = r.feasible;
+  if (r.analysis != Analysis::closure) out["feasible"] = r.feasible ? json(*r.feasible) : json();
   out["x"] = r.x ? vec_json(*r.x) : json();
   if (r.ray) out["ray"] = vec_json(*r.ray);
   if (r.analysis == Analysis::optimize) {
@@ -68,13 +68,14 @@ std::string result_json(const GraspResult& r, int indent) {
     out["certificate"] = cert;
   }
   out["iterations"] = r.iterations;
+  out["method"] = std::string(solver::to_string(r.method));
   out["solve_time_us"] = number(r.solve_time_us);
   return out.dump(indent);
 }
 
 std::string inspect_json(const GraspProblem& p, int indent) {
   const MatX G = grasp_map(p.contacts);
-  const GraspMapAnalysis a = analyze_grasp_map(G);
+  const GraspMapAnalysis a = analyze_grasp_map(G, true);
   json out;
   if (!p.name.empty()) out["name"] = p.name;
   out["m"] = G.cols();

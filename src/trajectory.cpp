@@ -18,7 +18,7 @@ Mat3 rot_z(double a) {
 /// The unit vector of Null(G0) orthogonal to the given internal basis: the
 /// direction the start leaves out (empty when the basis spans it all).
 std::optional<VecX> left_out_direction(const MatX& G, const MatX& basis) {
-  const MatX N = analyze_grasp_map(G).null_space;
+  const MatX N = analyze_grasp_map(G, true).null_space;
   if (basis.cols() >= N.cols()) return std::nullopt;
   // Project the basis onto Null(G), then take the complement within it.
   const MatX B = N.transpose() * basis;  // coordinates in N
@@ -29,7 +29,7 @@ std::optional<VecX> left_out_direction(const MatX& G, const MatX& basis) {
 
 /// Null(G) less the direction nearest `out`, orthonormal.
 MatX admissible_internal_basis(const MatX& G, const VecX& out) {
-  const MatX N = analyze_grasp_map(G).null_space;
+  const MatX N = analyze_grasp_map(G, true).null_space;
   VecX e = N.transpose() * out;
   e.normalize();
   // Householder-free: the complement of e in R^r via an SVD of e'.
@@ -71,7 +71,7 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
     }
     if (start.internal_basis) {
       const MatX G = grasp_map(p.contacts);
-      p.internal_basis = out ? admissible_internal_basis(G, *out) : analyze_grasp_map(G).null_space;
+      p.internal_basis = out ? admissible_internal_basis(G, *out) : analyze_grasp_map(G, true).null_space;
     }
     return p;
   };

@@ -283,8 +283,16 @@ class Checker:
         elif r.get("contacts") is not None or r.get("equilibrium_residual") is not None:
             self.fault("contacts and equilibrium_residual should be null without x")
         yes = r.get("force_closure") if command == "closure" else r.get("feasible")
-        if not isinstance(yes, bool):
-            return self.faults + ["the verdict should be true or false"]
+        failed = status in ("max_iterations", "numerical_error")
+        if yes is None and not failed:
+            return self.faults + ["only a failed solve may leave the verdict null"]
+        if yes is not None and not isinstance(yes, bool):
+            return self.faults + ["the verdict should be true, false or null"]
+        if yes is None:
+            for key in ("margin", "objective", "duality_gap", "x"):
+                if r.get(key) is not None:
+                    self.fault(f"{key} printed without a verdict")
+            return self.faults
         if yes:
             if x is None:
                 return self.faults + ["a 'yes' should carry its witness x"]

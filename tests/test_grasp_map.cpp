@@ -78,7 +78,7 @@ TEST(GraspMap, OneContactOfEachModelByHand) {
 TEST(GraspMap, AntipodalPointContactsMissTorsionAboutTheirAxis) {
   const auto G = grasp_map({contact(ContactModel::point_friction, Vec3(1, 0, 0), Vec3(-1, 0, 0)),
                             contact(ContactModel::point_friction, Vec3(-1, 0, 0), Vec3(1, 0, 0))});
-  const GraspMapAnalysis a = analyze_grasp_map(G);
+  const GraspMapAnalysis a = analyze_grasp_map(G, true);
   EXPECT_EQ(a.rank, 5);
   ASSERT_EQ(a.range_complement.cols(), 1);
   EXPECT_NEAR(std::abs(a.range_complement(3, 0)), 1.0, 1e-12);  // moment about x
@@ -97,7 +97,7 @@ TEST(GraspMap, AntipodalPointContactsMissTorsionAboutTheirAxis) {
 TEST(GraspMap, PaperExampleRankAndPrintedNullSpace) {
   const MatX G = grasp_map(paper_ball());
   ASSERT_EQ(G.cols(), 9);
-  const GraspMapAnalysis a = analyze_grasp_map(G);
+  const GraspMapAnalysis a = analyze_grasp_map(G, true);
   EXPECT_EQ(a.rank, 6);
   ASSERT_EQ(a.null_space.cols(), 3);
   EXPECT_LT((G * a.null_space).norm(), 1e-12);
@@ -124,7 +124,7 @@ TEST(Parametrization, AdmissibleSubspaceAndInternalBasis) {
 
   // An admissible basis that misses one null direction leaves two free ones,
   // and every parametrized force lies in the admissible range.
-  const GraspMapAnalysis a = analyze_grasp_map(G);
+  const GraspMapAnalysis a = analyze_grasp_map(G, true);
   MatX J(9, 8);
   J << pseudo_inverse(G) * MatX::Identity(6, 6), a.null_space.rightCols(2);
   const ForceParametrization part = admissible_parametrization(G, F, J);

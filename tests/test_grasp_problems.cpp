@@ -65,7 +65,7 @@ TEST(PaperExample, FeasibilityVerdictsAndMargins) {
   const GraspProblem first_out = load("paper_ball.json");
   const GraspResult yes = force_feasibility(first_out);
   EXPECT_EQ(yes.status, solver::Status::optimal);
-  EXPECT_TRUE(yes.feasible);
+  EXPECT_EQ(yes.feasible, true);
   ASSERT_TRUE(yes.margin.has_value());
   EXPECT_NEAR(*yes.margin, 2.0921406, 2e-6);
   expect_admissible(first_out, yes.x.value(), 1e-3);  // the printed 4-digit basis leaves ~1e-4
@@ -74,7 +74,7 @@ TEST(PaperExample, FeasibilityVerdictsAndMargins) {
 
   const GraspProblem last_out = load("paper_ball_last_not_admissible.json");
   const GraspResult no = force_feasibility(last_out);
-  EXPECT_FALSE(no.feasible);
+  EXPECT_EQ(no.feasible, false);
   EXPECT_EQ(no.status, solver::Status::infeasible);
   ASSERT_TRUE(no.margin.has_value());
   EXPECT_NEAR(*no.margin, -2.2038664, 2e-6);
@@ -120,7 +120,7 @@ TEST(PaperExample, InfeasibilityCertificateHoldsIndependently) {
 TEST(PaperExample, ForceClosureAndItsMargin) {
   const GraspResult r = force_closure(load("paper_ball_closure.json"));
   EXPECT_EQ(r.rank, 6);
-  EXPECT_TRUE(r.force_closure);
+  EXPECT_EQ(r.force_closure, true);
   ASSERT_TRUE(r.margin.has_value());
   EXPECT_NEAR(*r.margin, 0.100420, 2e-6);
   EXPECT_LT(r.equilibrium_residual, 1e-9);
@@ -143,7 +143,7 @@ TEST(ForceClosure, NoClosureCarriesAnUnreachableWrench) {
   add(Vec3(-1, 0, 0), Vec3(1, 0, 0));
   GraspResult r = force_closure(p);
   EXPECT_EQ(r.rank, 5);
-  EXPECT_FALSE(r.force_closure);
+  EXPECT_EQ(r.force_closure, false);
   ASSERT_TRUE(r.certificate && r.certificate->wrench);
   EXPECT_NEAR(std::abs((*r.certificate->wrench)[3]), 1.0, 1e-9);
 
@@ -156,7 +156,7 @@ TEST(ForceClosure, NoClosureCarriesAnUnreachableWrench) {
   add(Vec3(0, -1, 0.1), Vec3(0, 0, 1));
   r = force_closure(p);
   EXPECT_EQ(r.rank, 6);
-  EXPECT_FALSE(r.force_closure);
+  EXPECT_EQ(r.force_closure, false);
   ASSERT_TRUE(r.certificate && r.certificate->wrench);
   const Vec6 u = *r.certificate->wrench;
   EXPECT_NEAR(u.norm(), 1.0, 1e-9);
@@ -182,7 +182,7 @@ TEST(ForceClosure, InternalBasisWithoutClosureCertificate) {
   V << 0.1866, 0.6042, 0.1183, -0.2781, -0.5772, 0.2051, 0.2368, 0.2781, -0.0128;  // the first printed vector
   p.internal_basis = V;
   const GraspResult r = force_closure(p);
-  EXPECT_FALSE(r.force_closure);  // no multiple of it is strictly inside every cone
+  EXPECT_EQ(r.force_closure, false);  // no multiple of it is strictly inside every cone
   ASSERT_TRUE(r.margin.has_value());
   EXPECT_LT(*r.margin, 0);
   ASSERT_TRUE(r.certificate && r.certificate->wrench);
@@ -275,7 +275,7 @@ TEST(GraspProblems, HandEffortLimitsAndExternalLoad) {
   // A limit the grasp cannot meet: infeasible, with a certificate.
   p.hand->tau_max[0] = 0.05 + 0.05 * 0.5;  // contact 3 normal force <= 0.5
   const GraspResult f = force_feasibility(p);
-  EXPECT_FALSE(f.feasible);
+  EXPECT_EQ(f.feasible, false);
   EXPECT_TRUE(f.certificate.has_value());
 }
 
@@ -349,12 +349,12 @@ TEST(GraspProblems, RandomGraspsVerdictsAgreeAndSolutionsCheckOut) {
     EXPECT_TRUE(verdict(f.status)) << "trial " << trial << ": " << solver::to_string(f.status);
     EXPECT_TRUE(verdict(o.status)) << "trial " << trial << ": " << solver::to_string(o.status);
     EXPECT_EQ(f.feasible, o.feasible) << "trial " << trial;
-    if (o.feasible && o.status == solver::Status::optimal) {
+    if (o.feasible == true && o.status == solver::Status::optimal) {
       ++yes;
       expect_admissible(p, o.x.value(), 1e-7);
       EXPECT_LE(o.duality_gap.value(), 1e-8 * (1 + std::abs(o.objective.value())));
     }
-    if (!f.feasible) {
+    if (f.feasible == false) {
       ++no;
       ASSERT_TRUE(f.certificate.has_value()) << "trial " << trial;
       EXPECT_GT(f.certificate->value, 0) << "trial " << trial;
@@ -452,7 +452,7 @@ TEST(GraspProblems, DenseZFormTakesTheDenseBackEnd) {
   }
   p.wrench << 0, 0, 0.3, 0, 0, 0;
   p.force_bounds = ForceBounds{VecX::Constant(36, -10), VecX::Constant(36, 10)};
-  p.internal_basis = analyze_grasp_map(grasp_map(p.contacts)).null_space;
+  p.internal_basis = analyze_grasp_map(grasp_map(p.contacts), true).null_space;
   for (auto t : {ObjectiveType::min_normal, ObjectiveType::min_max_force}) {
     SCOPED_TRACE(std::string(to_string(t)));
     const ConicForm form = conic_form(p, Analysis::optimize, Objective{t, std::vector<double>(12, 1.0)});
@@ -502,7 +502,7 @@ TEST(Contract, UnboundedMarginComesWithAStrictlyFeasibleForce) {
   const GraspProblem p = pinch((Vec6() << 0, 0, -1, 0, 0, 0).finished());
   for (const GraspResult& r : {force_feasibility(p), force_optimization(p, Objective{ObjectiveType::max_margin, {1, 1}})}) {
     EXPECT_EQ(r.status, solver::Status::unbounded);
-    EXPECT_TRUE(r.feasible);
+    EXPECT_EQ(r.feasible, true);
     EXPECT_FALSE(r.margin.has_value());
     ASSERT_TRUE(r.x.has_value());
     const VecX& x = *r.x;
@@ -525,7 +525,7 @@ TEST(Contract, InfeasibleOptimizeHasNoObjectiveAndNoGap) {
                           ObjectiveType::maxdet_all}) {
     const GraspResult r = force_optimization(p, Objective{t, {1, 1}});
     EXPECT_EQ(r.status, solver::Status::infeasible) << to_string(t);
-    EXPECT_FALSE(r.feasible) << to_string(t);
+    EXPECT_EQ(r.feasible, false) << to_string(t);
     EXPECT_FALSE(r.objective.has_value()) << to_string(t);
     EXPECT_FALSE(r.duality_gap.has_value()) << to_string(t);
   }
@@ -563,7 +563,7 @@ TEST(Contract, ClosureOfAnInconsistentGraspPrintsNoMargin) {
     p.contacts.push_back(c);
   }
   const GraspResult r = force_closure(p);
-  EXPECT_FALSE(r.force_closure);
+  EXPECT_EQ(r.force_closure, false);
   EXPECT_FALSE(r.margin.has_value());
   EXPECT_FALSE(r.x.has_value());
   EXPECT_TRUE(r.contacts.empty());

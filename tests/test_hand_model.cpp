@@ -212,7 +212,7 @@ TEST(HandModel, AllegroExampleLimitsDecideFeasibility) {
   const std::string dir = std::string(GRASPLMI_SOURCE_DIR) + "/examples/";
   const GraspProblem light = load_problem(dir + "allegro_sphere_0.2kg.json");
   const GraspResult yes = force_feasibility(light);
-  ASSERT_TRUE(yes.feasible);
+  ASSERT_EQ(yes.feasible, true);
   ASSERT_TRUE(yes.tau);
   // The found forces keep every joint within its 0.7 Nm.
   EXPECT_LE(yes.tau->cwiseAbs().maxCoeff(), 0.7 + 1e-9);
@@ -220,12 +220,12 @@ TEST(HandModel, AllegroExampleLimitsDecideFeasibility) {
 
   GraspProblem heavy = load_problem(dir + "allegro_sphere_2kg.json");
   const GraspResult no = force_feasibility(heavy);
-  EXPECT_FALSE(no.feasible);
+  EXPECT_EQ(no.feasible, false);
   EXPECT_TRUE(no.certificate);
   // The limits, not the cones, make it infeasible: without them it holds.
   heavy.hand->tau_min.setConstant(-std::numeric_limits<double>::infinity());
   heavy.hand->tau_max.setConstant(std::numeric_limits<double>::infinity());
-  EXPECT_TRUE(force_feasibility(heavy).feasible);
+  EXPECT_EQ(force_feasibility(heavy).feasible, true);
 
   // Optimization with the real limits succeeds on the light load.
   const GraspResult opt = force_optimization(light, light.objective_or_default());

@@ -93,7 +93,7 @@ TEST(LinearizedCone, AgreesWithGlpkOnRandomGrasps) {
           const auto off = wrench_offsets(p.contacts);
           for (size_t i = 0; i < p.contacts.size(); ++i)
             worst = std::min(worst, (linearized_cone(p.contacts[i], facets) * feas.x.value_or(VecX::Zero(p.wrench_size())).segment(off[i], p.contacts[i].size())).minCoeff());
-          EXPECT_FALSE(feas.feasible) << "trial " << trial << " N=" << facets << " margin " << feas.margin.value_or(NAN)
+          EXPECT_EQ(feas.feasible, false) << "trial " << trial << " N=" << facets << " margin " << feas.margin.value_or(NAN)
                                       << " eq " << feas.equilibrium_residual.value_or(NAN) << " facet " << worst << " status "
                                       << solver::to_string(feas.status) << " |x| " << (feas.x ? feas.x->norm() : -1.0);
         }
@@ -101,7 +101,7 @@ TEST(LinearizedCone, AgreesWithGlpkOnRandomGrasps) {
         continue;
       }
       ++optimal;
-      EXPECT_TRUE(feas.feasible) << "trial " << trial << " N=" << facets;
+      EXPECT_EQ(feas.feasible, true) << "trial " << trial << " N=" << facets;
       ASSERT_EQ(opt.status, solver::Status::optimal) << "trial " << trial << " N=" << facets;
       EXPECT_NEAR(opt.objective.value(), reference, 1e-6 * (1 + std::abs(reference))) << "trial " << trial << " N=" << facets;
       // The LP's answer is inside the exact cones (the pyramid is inscribed).

@@ -119,7 +119,7 @@ TEST(NoAllocation, GraspFormsEveryObjective) {
   EXPECT_EQ(r.info.status, solver::Status::optimal);
   EXPECT_EQ(r.info.linear_solver, solver::LinearSolver::grouped);
   // Its z-form (x = G# F + V z): dense in z, the dense back end's wide kernels.
-  many.internal_basis = analyze_grasp_map(grasp_map(many.contacts)).null_space;
+  many.internal_basis = analyze_grasp_map(grasp_map(many.contacts), true).null_space;
   const ConicForm z_form =
       conic_form(many, Analysis::optimize, Objective{ObjectiveType::min_normal, std::vector<double>(12, 1.0)});
   EXPECT_EQ(allocations_during_solve(z_form.problem), 0);

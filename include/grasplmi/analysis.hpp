@@ -49,9 +49,13 @@ enum class Analysis { closure, feasibility, optimize };
 struct GraspResult {
   Analysis analysis = Analysis::optimize;
   solver::Status status = solver::Status::not_solved;
-  /// A true verdict always comes with `x`, checked against every constraint.
-  bool feasible = false;
-  bool force_closure = false;
+  /// The verdicts: empty where no verdict was reached (a solve that failed
+  /// without a checked witness). A true one always comes with `x`, checked
+  /// against every constraint; a false one with what proves it. (Compare
+  /// with `== true` / `== false`: an optional's own bool says only whether
+  /// it holds a value.)
+  std::optional<bool> feasible;
+  std::optional<bool> force_closure;
   int rank = 0;
   std::optional<double> margin;    ///< null where unbounded or not computed
   std::optional<VecX> x;           ///< the force found (null where none was)
@@ -65,6 +69,8 @@ struct GraspResult {
   std::optional<Certificate> certificate;
   int iterations = 0;
   double solve_time_us = 0;
+  /// the interior-point method that gave the answer (primal_dual or barrier)
+  solver::Method method = solver::Method::automatic;
   std::optional<ObjectiveType> objective_type;
 };
 

@@ -32,12 +32,13 @@ struct GraspMapAnalysis {
   VecX singular_values;  ///< descending, length min(6, m)
   /// Orthonormal basis of Null(G), m x (m - rank): the trailing columns of the
   /// complete Householder QR factor of G' (as LAPACK's geqrf gives it, which
-  /// is the form the paper printed).
+  /// is the form the paper printed). Empty unless asked for: it is m x m
+  /// work and memory, where the rest is linear in m.
   MatX null_space;
   /// Orthonormal basis of the orthogonal complement of Range(G), 6 x (6 - rank).
   MatX range_complement;
 };
-GraspMapAnalysis analyze_grasp_map(const MatX& G);
+GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space = false);
 
 /// The hand: `tau_h = J_h' x + tau_ext` must lie in `[tau_min, tau_max]`.
 /// Unlimited sides are +-infinity.
