@@ -21,16 +21,10 @@
 namespace {
 
 constexpr int kBadInput = 2;
+constexpr int kInternalError = 3;
 
 std::string read_input(const std::string& path) {
-  if (path == "-") {
-    std::ostringstream s;
-    s << std::cin.rdbuf();
-    return s.str();
-  }
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw grasplmi::ProblemError("", "cannot read problem file '" + path + "'");
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  return path == "-" ? grasplmi::read_problem_stream(std::cin) : grasplmi::read_problem_file(path);
 }
 
 grasplmi::GraspProblem load(const std::string& path) {
@@ -151,13 +145,17 @@ int run_batch_command(const std::string& path, grasplmi::Analysis analysis, int 
   std::optional<size_t> size;
   std::string base_dir;
   if (path != "-") {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      std::cerr << "error: cannot read problem file '" << path << "': not a regular file\n";
+      return kBadInput;
+    }
     file_in.open(path, std::ios::binary);
     if (!file_in) {
       std::cerr << "error: cannot read problem file '" << path << "'\n";
       return kBadInput;
     }
     in = &file_in;
-    std::error_code ec;
     const auto bytes = std::filesystem::file_size(path, ec);
     if (!ec) size = static_cast<size_t>(bytes);
     base_dir = std::filesystem::path(path).parent_path().string();
@@ -302,7 +300,14 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
 
-  if (batch->parsed()) return run_batch_command(file, *grasplmi::analysis_from_string(batch_analysis), threads, linearize);
+  if (batch->parsed()) {
+    try {
+      return run_batch_command(file, *grasplmi::analysis_from_string(batch_analysis), threads, linearize);
+    } catch (const std::exception& e) {
+      std::cerr << "internal error: " << e.what() << "\n";
+      return kInternalError;
+    }
+  }
 
   try {
     grasplmi::GraspProblem problem = load(file);
@@ -333,6 +338,11 @@ int main(int argc, char** argv) {
   } catch (const grasplmi::ProblemError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kBadInput;
+  } catch (const std::exception& e) {
+    // The last resort: a fault of grasplmi itself, never of the input (the
+    // corpus and the fuzzers check that nothing reaches it).
+    std::cerr << "internal error: " << e.what() << "\n";
+    return kInternalError;
   }
   return 0;
 }

@@ -44,6 +44,21 @@ GraspResult analyze(const GraspProblem& problem, Analysis analysis) {
 }
 
 namespace {
+/// std::getline, but a line past limits::kFileBytes keeps only its first
+/// limit + 1 bytes (the rest is skipped up to its end), so that endless
+/// input without a newline cannot exhaust memory.
+bool read_line(std::istream& in, std::string& line) {
+  line.clear();
+  std::streambuf* buf = in.rdbuf();
+  bool any = false;
+  for (int c = buf->sbumpc(); c != std::char_traits<char>::eof(); c = buf->sbumpc()) {
+    any = true;
+    if (c == '\n') return true;
+    if (line.size() <= limits::kFileBytes) line.push_back(static_cast<char>(c));
+  }
+  return any;
+}
+
 
 /// Runs `work(i)` for i in [0, n) on `threads` workers.
 template <class Work>
@@ -97,7 +112,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
   std::thread reader([&] {
     std::string line;
     while (true) {
-      const bool got = static_cast<bool>(std::getline(in, line));
+      const bool got = read_line(in, line);
       std::unique_lock<std::mutex> lock(mu);
       if (!got) {
         eof = true;
@@ -114,6 +129,10 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
   });
 
   const auto solve_line = [&](const std::string& text, size_t number, std::string& result) {
+    if (text.size() > limits::kFileBytes) {
+      result = error_line(number, "line is over 256 MiB, the accepted size of a problem");
+      return true;
+    }
     if (text.find_first_not_of(" \t\r") == std::string::npos) {
       result = error_line(number, "empty line; expected one problem (a JSON object)");
       return true;

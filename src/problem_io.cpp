@@ -100,6 +100,17 @@ class Reader {
     if (!j.is_number()) throw ProblemError(path, "must be a number, got " + describe(j));
     const double v = j.get<double>();
     if (!std::isfinite(v)) throw ProblemError(path, "must be a finite number, got " + number_text(v));
+    if (std::abs(v) > limits::kMagnitude)
+      throw ProblemError(path, "must be at most 1e12 in magnitude (the accepted range), got " + number_text(v));
+    return v;
+  }
+
+  /// A friction coefficient: within [1e-9, 1e9] (beyond, the cone's
+  /// arithmetic under- or overflows).
+  double friction(const json& j, const std::string& path, const std::string& why) {
+    const double v = positive(j, path, why);
+    if (v < limits::kFrictionMin || v > limits::kFrictionMax)
+      throw ProblemError(path, "must be within [1e-9, 1e9] (the accepted range), got " + number_text(v));
     return v;
   }
 
@@ -157,6 +168,7 @@ class Reader {
       out.row(r) = vector(row, rp, cols).transpose();
     }
     if (cols < 0) out.resize(0, 0);
+    if (out.cols() == 0) throw ProblemError(path, "must have at least one column");
     return out;
   }
 
@@ -180,14 +192,14 @@ Contact read_contact(Reader& rd, const json& j, const std::string& path) {
 
   if (c.model != ContactModel::frictionless) {
     if (!j.contains("mu")) throw ProblemError(path + ".mu", "is required for " + name);
-    c.mu = rd.positive(j["mu"], path + ".mu", " for " + name);
+    c.mu = rd.friction(j["mu"], path + ".mu", " for " + name);
   } else if (j.contains("mu")) {
     rd.number(j["mu"], path + ".mu");
     rd.warn(path + ".mu: ignored for frictionless");
   }
   if (has_torsion(c.model)) {
     if (!j.contains("mu_torsion")) throw ProblemError(path + ".mu_torsion", "is required for " + name);
-    c.mu_torsion = rd.positive(j["mu_torsion"], path + ".mu_torsion", " for " + name);
+    c.mu_torsion = rd.friction(j["mu_torsion"], path + ".mu_torsion", " for " + name);
   } else if (j.contains("mu_torsion")) {
     rd.number(j["mu_torsion"], path + ".mu_torsion");
     rd.warn(path + ".mu_torsion: ignored for " + name);
@@ -317,17 +329,39 @@ Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& cont
 }  // namespace
 
 int read_facets(const nlohmann::json& j, const std::string& field) {
-  if (!j.is_number_integer() || j.get<long long>() < 3 || j.get<long long>() > 100000)
-    throw ProblemError(field, "must be a whole number of facets, 3 or more, got " + j.dump());
+  if (!j.is_number_integer() || j.get<long long>() < 3 || j.get<long long>() > limits::kFacets)
+    throw ProblemError(field, "must be a whole number of facets from 3 to 1024, got " + j.dump());
   return static_cast<int>(j.get<long long>());
 }
 
-GraspProblem load_problem(const std::string& path, std::vector<std::string>* warnings) {
+std::string read_problem_file(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw ProblemError("", "cannot read problem file '" + path + "': no such file");
+  if (!std::filesystem::is_regular_file(status))
+    throw ProblemError("", "cannot read problem file '" + path + "': not a regular file");
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec || bytes > limits::kFileBytes)
+    throw ProblemError("", "problem file '" + path + "' is over 256 MiB, the accepted size");
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw ProblemError("", "cannot read problem file " + path);
-  std::ostringstream text;
-  text << f.rdbuf();
-  return parse_problem(text.str(), warnings, std::filesystem::path(path).parent_path().string());
+  if (!f) throw ProblemError("", "cannot read problem file '" + path + "'");
+  std::string text(static_cast<size_t>(bytes), '\0');
+  if (!f.read(text.data(), static_cast<std::streamsize>(bytes))) throw ProblemError("", "cannot read problem file '" + path + "'");
+  return text;
+}
+
+std::string read_problem_stream(std::istream& in) {
+  std::string text;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<size_t>(in.gcount()));
+    if (text.size() > limits::kFileBytes) throw ProblemError("", "input is over 256 MiB, the accepted size");
+  }
+  return text;
+}
+
+GraspProblem load_problem(const std::string& path, std::vector<std::string>* warnings) {
+  return parse_problem(read_problem_file(path), warnings, std::filesystem::path(path).parent_path().string());
 }
 
 GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warnings, const std::string& base_dir) {
@@ -350,6 +384,8 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
   if (!doc.contains("contacts")) throw ProblemError("contacts", "is required");
   const json& jc = doc["contacts"];
   if (!jc.is_array() || jc.empty()) throw ProblemError("contacts", "must be a non-empty array, got " + describe(jc));
+  if (jc.size() > static_cast<size_t>(limits::kContacts))
+    throw ProblemError("contacts", "at most 100000 contacts are accepted, got " + std::to_string(jc.size()));
   for (size_t i = 0; i < jc.size(); ++i) p.contacts.push_back(read_contact(rd, jc[i], "contacts[" + std::to_string(i) + "]"));
   const Eigen::Index m = p.wrench_size();
   const Eigen::Index k = static_cast<Eigen::Index>(p.contacts.size());
@@ -416,7 +452,7 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
 
   if (doc.contains("solver")) {
     const json& js = rd.object(doc["solver"], "solver");
-    rd.known_fields(js, "solver", {"abstol", "reltol", "max_iterations", "method"});
+    rd.known_fields(js, "solver", {"abstol", "reltol", "reduced_tol", "max_iterations", "method"});
     if (js.contains("method")) {
       const json& m = js["method"];
       const auto method = m.is_string() ? method_from_string(m.get<std::string>()) : std::nullopt;
@@ -426,11 +462,15 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
     }
     if (js.contains("abstol")) p.solver.abstol = rd.positive(js["abstol"], "solver.abstol");
     if (js.contains("reltol")) p.solver.reltol = rd.positive(js["reltol"], "solver.reltol");
+    if (js.contains("reduced_tol")) {
+      p.solver.reduced_tol = rd.positive(js["reduced_tol"], "solver.reduced_tol");
+      if (!(p.solver.reduced_tol < 1)) throw ProblemError("solver.reduced_tol", "must be below 1");
+    }
     if (js.contains("max_iterations")) {
       const json& it = js["max_iterations"];
-      if (!it.is_number_integer() || it.get<long long>() < 1)
-        throw ProblemError("solver.max_iterations", "must be a positive integer, got " + it.dump());
-      p.solver.max_iterations = static_cast<int>(std::min<long long>(it.get<long long>(), 1000000));
+      if (!it.is_number_integer() || it.get<long long>() < 1 || it.get<long long>() > limits::kIterations)
+        throw ProblemError("solver.max_iterations", "must be a whole number from 1 to 10000, got " + it.dump());
+      p.solver.max_iterations = static_cast<int>(it.get<long long>());
     }
   }
   return p;

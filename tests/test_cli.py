@@ -343,6 +343,65 @@ class Analyses(unittest.TestCase):
         self.assertGreater(r["friction_turn_deg"][3], 250)
 
 
+PINCH = {"contacts": [{"model": "point_friction", "position": [1, 0, 0], "normal": [-1, 0, 0], "mu": 0.5},
+                      {"model": "soft_linear", "position": [-1, 0, 0], "normal": [1, 0, 0], "mu": 0.5,
+                       "mu_torsion": 0.2}],
+         "wrench": [0, 0, -1, 0, 0, 0]}
+
+
+class HostileInput(unittest.TestCase):
+    """Every input exits 0 with a result or 2 with one line naming the field
+    and nothing on stdout: never a signal, an abort or a hang."""
+
+    def refused(self, problem, field, commands=("closure", "feasibility", "optimize")):
+        text = json.dumps(problem)
+        for command in commands:
+            p = subprocess.run([EXE, command, "-"], input=text, capture_output=True, text=True, timeout=30)
+            self.assertEqual((p.returncode, p.stdout), (2, ""), f"{command}: {p.stderr}")
+            self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
+            self.assertIn(field, p.stderr)
+
+    def test_bases_without_columns(self):
+        for key in ("admissible_basis", "internal_basis"):
+            self.refused(dict(PINCH, **{key: [[] for _ in range(7)]}), key)
+
+    def test_numbers_beyond_the_accepted_range(self):
+        far = json.loads(json.dumps(PINCH))
+        far["contacts"][0]["position"] = [1e300, 0, 0]
+        self.refused(far, "contacts[0].position[0]")
+        self.refused(dict(PINCH, wrench=[0, 0, -1e300, 0, 0, 0]), "wrench[2]")
+        self.refused(dict(PINCH, force_bounds={"lower": -1e308, "upper": 1}), "force_bounds.lower")
+        for key, value in (("mu", 1e10), ("mu_torsion", 5e-324), ("mu", 1e-10)):
+            bad = json.loads(json.dumps(PINCH))
+            bad["contacts"][1][key] = value
+            self.refused(bad, f"contacts[1].{key}")
+
+    def test_limits_on_work(self):
+        self.refused(dict(PINCH, linearize=100000), "linearize")
+        self.refused(dict(PINCH, solver={"max_iterations": 10 ** 9}), "solver.max_iterations")
+
+    def test_files_that_are_not_regular(self):
+        for path in (SRC, "/dev/zero"):
+            for command in ("closure", "batch"):
+                p = subprocess.run([EXE, command, path], capture_output=True, text=True, timeout=30)
+                self.assertEqual((p.returncode, p.stdout), (2, ""), p.stderr)
+                self.assertIn("not a regular file", p.stderr)
+
+    def test_a_bad_batch_line_leaves_the_others(self):
+        good = json.dumps(PINCH)
+        lines = [good, json.dumps(dict(PINCH, internal_basis=[[] for _ in range(7)])), "{", good, "\0" * 1000, good]
+        p = subprocess.run([EXE, "batch", "-", "--analysis", "feasibility"], input="\n".join(lines) + "\n",
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        out = [json.loads(line) for line in p.stdout.splitlines()]
+        self.assertEqual(len(out), len(lines))
+        for i in (0, 3, 5):
+            self.assertEqual(out[i]["status"], "unbounded")
+        for i in (1, 2, 4):
+            self.assertEqual(out[i]["line"], i + 1)
+        self.assertIn("internal_basis", out[1]["error"])
+
+
 if __name__ == "__main__":
     EXE = os.path.abspath(sys.argv.pop(1))
     unittest.main(verbosity=2)

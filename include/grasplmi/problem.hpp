@@ -4,6 +4,7 @@
 /// and writing it as JSON. Every bad input the spec lists is refused here,
 /// before anything is computed, with a `ProblemError` naming the field.
 
+#include <istream>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -36,6 +37,7 @@ struct Objective {
 struct SolverOptions {
   double abstol = 1e-9;
   double reltol = 1e-9;
+  double reduced_tol = 1e-6;  ///< `optimal_inaccurate` within this (solver::Settings)
   int max_iterations = 500;  // iterations in all; 8-25 on most grasps (the barrier method: 10-60)
   /// `"automatic"` (primal-dual for linear objectives, barrier for maxdet
   /// and warm starts), `"primal_dual"` or `"barrier"`.
@@ -82,6 +84,19 @@ class ProblemError : public std::invalid_argument {
   std::string field_;
 };
 
+/// The accepted ranges of a problem (README, "Accepted input"): beyond
+/// them a problem is refused with the field named, before anything is
+/// solved, so that no input can exhaust memory or time or overflow.
+namespace limits {
+inline constexpr double kMagnitude = 1e12;       ///< |every number| (positions, wrench, bounds, J_h, ...)
+inline constexpr double kFrictionMin = 1e-9;     ///< mu, mu_torsion
+inline constexpr double kFrictionMax = 1e9;
+inline constexpr int kContacts = 100000;
+inline constexpr int kFacets = 1024;             ///< linearize
+inline constexpr int kIterations = 10000;        ///< solver.max_iterations
+inline constexpr std::size_t kFileBytes = 256u << 20;  ///< a problem file, or one batch line
+}  // namespace limits
+
 /// Reads a problem from JSON text. Throws ProblemError on any bad input;
 /// fields the spec does not know are appended to `warnings` (if given).
 /// A relative `hand.urdf` path is taken relative to `base_dir` (the problem
@@ -89,6 +104,12 @@ class ProblemError : public std::invalid_argument {
 /// here into `J_h`, limits and `tau_ext` (gravity torques included).
 GraspProblem parse_problem(std::string_view json_text, std::vector<std::string>* warnings = nullptr,
                            const std::string& base_dir = "");
+
+/// The text of a problem file: a regular file of at most limits::kFileBytes
+/// (directories, devices and larger files are refused with ProblemError).
+std::string read_problem_file(const std::string& path);
+/// The whole of a stream, refused past limits::kFileBytes.
+std::string read_problem_stream(std::istream& in);
 
 /// Reads a problem file; relative URDF paths are taken from its folder.
 GraspProblem load_problem(const std::string& path, std::vector<std::string>* warnings = nullptr);
