@@ -16,8 +16,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Fraction of the way to the boundary a step goes.
 constexpr double kStepFraction = 0.99;
 // Problems of at most this many variables use the dense back end (its
-// kernels compiled for each width); so do dense problems of at most
-// kDenseMax that the grouped elimination does not take.
+// kernels compiled for each width); so do problems of at most kDenseMax
+// that the grouped elimination does not take.
 constexpr int kDenseVariables = 6;
 constexpr int kDenseMax = 256;
 // Problems with equality rows that leave at most this many free directions
@@ -625,9 +625,12 @@ void PrimalDual::setup(const Engine& E, LinearSolver linear_solver) {
     grouped_ = linear_solver != LS::block_elimination &&
                grouped_kkt_.setup(p_, me_, span_vars_, offsets, rows, kGroupVariables);
     kblock_.setZero(widest * widest);
-    // Not grouped, but dense (blocks that touch most variables, as the
-    // paper's z-form of a large grasp): the dense back end.
-    if (!grouped_ && linear_solver == LS::automatic && p_ <= kDenseMax && static_cast<double>(len) >= 0.25 * n_ * p_) {
+    // Not grouped (blocks that touch most variables, as the paper's z-form
+    // of a large grasp, or a hand's effort rows that tie every contact
+    // together): the dense back end, whose one Cholesky factor of at most
+    // 256 variables is both cheaper and more accurate than the block
+    // elimination's nested Schur complements.
+    if (!grouped_ && linear_solver == LS::automatic && p_ <= kDenseMax) {
       dense_ = true;
       spans_.clear();
       span_runs_.clear();

@@ -79,9 +79,9 @@ enum class LinearSolver {
   /// dense for at most 6 variables, or where the equality rows leave at
   /// most 16 free directions (a small grasp's closure or feasibility), else
   /// grouped where the variables fall into groups of at most 16 (a grasp's
-  /// contacts), else dense for dense problems of at most 256 variables
-  /// (blocks that touch most of them, as a large grasp's z-form), else
-  /// block elimination
+  /// contacts), else dense for problems of at most 256 variables (blocks
+  /// that touch most of them, as a large grasp's z-form, or a hand's effort
+  /// rows tying all contacts together), else block elimination
   automatic,
   /// one dense Cholesky factor (at most 256 variables). With equality rows
   /// that leave at most 16 free directions the method runs in those (x =
