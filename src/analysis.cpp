@@ -38,9 +38,22 @@ struct Formulation {
   std::vector<int> offsets;
   LinearSlacks slacks;
 
+  /// The solver's units (plain form only): x = unit .* y, torsions counted
+  /// in units of their mu_torsion so that they are of a force's order.
+  VecX unit;
+  /// Equilibrium's moment rows are divided by this length (see formulate).
+  double moment_length = 1;
+
   VecX force(const Eigen::Ref<const VecX>& y) const {
-    if (identity) return y.head(m);
+    if (identity) return y.head(m).cwiseProduct(unit);
     return x0 + V * y.head(r);
+  }
+  /// Multipliers of the solver's equality rows as those of G x = F (and the
+  /// closure's sum n = 1): the moment rows' back in moment units.
+  VecX equilibrium_multipliers(const VecX& y_eq) const {
+    VecX y = y_eq;
+    if (y.size() >= 6) y.segment(3, 3) /= moment_length;
+    return y;
   }
   /// The solver's variables for contact forces x (least squares with a
   /// basis); the min_max_force bound, if any, at `grow` times the largest
@@ -48,7 +61,7 @@ struct Formulation {
   VecX variables_for(const VecX& x, double grow, double pad) const {
     VecX y = VecX::Zero(problem.num_variables);
     if (identity) {
-      y.head(m) = x;
+      y.head(m) = x.cwiseQuotient(unit);
     } else {
       y.head(r) = V.colPivHouseholderQr().solve(x - x0);
     }
@@ -136,6 +149,20 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
     }
   }
 
+  // Equilibrium's moment rows in units of the grasp's size L (the farthest
+  // contact from the origin): G x = F with its last three rows over L. The
+  // same forces solve it, but force and moment rows are now alike in size,
+  // so the solver's relative tolerances weigh both the same whatever the
+  // units (contacts 1e-6 or 1e6 from the origin).
+  if (A.rows() >= 6) {
+    double L = 0;
+    for (const Contact& c : p.contacts) L = std::max(L, c.position.norm());
+    if (L > 0) {
+      A.middleRows(3, 3) /= L;
+      b.segment(3, 3) /= L;
+      f.moment_length = L;
+    }
+  }
   const bool min_max = objective && objective->type == ObjectiveType::min_max_force;
   const int nvar = f.r + (min_max ? 1 : 0);
   if (min_max) f.extra = f.r;
@@ -219,6 +246,19 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
       for (int i = 0; i < k; ++i) wn[f.offsets[i] + normal_index(p.contacts[i].model)] = objective->weights[i];
       f.problem.c.head(f.r) = f.identity ? wn : VecX(f.V.transpose() * wn);
     }
+  }
+  // Torsions in units of mu_torsion (a length): y = tau / mu_torsion, whose
+  // cone entries are then those of a force and whose moment rows are
+  // mu_torsion / L, however the lengths are measured.
+  f.unit = VecX::Ones(f.m);
+  if (f.identity) {
+    for (int i = 0; i < k; ++i)
+      if (has_torsion(p.contacts[i].model)) f.unit[f.offsets[i] + 3] = p.contacts[i].mu_torsion;
+    for (solver::Block& blk : f.problem.blocks)
+      for (size_t a = 0; a < blk.vars.size(); ++a)
+        if (blk.vars[a] < f.m) blk.coef.col(static_cast<Eigen::Index>(a)) *= f.unit[blk.vars[a]];
+    f.problem.A.leftCols(f.m) = f.problem.A.leftCols(f.m) * f.unit.asDiagonal();
+    f.problem.c.head(f.m) = f.problem.c.head(f.m).cwiseProduct(f.unit);
   }
   return f;
 }
@@ -305,16 +345,18 @@ ForceCheck check_force(const GraspProblem& p, const Formulation& f, const VecX& 
   return c;
 }
 
-/// Rounding a check of x must allow: in proportion to the data and to x.
-double check_tolerance(const GraspProblem& p, const Formulation& f, const VecX& x) {
-  return 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff() + f.G.cwiseAbs().maxCoeff() * x.cwiseAbs().maxCoeff());
+/// Rounding a check of x must allow: in proportion to the data and to x
+/// (`relative`: 1e-9, or the reduced tolerance of an optimal_inaccurate).
+double check_tolerance(const GraspProblem& p, const Formulation& f, const VecX& x, double relative) {
+  return relative * (1 + p.wrench.cwiseAbs().maxCoeff() + f.G.cwiseAbs().maxCoeff() * x.cwiseAbs().maxCoeff());
 }
 
 /// Whether x is a feasible force of the problem (G x = F, every cone, bound
 /// and limit), within rounding; `strict`: strictly inside.
-bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict) {
+bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict,
+                double relative = 1e-9) {
   const ForceCheck c = check_force(p, f, x, wrench);
-  const double tol = check_tolerance(p, f, x);
+  const double tol = check_tolerance(p, f, x, relative);
   // With the paper's internal basis G x = F holds only as well as the basis
   // was printed; the residual is reported, not imposed.
   const bool balanced = p.internal_basis || c.residual <= tol;
@@ -343,6 +385,26 @@ void fill_stats(GraspResult& r, const solver::Result& sr) {
 }
 
 bool solved(solver::Status s) { return s == solver::Status::optimal || s == solver::Status::optimal_inaccurate; }
+
+/// How closely a solved answer's x must check out: to rounding, or to the
+/// reduced tolerance the status admits.
+double witness_tolerance(const GraspProblem& p, solver::Status s) {
+  return s == solver::Status::optimal_inaccurate ? p.solver.reduced_tol : 1e-9;
+}
+
+/// A "yes" whose x does not check out is no answer: the solver's verdict is
+/// withdrawn (numerical_error) and nothing computed from x is printed.
+void withdraw(GraspResult& r) {
+  r.status = solver::Status::numerical_error;
+  r.feasible.reset();
+  r.force_closure.reset();
+  r.margin.reset();
+  r.objective.reset();
+  r.duality_gap.reset();
+  r.ray.reset();
+  r.certificate.reset();
+  clear_force(r);
+}
 
 /// The solver's gap as a bound that survives rounding: the primal and dual
 /// objectives each carry a few ulps of their size.
@@ -379,10 +441,10 @@ VecX force_direction(const Formulation& f, const VecX& ray) {
 Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts) {
   Certificate c;
   const solver::Certificate& d = sr.certificate;
-  c.y = d.y_eq;
+  c.y = f.equilibrium_multipliers(d.y_eq);
   c.cone_duals.assign(contacts, VecX());
   c.limit_duals = VecX::Zero(f.slacks.size());
-  double value = f.problem.b.dot(d.y_eq);
+  double value = f.problem.b.dot(d.y_eq);  // (the scaled rows' own: the same number)
   for (size_t j = 0; j < f.tags.size(); ++j) {
     const BlockTag& t = f.tags[j];
     value -= f.problem.blocks[j].offset.dot(d.s[j]);
@@ -428,10 +490,19 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
   const VecX zero = VecX::Zero(6);  // internal forces: F = 0
   const VecX x = f.force(sr.y);
   bool internal_exists = false;
-  if (solved(sr.info.status)) {
+  // (A margin below zero is attained outside the cones: what x must show is
+  // equilibrium and that margin.)
+  const auto attains_margin = [&] {
+    const ForceCheck c = check_force(p, f, x, zero);
+    const double tol = check_tolerance(p, f, x, witness_tolerance(p, sr.info.status));
+    return (p.internal_basis || c.residual <= tol) && std::abs(c.margin() - sr.info.margin) <= tol;
+  };
+  if (solved(sr.info.status) && attains_margin()) {
     r.margin = sr.info.margin;
     set_force(r, p, f, x, zero);
     internal_exists = sr.info.margin > 1e-9;
+  } else if (solved(sr.info.status)) {
+    r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
   } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true)) {
     set_force(r, p, f, x, zero);  // margin null; the witness is strictly internal
     r.ray = force_direction(f, sr.ray);
@@ -440,7 +511,7 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
   // (infeasible: no internal force has sum n_i = 1; failed solves: nothing
   // computed. Both leave margin and x null.)
   // A verdict where the solve reached one; rank < 6 decides by itself.
-  const bool decided = solved(sr.info.status) || sr.info.status == solver::Status::infeasible || internal_exists;
+  const bool decided = solved(r.status) || sr.info.status == solver::Status::infeasible || internal_exists;
   if (decided) r.feasible = internal_exists;
   if (ga.rank < 6) {
     r.force_closure = false;
@@ -451,12 +522,13 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
     Certificate c;
     if (ga.rank < 6) {
       c.wrench = Vec6(ga.range_complement.col(0));
-    } else if (!p.internal_basis && (solved(sr.info.status) || sr.info.status == solver::Status::infeasible)) {
+    } else if (!p.internal_basis && (solved(r.status) || sr.info.status == solver::Status::infeasible)) {
       // From the dual: for every admissible cone force x, u' G x <= 0, so the
       // wrench u is out of reach. Inconsistent equality rows (no internal
       // force with sum n = 1 at all) leave their multipliers in the
       // certificate.
-      const VecX& y_eq = sr.info.status == solver::Status::infeasible ? sr.certificate.y_eq : sr.y_eq;
+      const VecX y_eq =
+          f.equilibrium_multipliers(sr.info.status == solver::Status::infeasible ? sr.certificate.y_eq : sr.y_eq);
       Vec6 u = y_eq.head(6);
       if (u.norm() > 0) c.wrench = Vec6(u.normalized());
     } else if (p.internal_basis) {
@@ -472,7 +544,7 @@ GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
   return r;
 }
 
-GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
+static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOptions& o) {
   Formulation f = formulate(p, Mode::constraints, std::nullopt);
   GraspResult r;
   r.analysis = Analysis::feasibility;
@@ -497,6 +569,7 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
       set_force(r, p, f, x, p.wrench);
       r.feasible = sr.info.margin >= -tol;
       if (r.feasible == false) r.status = solver::Status::infeasible;
+      if (r.feasible == true && !is_witness(p, f, x, p.wrench, false, witness_tolerance(p, sr.info.status))) withdraw(r);
       break;
     case solver::Status::infeasible:  // A y = b itself inconsistent: no x at all
       r.feasible = false;
@@ -515,8 +588,8 @@ GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
   return r;
 }
 
-GraspResult force_optimization(const GraspProblem& p, const std::optional<Objective>& objective_in,
-                               const AnalysisOptions& o) {
+static GraspResult optimization_as_given(const GraspProblem& p, const std::optional<Objective>& objective_in,
+                                  const AnalysisOptions& o) {
   const Objective obj = objective_in ? *objective_in : p.objective_or_default();
   if (obj.weights.size() != p.contacts.size())
     throw ProblemError("objective.weights", "expected " + std::to_string(p.contacts.size()) + " weights, got " +
@@ -535,7 +608,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
     // problem would chase s upward; the feasibility problem (Remark 4)
     // decides feasibility and gives the strictly feasible start instead.
     // (The primal-dual method needs no start: it solves the problem as is.)
-    GraspResult feas = force_feasibility(p, o);
+    GraspResult feas = feasibility_as_given(p, o);
     if (feas.feasible != true || (feas.margin && !(*feas.margin > 0))) {
       feas.analysis = Analysis::optimize;
       feas.objective_type = obj.type;
@@ -573,6 +646,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
       r.feasible = true;
       r.objective = objective_value(p, obj, x, f.slacks);
       r.duality_gap = certified_gap(sr.info);
+      if (!is_witness(p, f, x, p.wrench, maxdet, witness_tolerance(p, sr.info.status))) withdraw(r);
       break;
     case solver::Status::unbounded:
       // The objective has no lower bound; x (when it checks out) is a
@@ -607,7 +681,7 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
         // by the primal-dual method, settles it: no interior makes a maxdet
         // objective "infeasible", `feasible` still saying whether a
         // non-strict point exists.
-        const GraspResult feas = force_feasibility(p, o);
+        const GraspResult feas = feasibility_as_given(p, o);
         r.iterations += feas.iterations;
         r.solve_time_us += feas.solve_time_us;
         const bool decided = solved(feas.status) || feas.status == solver::Status::infeasible;
@@ -633,6 +707,99 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
   return r;
 }
 
+/// The force scale a problem is solved in: its wrench's size (else its
+/// bounds'), where that is far from one. The solver's absolute tolerances
+/// and its Newton systems then see data of order one however the forces
+/// are measured (newtons or kilonewtons, a 1e-8 or a 1e8 load); answers come
+/// back in the problem's units.
+static double force_scale(const GraspProblem& p) {
+  // (moments count as the forces that make them at the grasp's size)
+  double L = 0;
+  for (const Contact& c : p.contacts) L = std::max(L, c.position.norm());
+  double s = p.wrench.head(3).cwiseAbs().maxCoeff();
+  if (L > 0) s = std::max(s, p.wrench.tail(3).cwiseAbs().maxCoeff() / L);
+  if (!(s > 0) && p.force_bounds) {
+    for (const VecX* v : {&p.force_bounds->lower, &p.force_bounds->upper})
+      for (Eigen::Index j = 0; j < v->size(); ++j)
+        if (std::isfinite((*v)[j])) s = std::max(s, std::abs((*v)[j]));
+  }
+  return (s > 1e3 || (s > 0 && s < 1e-3)) ? s : 1.0;
+}
+
+/// The problem with every force divided by s: x = s x'. Equilibrium, bounds
+/// and effort limits are linear in x, so F, bounds and limits are divided
+/// by s. A maxdet objective d'n - log det D(x) is s d'n' - log det D'(x') -
+/// Q log s (Q: the total size of its log-det blocks), so weights s d keep
+/// the optimum at x' = x / s; the linear objectives and margins scale by s.
+static GraspProblem in_force_units(const GraspProblem& p, double s) {
+  GraspProblem q = p;
+  q.wrench /= s;
+  if (q.force_bounds) {
+    q.force_bounds->lower /= s;
+    q.force_bounds->upper /= s;
+  }
+  if (q.hand) {
+    q.hand->tau_min /= s;
+    q.hand->tau_max /= s;
+    q.hand->tau_ext /= s;
+  }
+  return q;
+}
+
+/// A result found in force units of s, back in the problem's.
+static GraspResult from_force_units(GraspResult r, const GraspProblem& p, double s, bool maxdet, double log_det_size) {
+  if (r.x) {
+    const VecX x = *r.x * s;
+    const MatX G = grasp_map(p.contacts);
+    r.x = x;
+    r.equilibrium_residual = (G * x - p.wrench).cwiseAbs().maxCoeff();
+    r.contacts = contact_forces(p.contacts, x);
+    if (p.hand) r.tau = p.hand->joint_efforts(x);
+  }
+  if (r.margin) *r.margin *= s;
+  if (r.objective) *r.objective = maxdet ? *r.objective - log_det_size * std::log(s) : *r.objective * s;
+  if (r.duality_gap && !maxdet) *r.duality_gap *= s;
+  if (r.certificate) r.certificate->value *= s;
+  return r;
+}
+
+/// Options whose trace reports in the problem's units.
+static AnalysisOptions traced_in_units(const AnalysisOptions& o, double s, bool maxdet, double log_det_size) {
+  AnalysisOptions scaled = o;
+  if (o.trace)
+    scaled.trace = [trace = o.trace, s, maxdet, log_det_size](const TraceRow& row) {
+      const VecX x = row.x * s;
+      const bool phase1_or_linear = row.phase1 || !maxdet;
+      trace(TraceRow{row.iteration, row.phase1, x,
+                     phase1_or_linear ? row.objective * s : row.objective - log_det_size * std::log(s),
+                     phase1_or_linear ? row.gap * s : row.gap});
+    };
+  return scaled;
+}
+
+GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
+  const double s = force_scale(p);
+  if (s == 1.0) return feasibility_as_given(p, o);
+  return from_force_units(feasibility_as_given(in_force_units(p, s), traced_in_units(o, s, false, 0)), p, s, false, 0);
+}
+
+GraspResult force_optimization(const GraspProblem& p, const std::optional<Objective>& objective_in,
+                               const AnalysisOptions& o) {
+  const double s = force_scale(p);
+  if (s == 1.0) return optimization_as_given(p, objective_in, o);
+  Objective obj = objective_in ? *objective_in : p.objective_or_default();
+  const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
+  double log_det_size = 0;
+  if (maxdet) {
+    for (double& d : obj.weights) d *= s;
+    for (const Contact& c : p.contacts)
+      log_det_size += p.linearize > 0 ? static_cast<double>(linearized_cone(c, p.linearize).rows()) : lmi_block_size(c.model);
+    if (obj.type == ObjectiveType::maxdet_all) log_det_size += p.slacks().size();
+  }
+  GraspResult r = optimization_as_given(in_force_units(p, s), obj, traced_in_units(o, s, maxdet, log_det_size));
+  return from_force_units(std::move(r), p, s, maxdet, log_det_size);
+}
+
 ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::optional<Objective>& objective) {
   const std::optional<Objective> obj =
       analysis == Analysis::optimize ? std::optional<Objective>(objective ? *objective : p.objective_or_default())
@@ -642,6 +809,7 @@ ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::option
   c.problem = std::move(f.problem);
   c.margin_only = analysis != Analysis::optimize || obj->type == ObjectiveType::max_margin;
   c.identity = f.identity;
+  c.unit = f.unit;
   c.x0 = f.x0;
   c.V = f.V;
   c.m = f.m;

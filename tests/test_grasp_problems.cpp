@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -586,5 +587,118 @@ TEST(Contract, UnreachableTolerancesEndOptimalInaccurateNeverOptimal) {
     ASSERT_TRUE(r.duality_gap.has_value());
     EXPECT_LE(*r.duality_gap, 1e-6 * (1 + std::abs(r.objective.value())));
     expect_admissible(p, r.x.value(), 1e-3);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Scale invariance as a metamorphic property: the physics fixes how answers
+// move when the grasp is scaled, whatever the solver does inside.
+
+namespace {
+GraspProblem random_grasp(std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0, 1);
+  const ContactModel models[] = {ContactModel::point_friction, ContactModel::soft_elliptic, ContactModel::soft_linear,
+                                 ContactModel::frictionless};
+  GraspProblem p;
+  const int k = 3 + static_cast<int>(4 * U(rng));
+  for (int i = 0; i < k; ++i) {
+    Contact c;
+    c.model = models[static_cast<int>(3.3 * U(rng)) % 4];
+    const SpherePoint s = sphere_contact(1.0, 2.4 * U(rng) - 1.2, 6.2 * U(rng) - 3.1);
+    c.position = s.position;
+    c.frame = s.frame;
+    c.mu = 0.3 + 0.6 * U(rng);
+    c.mu_torsion = 0.1 + 0.3 * U(rng);
+    p.contacts.push_back(c);
+  }
+  p.wrench << 0.3 * U(rng), -0.2 * U(rng), -1, 0.1 * U(rng), 0, -0.05;
+  const int m = p.wrench_size();
+  p.force_bounds = ForceBounds{VecX::Constant(m, -4), VecX::Constant(m, 4)};
+  // Torsions unbounded: a bound in moment units would enter the margin as a
+  // moment, which no scaling of lengths leaves alone.
+  const auto off = wrench_offsets(p.contacts);
+  for (size_t i = 0; i < p.contacts.size(); ++i)
+    if (has_torsion(p.contacts[i].model)) {
+      p.force_bounds->lower[off[i] + 3] = -std::numeric_limits<double>::infinity();
+      p.force_bounds->upper[off[i] + 3] = std::numeric_limits<double>::infinity();
+    }
+  return p;
+}
+
+/// Lengths times s: positions, mu_torsion (a length: torsional friction
+/// per unit normal force) and every moment (the wrench's, the contacts'
+/// torsions) times s; forces the same.
+GraspProblem positions_scaled(GraspProblem p, double s) {
+  for (Contact& c : p.contacts) {
+    c.position *= s;
+    c.mu_torsion *= s;
+  }
+  p.wrench.tail(3) *= s;
+  return p;
+}
+/// x with each contact's torsion times s.
+VecX torsions_scaled(const GraspProblem& p, VecX x, double s) {
+  const auto off = wrench_offsets(p.contacts);
+  for (size_t i = 0; i < p.contacts.size(); ++i)
+    if (has_torsion(p.contacts[i].model)) x[off[i] + 3] *= s;
+  return x;
+}
+/// Wrench, bounds (and limits) times k: every force times k.
+GraspProblem forces_scaled(GraspProblem p, double k) {
+  p.wrench *= k;
+  p.force_bounds->lower *= k;
+  p.force_bounds->upper *= k;
+  return p;
+}
+
+/// `scaled` is `base` with forces times k (and, given `torsion`, torsions
+/// times that).
+void expect_scaled(GraspResult base, const GraspResult& scaled, double k, const std::string& what,
+                   const GraspProblem* torsion_of = nullptr, double torsion = 1.0) {
+  if (torsion_of && base.x) base.x = torsions_scaled(*torsion_of, *base.x, torsion);
+  ASSERT_EQ(scaled.status, base.status) << what;
+  EXPECT_EQ(scaled.feasible, base.feasible) << what;
+  EXPECT_EQ(scaled.force_closure, base.force_closure) << what;
+  ASSERT_EQ(scaled.margin.has_value(), base.margin.has_value()) << what;
+  if (base.margin) EXPECT_NEAR(*scaled.margin, k * *base.margin, 1e-6 * k * (1 + std::abs(*base.margin))) << what;
+  ASSERT_EQ(scaled.x.has_value(), base.x.has_value()) << what;
+  if (base.x) EXPECT_LT((*scaled.x - k * *base.x).cwiseAbs().maxCoeff(), 1e-5 * k * (1 + base.x->cwiseAbs().maxCoeff())) << what;
+}
+}  // namespace
+
+TEST(ScaleInvariance, AnswersMoveAsThePhysicsSays) {
+  std::mt19937 rng(77);
+  for (int trial = 0; trial < 6; ++trial) {
+    const GraspProblem p = random_grasp(rng);
+    const std::vector<double> ones(p.contacts.size(), 1.0);
+    for (double s : {1e-6, 1e6}) {  // positions: every answer the same
+      const std::string what = "trial " + std::to_string(trial) + " positions x" + std::to_string(s);
+      const GraspProblem q = positions_scaled(p, s);
+      expect_scaled(force_closure(p), force_closure(q), 1.0, what + " closure", &p, s);
+      expect_scaled(force_feasibility(p), force_feasibility(q), 1.0, what + " feasibility", &p, s);
+      // (min_max_force's norms mix forces and torsions: not invariant.)
+      for (ObjectiveType t : {ObjectiveType::min_normal, ObjectiveType::max_margin}) {
+        const GraspResult a = force_optimization(p, Objective{t, ones});
+        const GraspResult b = force_optimization(q, Objective{t, ones});
+        expect_scaled(a, b, 1.0, what + " " + std::string(to_string(t)), &p, s);
+        if (a.objective && b.objective) EXPECT_NEAR(*b.objective, *a.objective, 1e-6 * (1 + std::abs(*a.objective))) << what;
+      }
+    }
+    for (double k : {1e-8, 1e8}) {  // forces: x, margins and the linear objectives times k
+      const std::string what = "trial " + std::to_string(trial) + " forces x" + std::to_string(k);
+      const GraspProblem q = forces_scaled(p, k);
+      expect_scaled(force_feasibility(p), force_feasibility(q), k, what + " feasibility");
+      for (ObjectiveType t : {ObjectiveType::min_normal, ObjectiveType::min_max_force, ObjectiveType::max_margin}) {
+        const GraspResult a = force_optimization(p, Objective{t, ones});
+        const GraspResult b = force_optimization(q, Objective{t, ones});
+        expect_scaled(a, b, k, what + " " + std::string(to_string(t)));
+        if (a.objective && b.objective) EXPECT_NEAR(*b.objective, k * *a.objective, 1e-6 * k * (1 + std::abs(*a.objective))) << what;
+      }
+      // maxdet_all: d'n - log det D(x) at x = k x' is k d'n' - log det D(x')
+      // less a constant, so weights d / k on the scaled problem keep x = k x'.
+      const GraspResult a = force_optimization(p, Objective{ObjectiveType::maxdet_all, ones});
+      const GraspResult b = force_optimization(q, Objective{ObjectiveType::maxdet_all, std::vector<double>(ones.size(), 1 / k)});
+      expect_scaled(a, b, k, what + " maxdet_all");
+    }
   }
 }

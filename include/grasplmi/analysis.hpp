@@ -102,7 +102,7 @@ GraspResult force_optimization(const GraspProblem& problem, const std::optional<
                                const AnalysisOptions& options = {});
 
 /// The conic problem behind an analysis, for benchmarks and cross-checks:
-/// contact forces are `x = x0 + V y` (or `x = y` when `identity`).
+/// contact forces are `x = x0 + V y` (or `x = unit .* y` when `identity`).
 struct ConicForm {
   solver::Problem problem;
   bool margin_only = false;  ///< solve Phase I to optimality (the margin)
@@ -110,8 +110,9 @@ struct ConicForm {
   VecX x0;
   MatX V;
   int m = 0;
+  VecX unit;  ///< identity: x = unit .* y (torsions in units of their mu_torsion)
   VecX force(const Eigen::Ref<const VecX>& y) const {
-    return identity ? VecX(y.head(m)) : VecX(x0 + V * y.head(V.cols()));
+    return identity ? VecX(y.head(m).cwiseProduct(unit)) : VecX(x0 + V * y.head(V.cols()));
   }
 };
 ConicForm conic_form(const GraspProblem& problem, Analysis analysis,
