@@ -12,6 +12,7 @@ packages=(
   libcli11-dev                       # command-line parsing
   liburdfdom-dev liborocos-kdl-dev   # hands from URDF: parsing, kinematics and dynamics
   libgtest-dev                       # unit tests
+  clang libfuzzer-14-dev             # the fuzz targets (fuzz/)
   libbenchmark-dev                   # benchmarks
   libsdp-dev                         # CSDP: reference SDP solver for cross-checks
   libdsdp-dev                        # DSDP: a second SDP solver for the benchmarks

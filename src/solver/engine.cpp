@@ -371,8 +371,9 @@ bool Engine::factor(double mu, bool given_k) {
       }
     }
   }
-  // Equality rows.
-  for (int v = 0; v < p_; ++v) {
+  // Equality rows (none: no blocks of zero width, which Eigen would form
+  // from null storage).
+  for (int v = 0; v < p_ && me_ > 0; ++v) {
     const int g = var_group_[v];
     if (g >= 0) {
       groups_[g].B.block(var_local_[v], nG_, 1, me_) = A_.col(v).transpose();

@@ -472,22 +472,25 @@ struct Solver::Impl {
     }
   }
 
+  /// What a primal-dual run reports: the point, objectives, gap, duals.
+  Status take_primal_dual(const detail::Engine& E, const detail::PrimalDual& pd, detail::PrimalDual::Outcome o) {
+    using PD = detail::PrimalDual::Outcome;
+    Info& info = result.info;
+    result.y = pd.x().head(p);
+    info.primal_objective = pd.primal_objective();
+    info.dual_objective = pd.dual_objective();
+    info.gap = pd.gap();
+    copy_duals(E, pd, result.s, result.y_eq);
+    if (o == PD::optimal) return Status::optimal;
+    if (o == PD::optimal_inaccurate) return Status::optimal_inaccurate;
+    return o == PD::max_iterations ? Status::max_iterations : Status::numerical_error;
+  }
+
   /// The primal-dual method where it applies (nothing where it does not:
   /// log-det terms, or a warm start under `automatic`).
   std::optional<Status> run_primal_dual(const VecX* start) {
     Info& info = result.info;
     using PD = detail::PrimalDual::Outcome;
-    // What both primal-dual runs report: the point, objectives, gap, duals.
-    auto take = [&](const detail::Engine& E, const detail::PrimalDual& pd, PD o) {
-      result.y = pd.x().head(p);
-      info.primal_objective = pd.primal_objective();
-      info.dual_objective = pd.dual_objective();
-      info.gap = pd.gap();
-      copy_duals(E, pd, result.s, result.y_eq);
-      if (o == PD::optimal) return Status::optimal;
-      if (o == PD::optimal_inaccurate) return Status::optimal_inaccurate;
-      return o == PD::max_iterations ? Status::max_iterations : Status::numerical_error;
-    };
     const bool pd_allowed = settings.method != Method::barrier;
     if (pd_allowed && settings.margin_only) {
       const PD o = primal_dual(phase1, pd_phase1, true);
@@ -502,7 +505,7 @@ struct Solver::Impl {
       }
       if (o == PD::infeasible) return (Status::numerical_error);  // t free: cannot happen
       info.margin = -x[p];
-      const Status st = take(phase1, pd_phase1, o);
+      const Status st = take_primal_dual(phase1, pd_phase1, o);
       const bool solved = st == Status::optimal || st == Status::optimal_inaccurate;
       if (solved && info.dual_objective > infeasibility_tolerance(x[p]))
         copy_duals(phase1, pd_phase1, result.certificate.s, result.certificate.y_eq);
@@ -518,7 +521,7 @@ struct Solver::Impl {
         result.ray = pd_main.x();
         return (Status::unbounded);
       }
-      return (take(main, pd_main, o));
+      return (take_primal_dual(main, pd_main, o));
     }
 
     return std::nullopt;
@@ -667,7 +670,31 @@ struct Solver::Impl {
       return finish(*pd);
     }
     if (pd) return finish(*pd);
-    return finish(run_barrier(start));
+    using PD = detail::PrimalDual::Outcome;
+    const Status b = run_barrier(start);
+    if (standing(b) == 0 || settings.method != Method::automatic || has_log_det) return finish(b);
+    // A warm-started barrier run that stopped short: the primal-dual method
+    // from scratch (it needs no start), the better answer standing.
+    const Result barrier_result = result;
+    const int barrier_iterations = info.iterations;
+    info.iterations = 0;
+    const PD o = primal_dual(main, pd_main, false);
+    Status st = Status::numerical_error;
+    if (o == PD::infeasible) {
+      copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
+      st = Status::infeasible;
+    } else if (o == PD::unbounded) {
+      result.ray = pd_main.x();
+      st = Status::unbounded;
+    } else {
+      st = take_primal_dual(main, pd_main, o);
+    }
+    info.iterations += barrier_iterations;
+    if (standing(st) <= standing(b)) return finish(st);
+    const int iterations = info.iterations;
+    result = barrier_result;
+    info.iterations = iterations;
+    return finish(b);
   }
 
 };
