@@ -270,6 +270,8 @@ solver::Settings settings_for(const GraspProblem& p, const AnalysisOptions& o) {
   s.reltol = p.solver.reltol;
   s.max_iterations = std::max(p.solver.max_iterations, 1);
   s.method = p.solver.method;
+  s.linear_solver = p.solver.linear_solver;
+  s.reduced_tol = p.solver.reduced_tol;
   return s;
 }
 

@@ -39,6 +39,13 @@ std::optional<solver::Method> method_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+std::optional<solver::LinearSolver> linear_solver_from_string(std::string_view name) {
+  for (auto l : {solver::LinearSolver::automatic, solver::LinearSolver::dense, solver::LinearSolver::grouped,
+                 solver::LinearSolver::block_elimination})
+    if (solver::to_string(l) == name) return l;
+  return std::nullopt;
+}
+
 Objective GraspProblem::objective_or_default() const {
   if (objective) return *objective;
   return Objective{ObjectiveType::maxdet_all, std::vector<double>(contacts.size(), 1.0)};
@@ -452,7 +459,15 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
 
   if (doc.contains("solver")) {
     const json& js = rd.object(doc["solver"], "solver");
-    rd.known_fields(js, "solver", {"abstol", "reltol", "reduced_tol", "max_iterations", "method"});
+    rd.known_fields(js, "solver", {"abstol", "reltol", "reduced_tol", "max_iterations", "method", "linear_solver"});
+    if (js.contains("linear_solver")) {
+      const json& l = js["linear_solver"];
+      const auto ls = l.is_string() ? linear_solver_from_string(l.get<std::string>()) : std::nullopt;
+      if (!ls)
+        throw ProblemError("solver.linear_solver",
+                           "must be \"automatic\", \"dense\", \"grouped\" or \"block_elimination\", got " + l.dump());
+      p.solver.linear_solver = *ls;
+    }
     if (js.contains("method")) {
       const json& m = js["method"];
       const auto method = m.is_string() ? method_from_string(m.get<std::string>()) : std::nullopt;
@@ -517,8 +532,10 @@ std::string problem_to_json(const GraspProblem& p, int indent) {
   if (p.linearize > 0) doc["linearize"] = p.linearize;
   doc["solver"] = {{"abstol", p.solver.abstol},
                    {"reltol", p.solver.reltol},
+                   {"reduced_tol", p.solver.reduced_tol},
                    {"max_iterations", p.solver.max_iterations},
-                   {"method", std::string(solver::to_string(p.solver.method))}};
+                   {"method", std::string(solver::to_string(p.solver.method))},
+                   {"linear_solver", std::string(solver::to_string(p.solver.linear_solver))}};
   return doc.dump(indent);
 }
 

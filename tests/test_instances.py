@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs every analysis, under every method, on the corpus of hard instances
+"""Runs every analysis, under every method and linear solver, on the corpus of hard instances
 (tests/instances/, see its generate.py) and checks each answer twice: against
 the contract, from x alone (tests/check_result.py), and against the
 instance's expected answer, found without grasplmi (CVXOPT on a second
@@ -26,7 +26,9 @@ sys.path.insert(0, HERE)
 from check_result import Checker  # noqa: E402
 
 INSTANCES = os.path.join(HERE, "instances")
-METHODS = ("automatic", "primal_dual", "barrier")
+# (method, the primal-dual method's linear solver)
+METHODS = (("automatic", None), ("primal_dual", "dense"), ("primal_dual", "grouped"),
+           ("primal_dual", "block_elimination"), ("barrier", None))
 ANALYSES = [("closure", None), ("feasibility", None), ("optimize", "min_normal"), ("optimize", "max_margin"),
             ("optimize", "min_max_force"), ("optimize", "maxdet_all")]
 VERDICTS = {"optimal", "optimal_inaccurate", "infeasible", "unbounded"}
@@ -82,12 +84,16 @@ def main(argv):
         fam = counts[e["family"]]
         fam[0] += 1
         for command, objective in ANALYSES:
-            for method in METHODS:
-                args = [grasplmi, command, path, "--method", method]
+            for method, linear_solver in METHODS:
+                args = [grasplmi, command, "-", "--method", method]
                 if objective:
                     args += ["--objective", objective]
-                p = subprocess.run(args, capture_output=True, text=True, timeout=120)
-                where = f"{rel} {command}{' ' + objective if objective else ''} --method {method}"
+                posed = dict(problem)
+                if linear_solver:
+                    posed["solver"] = dict(problem.get("solver", {}), linear_solver=linear_solver)
+                p = subprocess.run(args, input=json.dumps(posed), capture_output=True, text=True, timeout=120)
+                where = (f"{rel} {command}{' ' + objective if objective else ''} --method {method}"
+                         + (f" linear_solver {linear_solver}" if linear_solver else ""))
                 if p.returncode != 0:
                     failures.append(f"{where}: exit {p.returncode}: {p.stderr.strip()[:200]}")
                     fam[2] += 1

@@ -42,9 +42,13 @@ struct SolverOptions {
   /// `"automatic"` (primal-dual for linear objectives, barrier for maxdet
   /// and warm starts), `"primal_dual"` or `"barrier"`.
   solver::Method method = solver::Method::automatic;
+  /// the primal-dual method's KKT back end (solver::LinearSolver)
+  solver::LinearSolver linear_solver = solver::LinearSolver::automatic;
 };
 /// The method named `name`, if it is one.
 std::optional<solver::Method> method_from_string(std::string_view name);
+/// The linear solver named `name`, if it is one.
+std::optional<solver::LinearSolver> linear_solver_from_string(std::string_view name);
 
 /// One grasp problem: everything a problem file says.
 struct GraspProblem {
