@@ -482,7 +482,7 @@ std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, c
   return out;
 }
 
-GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
+static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o) {
   Formulation f = formulate(p, Mode::closure, std::nullopt);
   GraspResult r;
   r.analysis = Analysis::closure;
@@ -709,6 +709,25 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   return r;
 }
 
+/// Under `automatic`, a primal-dual answer that did not check out from x
+/// (the analysis withdrew it: numerical_error) is tried again by the barrier
+/// method; the better of the two stands, with both runs' iterations.
+template <typename Analyse>
+GraspResult checked_by_second_method(const GraspProblem& p, const AnalysisOptions& o, Analyse analyse) {
+  GraspResult r = analyse(p, o);
+  const solver::Settings s = settings_for(p, o);
+  const bool failed = r.status == solver::Status::numerical_error || r.status == solver::Status::max_iterations;
+  if (!failed || r.method != solver::Method::primal_dual || s.method != solver::Method::automatic) return r;
+  AnalysisOptions by_barrier = o;
+  by_barrier.settings = s;
+  by_barrier.settings->method = solver::Method::barrier;
+  GraspResult b = analyse(p, by_barrier);
+  b.iterations += r.iterations;
+  b.solve_time_us += r.solve_time_us;
+  const bool b_failed = b.status == solver::Status::numerical_error || b.status == solver::Status::max_iterations;
+  return b_failed ? r : b;
+}
+
 /// The force scale a problem is solved in: its wrench's size (else its
 /// bounds'), where that is far from one. The solver's absolute tolerances
 /// and its Newton systems then see data of order one however the forces
@@ -781,14 +800,18 @@ static AnalysisOptions traced_in_units(const AnalysisOptions& o, double s, bool 
 
 GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
   const double s = force_scale(p);
-  if (s == 1.0) return feasibility_as_given(p, o);
-  return from_force_units(feasibility_as_given(in_force_units(p, s), traced_in_units(o, s, false, 0)), p, s, false, 0);
+  if (s == 1.0) return checked_by_second_method(p, o, feasibility_as_given);
+  return from_force_units(checked_by_second_method(in_force_units(p, s), traced_in_units(o, s, false, 0), feasibility_as_given),
+                          p, s, false, 0);
 }
 
 GraspResult force_optimization(const GraspProblem& p, const std::optional<Objective>& objective_in,
                                const AnalysisOptions& o) {
+  const auto optimize_as_given = [&objective_in](const GraspProblem& q, const AnalysisOptions& oq) {
+    return optimization_as_given(q, objective_in, oq);
+  };
   const double s = force_scale(p);
-  if (s == 1.0) return optimization_as_given(p, objective_in, o);
+  if (s == 1.0) return checked_by_second_method(p, o, optimize_as_given);
   Objective obj = objective_in ? *objective_in : p.objective_or_default();
   const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
   double log_det_size = 0;
@@ -798,8 +821,15 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
       log_det_size += p.linearize > 0 ? static_cast<double>(linearized_cone(c, p.linearize).rows()) : lmi_block_size(c.model);
     if (obj.type == ObjectiveType::maxdet_all) log_det_size += p.slacks().size();
   }
-  GraspResult r = optimization_as_given(in_force_units(p, s), obj, traced_in_units(o, s, maxdet, log_det_size));
+  GraspResult r = checked_by_second_method(in_force_units(p, s), traced_in_units(o, s, maxdet, log_det_size),
+                                           [&obj](const GraspProblem& q, const AnalysisOptions& oq) {
+                                             return optimization_as_given(q, obj, oq);
+                                           });
   return from_force_units(std::move(r), p, s, maxdet, log_det_size);
+}
+
+GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
+  return checked_by_second_method(p, o, closure_as_given);
 }
 
 ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::optional<Objective>& objective) {
