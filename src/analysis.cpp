@@ -496,8 +496,11 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
   // equilibrium and that margin.)
   const auto attains_margin = [&] {
     const ForceCheck c = check_force(p, f, x, zero);
-    const double tol = check_tolerance(p, f, x, witness_tolerance(p, sr.info.status));
-    return (p.internal_basis || c.residual <= tol) && std::abs(c.margin() - sr.info.margin) <= tol;
+    const double rel = witness_tolerance(p, sr.info.status);
+    const double tol = check_tolerance(p, f, x, rel);
+    // (the cone rows' residuals are relative to the margin's own size too)
+    return (p.internal_basis || c.residual <= tol) &&
+           std::abs(c.margin() - sr.info.margin) <= tol + 10 * rel * std::abs(sr.info.margin);
   };
   if (solved(sr.info.status) && attains_margin()) {
     r.margin = sr.info.margin;
