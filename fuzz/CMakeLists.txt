@@ -12,7 +12,9 @@ endforeach()
 set(GRASPLMI_FUZZ_RUNS_PROBLEM 20000 CACHE STRING "fuzz_problem executions in ctest")
 set(GRASPLMI_FUZZ_RUNS_ANALYSIS 1500 CACHE STRING "fuzz_analysis executions in ctest")
 set(GRASPLMI_FUZZ_RUNS_URDF 20000 CACHE STRING "fuzz_urdf executions in ctest")
-set(problem_seeds ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/tests/instances)
+# (regressions/: inputs the fuzzers once crashed on, kept as seeds)
+set(problem_seeds ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/tests/instances
+                  ${CMAKE_CURRENT_SOURCE_DIR}/seeds/regressions)
 foreach(pair "fuzz_problem;${GRASPLMI_FUZZ_RUNS_PROBLEM};${problem_seeds}"
              "fuzz_analysis;${GRASPLMI_FUZZ_RUNS_ANALYSIS};${problem_seeds}"
              "fuzz_urdf;${GRASPLMI_FUZZ_RUNS_URDF};${CMAKE_CURRENT_SOURCE_DIR}/seeds/urdf")

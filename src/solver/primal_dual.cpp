@@ -858,7 +858,7 @@ bool PrimalDual::factor(Engine& E, bool unit) {
     // (The scalars' rows are scaled in the Gram matrix's pass.)
     if (unit) {
       Utd_ = Ud_;
-    } else {
+    } else if (p_ > 0) {  // (no columns to scale where equality rows fix x: no pointers into empty storage)
       for (const ConeBlock& cb : cones_) {
         const double* u = Ud_.data() + cb.f;
         double* ut = Utd_.data() + cb.f;
