@@ -439,6 +439,19 @@ VecX force_direction(const Formulation& f, const VecX& ray) {
   return d;
 }
 
+/// An unbounded answer: its x, where it checks out (strictly, for an
+/// unbounded margin), with the ray; else no answer.
+void take_unbounded(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
+                    const VecX& x, bool strict) {
+  if (is_witness(p, f, x, p.wrench, strict)) {
+    r.feasible = true;
+    set_force(r, p, f, x, p.wrench);
+    r.ray = force_direction(f, sr.ray);
+  } else {
+    r.status = solver::Status::numerical_error;
+  }
+}
+
 /// The Farkas multipliers of a Phase I dual, grouped as the spec reports them.
 Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts) {
   Certificate c;
@@ -559,13 +572,7 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
   const VecX x = f.force(sr.y);
   switch (sr.info.status) {
     case solver::Status::unbounded:
-      if (is_witness(p, f, x, p.wrench, true)) {
-        r.feasible = true;
-        set_force(r, p, f, x, p.wrench);
-        r.ray = force_direction(f, sr.ray);
-      } else {
-        r.status = solver::Status::numerical_error;
-      }
+      take_unbounded(r, p, f, sr, x, true);
       break;
     case solver::Status::optimal:
     case solver::Status::optimal_inaccurate:
@@ -656,13 +663,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     case solver::Status::unbounded:
       // The objective has no lower bound; x (when it checks out) is a
       // feasible force, strictly so for an unbounded margin.
-      if (is_witness(p, f, x, p.wrench, margin_only)) {
-        r.feasible = true;
-        set_force(r, p, f, x, p.wrench);
-        r.ray = force_direction(f, sr.ray);
-      } else {
-        r.status = solver::Status::numerical_error;
-      }
+      take_unbounded(r, p, f, sr, x, margin_only);
       break;
     case solver::Status::infeasible:
       r.feasible = false;

@@ -55,6 +55,18 @@ solver::Problem as_sdp(const solver::Problem& in) {
   return out;
 }
 
+/// A contact on the unit ball at spherical coordinates (u, v).
+Contact ball_contact(ContactModel model, double u, double v, double mu, double mu_torsion) {
+  Contact c;
+  c.model = model;
+  const SpherePoint s = sphere_contact(1.0, u, v);
+  c.position = s.position;
+  c.frame = s.frame;
+  c.mu = mu;
+  c.mu_torsion = mu_torsion;
+  return c;
+}
+
 double sum_normals(const GraspResult& r) {
   double s = 0;
   for (const auto& c : r.contacts) s += c.normal;
@@ -377,14 +389,8 @@ TEST(GraspProblems, PrimalDualLinearSolversAgree) {
   for (int k : {3, 8, 24, 40}) {
     GraspProblem p;
     for (int i = 0; i < k; ++i) {
-      Contact c;
-      c.model = models[i % 3];
-      const SpherePoint s = sphere_contact(1.0, 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
-      c.position = s.position;
-      c.frame = s.frame;
-      c.mu = 0.3 + 0.7 * U(rng);
-      c.mu_torsion = 0.1 + 0.5 * U(rng);
-      p.contacts.push_back(c);
+      const double u = 3 * U(rng) - 1.5, v = 6.2 * U(rng) - 3.1, mu = 0.3 + 0.7 * U(rng);
+      p.contacts.push_back(ball_contact(models[i % 3], u, v, mu, 0.1 + 0.5 * U(rng)));
     }
     p.wrench << 0, 0, 0.05 * k, 0, 0, 0;
     const int m = p.wrench_size();
@@ -602,14 +608,9 @@ GraspProblem random_grasp(std::mt19937& rng) {
   GraspProblem p;
   const int k = 3 + static_cast<int>(4 * U(rng));
   for (int i = 0; i < k; ++i) {
-    Contact c;
-    c.model = models[static_cast<int>(3.3 * U(rng)) % 4];
-    const SpherePoint s = sphere_contact(1.0, 2.4 * U(rng) - 1.2, 6.2 * U(rng) - 3.1);
-    c.position = s.position;
-    c.frame = s.frame;
-    c.mu = 0.3 + 0.6 * U(rng);
-    c.mu_torsion = 0.1 + 0.3 * U(rng);
-    p.contacts.push_back(c);
+    const ContactModel model = models[static_cast<int>(3.3 * U(rng)) % 4];
+    const double u = 2.4 * U(rng) - 1.2, v = 6.2 * U(rng) - 3.1, mu = 0.3 + 0.6 * U(rng);
+    p.contacts.push_back(ball_contact(model, u, v, mu, 0.1 + 0.3 * U(rng)));
   }
   p.wrench << 0.3 * U(rng), -0.2 * U(rng), -1, 0.1 * U(rng), 0, -0.05;
   const int m = p.wrench_size();
