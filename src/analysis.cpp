@@ -429,6 +429,42 @@ solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, co
   return sr;
 }
 
+/// A maxdet objective d'n - log det. Where the weights are large next to
+/// the forces' size (d |x| >> 1: a 1e8 load with unit weights), its optimum
+/// sits as close to the cones' boundary as a barrier method's end point at
+/// mu = 1 / (d |x|), and Newton from Phase I's point would take that many
+/// damped steps. So the weights are raised to d in steps of 10 from where
+/// d |x| is 1e2, each solve warm-started at the last one's optimum (the
+/// barrier method's own homotopy, applied to the log-det terms).
+solver::Result solve_maxdet(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
+                            const Objective& obj, GraspResult& r) {
+  double d = 0;
+  for (double w : obj.weights) d = std::max(d, w);
+  const double load = p.wrench.head(3).cwiseAbs().maxCoeff();
+  double theta = d * load > 1e3 ? 1e2 / (d * load) : 1.0;
+  if (theta == 1.0) return solve_formulation(p, f, o, false, r);
+  solver::Settings s = settings_for(p, o);
+  solver::Solver sv;
+  sv.setup(f.problem, s);
+  attach_trace(sv, f, o);
+  int iterations = 0;
+  double time = 0;
+  solver::Result sr;
+  for (bool first = true;; first = false) {
+    theta = std::min(1.0, theta);
+    sv.update_linear_cost(f.problem.c * theta);
+    sr = first ? sv.solve() : sv.solve(sr.y);
+    iterations += sr.info.iterations;
+    time += sr.info.solve_time_us;
+    if (theta == 1.0 || !solved(sr.info.status)) break;
+    theta *= 10;
+  }
+  sr.info.iterations = iterations;
+  sr.info.solve_time_us = time;
+  fill_stats(r, sr);
+  return sr;
+}
+
 /// Margins this far below zero still count as feasible (rounding).
 double feasibility_tolerance(const GraspProblem& p) { return 1e-9 * (1 + p.wrench.cwiseAbs().maxCoeff()); }
 
@@ -637,7 +673,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     feasibility_time = feas.solve_time_us;
   }
   const bool margin_only = obj.type == ObjectiveType::max_margin;
-  const solver::Result sr = solve_formulation(p, f, o, margin_only, r, start ? &*start : nullptr);
+  const solver::Result sr = maxdet ? solve_maxdet(p, f, o, obj, r) : solve_formulation(p, f, o, margin_only, r, start ? &*start : nullptr);
   r.iterations += feasibility_iterations;  // both phases, as the trace shows them
   r.solve_time_us += feasibility_time;
   const double tol = feasibility_tolerance(p);

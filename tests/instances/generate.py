@@ -332,13 +332,7 @@ def expect(p, fam):
 # Answers known to fall short, each with its reason: the corpus runner
 # reports them apart (and says when one starts to pass), so that they stay
 # visible without hiding any other failure.
-KNOWN = {
-    "found/paper_wrench1e+08_nobounds.json": {
-        "optimize maxdet_all": "the barrier method: the optimum lies 1e-8 of the forces' size inside a cone; "
-                               "its Newton systems lose that to rounding (issue 17)"},
-    "found/box_wrench1e+08_nobounds.json": {
-        "optimize maxdet_all": "as paper_wrench1e+08_nobounds (issue 17)"},
-}
+KNOWN = {}
 
 
 def main(argv):
