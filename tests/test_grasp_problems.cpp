@@ -695,11 +695,13 @@ TEST(ScaleInvariance, AnswersMoveAsThePhysicsSays) {
         expect_scaled(a, b, k, what + " " + std::string(to_string(t)));
         if (a.objective && b.objective) EXPECT_NEAR(*b.objective, k * *a.objective, 1e-6 * k * (1 + std::abs(*a.objective))) << what;
       }
-      // maxdet_all: d'n - log det D(x) at x = k x' is k d'n' - log det D(x')
+      // maxdet: d'n - log det D(x) at x = k x' is k d'n' - log det D(x')
       // less a constant, so weights d / k on the scaled problem keep x = k x'.
-      const GraspResult a = force_optimization(p, Objective{ObjectiveType::maxdet_all, ones});
-      const GraspResult b = force_optimization(q, Objective{ObjectiveType::maxdet_all, std::vector<double>(ones.size(), 1 / k)});
-      expect_scaled(a, b, k, what + " maxdet_all");
+      for (ObjectiveType t : {ObjectiveType::maxdet_cones, ObjectiveType::maxdet_all}) {
+        const GraspResult a = force_optimization(p, Objective{t, ones});
+        const GraspResult b = force_optimization(q, Objective{t, std::vector<double>(ones.size(), 1 / k)});
+        expect_scaled(a, b, k, what + " " + std::string(to_string(t)));
+      }
     }
   }
 }
