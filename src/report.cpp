@@ -68,7 +68,8 @@ std::string result_json(const GraspResult& r, int indent) {
     out["certificate"] = cert;
   }
   out["iterations"] = r.iterations;
-  out["method"] = std::string(solver::to_string(r.method));
+  // (null where no method ran: a verdict reached from the data alone)
+  out["method"] = r.method == solver::Method::automatic ? json() : json(std::string(solver::to_string(r.method)));
   out["solve_time_us"] = number(r.solve_time_us);
   return out.dump(indent);
 }
