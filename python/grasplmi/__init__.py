@@ -216,6 +216,8 @@ class Result:
     ``certificate``, ``iterations``, ``solve_time_us``; None where the
     analysis has no such key or did not compute it), NumPy arrays for
     vectors; ``ray`` the direction of an unbounded margin, where given;
+    ``method`` the interior-point method that answered; ``feasible`` and
+    ``force_closure`` are None where a failed solve reached no verdict;
     ``contacts`` holds a :class:`ContactForce` per contact and ``forces`` the
     pieces of ``x`` (both empty when no ``x`` was found)."""
 
@@ -236,6 +238,7 @@ class Result:
         self.tau = np.array(data["tau"], dtype=float) if "tau" in data else None
         self.certificate: Optional[dict] = data.get("certificate")
         self.iterations: int = data["iterations"]
+        self.method: Optional[str] = data.get("method")  # the method that answered (None: none ran)
         self.solve_time_us: float = data["solve_time_us"]
         self.forces = [] if self.x is None else problem.split(self.x)
         self.contacts = [
