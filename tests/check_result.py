@@ -11,7 +11,8 @@ admissible subspace, inside every friction cone, force bound and effort
 limit; the margin, objective, residual and per-contact figures are those of
 that x; a "no" carries nothing that was not computed (null objective and gap
 on an infeasible optimize); a closure certificate's wrench is out of reach of
-every cone force. Prints one line per fault and exits 1 if there is any.
+every cone force; a feasibility certificate satisfies the README's Farkas
+identity. Prints one line per fault and exits 1 if there is any.
 """
 import json
 import math
@@ -98,26 +99,50 @@ def log_det_cone(c, xi):
 
 
 def slacks(problem, x):
-    """Every row of T(x): force bounds, then effort limits."""
+    """Every row of T(x), in the README's order: effort lower limits, effort
+    upper limits, force lower bounds, force upper bounds."""
     out = []
     m = len(x)
-    fb = problem.get("force_bounds")
-    if fb:
-        for side, sign in (("lower", 1.0), ("upper", -1.0)):
-            v = fb.get(side)
-            if v is None:
-                continue
-            v = np.full(m, float(v)) if np.isscalar(v) else np.asarray(v, dtype=float)
-            out += [sign * (x[j] - v[j]) for j in range(m) if np.isfinite(v[j])]
     hand = problem.get("hand")
     if hand and "jacobian" in hand:
         J = np.asarray(hand["jacobian"], dtype=float)
         ext = np.asarray(hand.get("tau_ext") or np.zeros(J.shape[1]), dtype=float)
         tau = J.T @ x + ext
         for side, sign in (("tau_min", 1.0), ("tau_max", -1.0)):
-            for j, v in enumerate(hand.get(side) or []):
+            limits = hand.get(side)
+            if limits is None:
+                continue
+            limits = [limits] * J.shape[1] if np.isscalar(limits) else limits
+            for j, v in enumerate(limits):
                 if v is not None:
                     out.append(sign * (tau[j] - v))
+    fb = problem.get("force_bounds")
+    if fb:
+        for side, sign in (("lower", 1.0), ("upper", -1.0)):
+            v = fb.get(side)
+            if v is None:
+                continue
+            v = np.full(m, float(v)) if np.isscalar(v) else np.asarray([np.inf * -sign if e is None else e for e in v],
+                                                                       dtype=float)
+            out += [sign * (x[j] - v[j]) for j in range(m) if np.isfinite(v[j])]
+    return out
+
+
+def cone_pieces(c):
+    """The LMI block's pieces as maps of x_i: (kind, M) with w = M x_i, an
+    arrow (w0 >= ||w[1:]||) or a scalar (w >= 0), in the block's order."""
+    model = c["model"]
+    if model == "frictionless":
+        return [("scalar", np.array([[1.0]]))]
+    mu = c["mu"]
+    if model == "point_friction":
+        return [("arrow", np.array([[0, 0, mu], [1, 0, 0], [0, 1, 0]], dtype=float))]
+    mt = c["mu_torsion"]
+    if model == "soft_elliptic":
+        return [("arrow", np.array([[0, 0, 1, 0], [1 / mu, 0, 0, 0], [0, 1 / mu, 0, 0], [0, 0, 0, 1 / mt]]))]
+    out = [("scalar", np.array([[0, 0, 1.0, 0]]))]
+    for sign in (1.0, -1.0):
+        out.append(("arrow", np.array([[0, 0, mu, sign * mu / mt], [1, 0, 0, 0], [0, 1, 0, 0]])))
     return out
 
 
@@ -254,6 +279,58 @@ class Checker:
             if not ok:
                 return self.fault("certificate.wrench is reachable by a cone force")
 
+    def check_farkas_certificate(self):
+        """The README's identity: with each cone piece and limit row written
+        w = M x + g, the multipliers satisfy sum M' s + G' y = 0 on the
+        admissible forces, s in the dual cones, and value = y'F - sum g's > 0."""
+        cert = self.r.get("certificate")
+        if not isinstance(cert, dict) or "y" not in cert:
+            return self.fault("a feasibility 'no' should carry certificate.y, cone_duals, limit_duals, value")
+        if "internal_basis" in self.p or self.p.get("linearize") or "urdf" in (self.p.get("hand") or {}):
+            return  # (checked here only for the plain and admissible-basis forms)
+        y = np.asarray(cert["y"], dtype=float)
+        lam = np.asarray(cert.get("limit_duals", []), dtype=float)
+        duals = cert.get("cone_duals", [])
+        if y.shape != (6,) or len(duals) != len(self.contacts):
+            return self.fault("certificate: y should have 6 entries and cone_duals one list per contact")
+        total = self.G.T @ y
+        scale = np.abs(self.G).max() * (1 + np.abs(y).max())
+        at = 0
+        for c, s_i in zip(self.contacts, duals):
+            s_i = np.asarray(s_i, dtype=float)
+            k = 0
+            for kind, M in cone_pieces(c):
+                piece = s_i[k:k + M.shape[0]]
+                k += M.shape[0]
+                if len(piece) != M.shape[0]:
+                    return self.fault("certificate: cone_duals do not match the contacts' LMI pieces")
+                bad = piece[0] < -1e-9 * (1 + abs(piece[0])) if kind == "scalar" else \
+                    piece[0] < np.linalg.norm(piece[1:]) - 1e-9 * (1 + abs(piece[0]))
+                if bad:
+                    return self.fault("certificate: a cone dual is outside the dual cone")
+                total[at:at + M.shape[1]] += M.T @ piece
+                scale = max(scale, np.abs(M).max() * np.abs(piece).max())
+            at += SIZES[c["model"]]
+        base = np.asarray(slacks(self.p, np.zeros(self.m)), dtype=float)
+        if len(lam) != len(base):
+            return self.fault(f"certificate: limit_duals should have {len(base)} entries (rows of T(x))")
+        if len(lam):
+            if lam.min() < -1e-9 * (1 + np.abs(lam).max()):
+                return self.fault("certificate: a limit dual is negative")
+            rows = np.array([slacks(self.p, e) for e in np.eye(self.m)]) - base  # m x rows
+            total += rows @ lam
+            scale = max(scale, np.abs(rows).max() * np.abs(lam).max())
+        if "admissible_basis" in self.p:
+            V = np.asarray(self.p["admissible_basis"], dtype=float).reshape(self.m, -1)
+            total = V.T @ total
+        if np.abs(total).max() > 1e-6 * scale:
+            return self.fault(f"certificate: sum M's + G'y misses 0 by {np.abs(total).max():.3g}")
+        value = float(y @ self.F - base @ lam) if len(lam) else float(y @ self.F)
+        if not value > 0:
+            return self.fault(f"certificate: y'F - sum g's = {value:.3g} is not positive")
+        if abs(value - cert.get("value", np.nan)) > 1e-6 * (1 + abs(value)):
+            self.fault(f"certificate.value {cert.get('value')} is not y'F - sum g's = {value:.9g}")
+
     def run(self):
         r, command = self.r, self.command
         required = ["status", "x", "equilibrium_residual", "contacts", "iterations", "solve_time_us"]
@@ -315,6 +392,8 @@ class Checker:
                     self.fault(f"a feasibility 'no' should have status infeasible, not {status}")
                 if "certificate" not in r:
                     self.fault("a feasibility 'no' should carry its certificate")
+                else:
+                    self.check_farkas_certificate()
                 if margin is not None and margin >= 0:
                     self.fault("a feasibility 'no' with a margin that is not negative")
         if margin is not None and x is not None and status in SOLVED | {"infeasible"}:
