@@ -349,6 +349,39 @@ PINCH = {"contacts": [{"model": "point_friction", "position": [1, 0, 0], "normal
          "wrench": [0, 0, -1, 0, 0, 0]}
 
 
+class Checker(unittest.TestCase):
+    """The contract checker catches what it is there to catch: each answer
+    below is grasplmi's, passed first as printed, then with one defect."""
+
+    def check(self, command, path, result):
+        p = subprocess.run([sys.executable, CHECK_RESULT, command, path, "-"], input=json.dumps(result),
+                           capture_output=True, text=True)
+        return p.returncode, p.stdout
+
+    def answer(self, command, path, *extra):
+        rc, out, err = run([command, path] + list(extra))
+        self.assertEqual(rc, 0, err)
+        r = json.loads(out)
+        self.assertEqual(self.check(command, path, r)[0], 0)
+        return r
+
+    def test_defects_are_found(self):
+        no = os.path.join(SRC, "tests", "instances", "infeasible_wrench", "bounded_0.json")
+        r = self.answer("feasibility", no)
+        r["certificate"]["y"][0] += 0.5  # the Farkas identity no longer holds
+        self.assertIn("certificate", self.check("feasibility", no, r)[1])
+        yes = os.path.join(EXAMPLES, "paper_ball.json")
+        r = self.answer("optimize", yes, "--objective", "min_normal")
+        r["x"][2] += 0.5  # out of equilibrium
+        self.assertIn("G x - F", self.check("optimize", yes, r)[1])
+        r = self.answer("optimize", no, "--objective", "min_normal")
+        r["objective"] = 0.0  # a placeholder on an infeasible problem
+        self.assertIn("null objective", self.check("optimize", no, r)[1])
+        r = self.answer("feasibility", yes)
+        r["duality_gap"] = 0.0  # not a bound that allows for rounding
+        self.assertIn("duality_gap", self.check("feasibility", yes, r)[1])
+
+
 class HostileInput(unittest.TestCase):
     """Every input exits 0 with a result or 2 with one line naming the field
     and nothing on stdout: never a signal, an abort or a hang."""
