@@ -472,6 +472,23 @@ struct Solver::Impl {
     }
   }
 
+  /// A second method's run after a first that stopped short with `first`:
+  /// it gets its own iteration budget, the better answer stands (kept from
+  /// the first run where the second is no better), with both runs'
+  /// iterations. (The copy of the result is made on this rare path only.)
+  template <typename Run>
+  Status better_of(Status first, Run second) {
+    Info& info = result.info;
+    const Result first_result = result;
+    const int first_iterations = info.iterations;
+    info.iterations = 0;
+    const Status st = second();
+    const int iterations = info.iterations + first_iterations;
+    if (standing(st) > standing(first)) result = first_result;
+    result.info.iterations = iterations;
+    return standing(st) <= standing(first) ? st : first;
+  }
+
   /// What a primal-dual run reports: the point, objectives, gap, duals.
   Status take_primal_dual(const detail::Engine& E, const detail::PrimalDual& pd, detail::PrimalDual::Outcome o) {
     using PD = detail::PrimalDual::Outcome;
@@ -653,48 +670,33 @@ struct Solver::Impl {
     if (pd && settings.method == Method::automatic) {
       // The primal-dual method stopped short (degenerate problems without a
       // strict interior jam its embedding): the barrier method, whose Phase I
-      // always has an interior, tries from scratch with its own iteration
-      // budget; the better of the two answers stands. Only this rare path
+      // always has an interior, tries from scratch. Only this rare path
       // builds the block elimination after setup.
-      const Result primal_dual_result = result;
-      const int primal_dual_iterations = info.iterations;
-      if (!main.elimination_ready()) main.prepare_elimination();
-      if (!phase1.elimination_ready()) phase1.prepare_elimination();
-      info.iterations = info.phase1_iterations = 0;
-      const Status b = run_barrier(nullptr);
-      info.iterations += primal_dual_iterations;
-      if (standing(b) <= standing(*pd)) return finish(b);
-      const int iterations = info.iterations;
-      result = primal_dual_result;
-      info.iterations = iterations;
-      return finish(*pd);
+      return finish(better_of(*pd, [&] {
+        if (!main.elimination_ready()) main.prepare_elimination();
+        if (!phase1.elimination_ready()) phase1.prepare_elimination();
+        info.phase1_iterations = 0;
+        return run_barrier(nullptr);
+      }));
     }
     if (pd) return finish(*pd);
-    using PD = detail::PrimalDual::Outcome;
     const Status b = run_barrier(start);
     if (standing(b) == 0 || settings.method != Method::automatic || has_log_det) return finish(b);
     // A warm-started barrier run that stopped short: the primal-dual method
-    // from scratch (it needs no start), the better answer standing.
-    const Result barrier_result = result;
-    const int barrier_iterations = info.iterations;
-    info.iterations = 0;
-    const PD o = primal_dual(main, pd_main, false);
-    Status st = Status::numerical_error;
-    if (o == PD::infeasible) {
-      copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
-      st = Status::infeasible;
-    } else if (o == PD::unbounded) {
-      result.ray = pd_main.x();
-      st = Status::unbounded;
-    } else {
-      st = take_primal_dual(main, pd_main, o);
-    }
-    info.iterations += barrier_iterations;
-    if (standing(st) <= standing(b)) return finish(st);
-    const int iterations = info.iterations;
-    result = barrier_result;
-    info.iterations = iterations;
-    return finish(b);
+    // from scratch (it needs no start).
+    return finish(better_of(b, [&] {
+      using PD = detail::PrimalDual::Outcome;
+      const PD o = primal_dual(main, pd_main, false);
+      if (o == PD::infeasible) {
+        copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
+        return Status::infeasible;
+      }
+      if (o == PD::unbounded) {
+        result.ray = pd_main.x();
+        return Status::unbounded;
+      }
+      return take_primal_dual(main, pd_main, o);
+    }));
   }
 
 };
