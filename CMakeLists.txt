@@ -53,8 +53,18 @@ add_library(grasplmi
   src/trajectory.cpp
   src/solver/cones.cpp
   src/solver/cone_scaling.cpp
-  src/solver/primal_dual.cpp
-  src/solver/grouped_kkt.cpp
+  src/solver/cones/nonnegative.cpp
+  src/solver/cones/second_order.cpp
+  src/solver/cones/semidefinite.cpp
+  src/solver/cones/composite.cpp
+  src/solver/kkt/kkt.cpp
+  src/solver/kkt/dense.cpp
+  src/solver/kkt/spans.cpp
+  src/solver/kkt/grouped.cpp
+  src/solver/kkt/grouped_elimination.cpp
+  src/solver/kkt/block_elimination.cpp
+  src/solver/model.cpp
+  src/solver/methods/primal_dual.cpp
   src/solver/engine.cpp
   src/solver/equilibration.cpp
   src/solver/solver.cpp

@@ -1,5 +1,7 @@
 #include "engine.hpp"
 
+#include "kkt/refinement.hpp"
+
 #include <Eigen/QR>
 #include <cmath>
 #include <numeric>
@@ -14,7 +16,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kWideVariables = 16;
 // A variable shared by more blocks than this joins the dense Schur part.
 constexpr int kGlobalBlocks = 32;
-constexpr double kProximal = 1e-13;
 
 double inf_norm(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 
@@ -312,7 +313,7 @@ bool Engine::newton(const Eigen::Ref<const VecX>& y, double mu) {
   return true;
 }
 
-bool Engine::factor(double mu, bool given_k) {
+bool Engine::factor(double mu, bool given_k, double proximal) {
   if (!elimination_ready_) throw std::logic_error("Engine: block elimination used without prepare_elimination");
   given_k_ = given_k;
   for (auto& g : groups_) {
@@ -387,7 +388,7 @@ bool Engine::factor(double mu, bool given_k) {
   // A tiny proximal term keeps directions that no block sees (w constant)
   // solvable: along them the step becomes long and the objective decides.
   for (int gi = 0; gi < nG_; ++gi) {
-    prox_[gi] = kProximal * (1.0 + std::abs(C_(gi, gi)));
+    prox_[gi] = proximal * (1.0 + std::abs(C_(gi, gi)));
     C_(gi, gi) += prox_[gi];
   }
   // Eliminate each group onto the coupling system.
@@ -420,13 +421,17 @@ bool Engine::solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, dou
   // Iterative refinement: near the boundary H spans many orders of magnitude
   // and one eliminated solve loses digits; two corrections recover them.
   const double rhs_size = inf_norm(rhs_v_) + inf_norm(rhs_c_);
-  for (int pass = 0; pass < refine; ++pass) {
-    kkt_residual(dy, sol_, mu);
-    if (!(inf_norm(res_v_) + inf_norm(res_c_) > 1e-13 * rhs_size)) break;
-    solve_factored(res_v_, res_c_, ddy_, dsol_);
-    dy += ddy_;
-    sol_ += dsol_;
-  }
+  detail::refine(
+      {1e-13, refine}, rhs_size,
+      [&] {
+        kkt_residual(dy, sol_, mu);
+        return inf_norm(res_v_) + inf_norm(res_c_);
+      },
+      [&] {
+        solve_factored(res_v_, res_c_, ddy_, dsol_);
+        dy += ddy_;
+        sol_ += dsol_;
+      });
   sol_eq = sol_.segment(nG_, me_);
   return sol_.allFinite() && dy.allFinite();
 }

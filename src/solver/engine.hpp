@@ -39,6 +39,11 @@ struct Group {
   Eigen::LLT<MatX> llt;
 };
 
+/// The barrier method's proximal term on the global variables' diagonal
+/// (relative to each entry): 1e-13, larger than the primal-dual method's
+/// Settings::kkt_proximal, since its refinement takes at most 2 passes.
+constexpr double kBarrierProximal = 1e-13;
+
 /// Newton machinery for one problem in standard form.
 class Engine {
  public:
@@ -62,6 +67,9 @@ class Engine {
   VecX& c() { return c_; }
   MatX& A() { return A_; }
   VecX& b() { return b_; }
+  const VecX& c() const { return c_; }
+  const MatX& A() const { return A_; }
+  const VecX& b() const { return b_; }
   BlockWork& block(int j) { return blocks_[j]; }
 
   /// Fills w_j at y; returns the smallest block margin.
@@ -81,8 +89,9 @@ class Engine {
   bool newton(const Eigen::Ref<const VecX>& y, double mu);
   /// Assembles and factors K = [sum_j rho_j U_j' H_j U_j, A'; A, 0] from the
   /// H_j already in the blocks (rho_j: the log-det weight, or mu); with
-  /// given_k, blocks other than wide ones bring their U_j' H_j U_j in K.
-  bool factor(double mu, bool given_k = false);
+  /// given_k, blocks other than wide ones bring their U_j' H_j U_j in K;
+  /// the global variables' diagonal shifted by `proximal` (regularize.hpp).
+  bool factor(double mu, bool given_k = false, double proximal = kBarrierProximal);
   /// Solves K [dy; sol_eq] = [rv; r_eq] with the last factorization, refined
   /// against the unshifted K (`refine` passes at most); false when the
   /// result is not finite.

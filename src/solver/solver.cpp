@@ -11,7 +11,7 @@
 
 #include "engine.hpp"
 #include "equilibration.hpp"
-#include "primal_dual.hpp"
+#include "methods/primal_dual.hpp"
 
 namespace grasplmi::solver {
 
@@ -80,6 +80,9 @@ void Settings::validate() const {
   if (max_iterations < 1) bad("max_iterations", "must be >= 1");
   if (!(reduced_tol > 0) || !(reduced_tol < 1)) bad("reduced_tol", "must be a number in (0, 1)");
   if (!(mu_factor > 1) || !std::isfinite(mu_factor)) bad("mu_factor", "must be > 1");
+  if (!(kkt_proximal > 0) || !(kkt_proximal < 1e-4)) bad("kkt_proximal", "must be a number in (0, 1e-4)");
+  if (!(kkt_refine_tolerance > 0) || !(kkt_refine_tolerance < 1)) bad("kkt_refine_tolerance", "must be a number in (0, 1)");
+  if (kkt_refine_passes < 0) bad("kkt_refine_passes", "must be >= 0");
 }
 
 struct Solver::Impl {
@@ -177,10 +180,10 @@ struct Solver::Impl {
     pd_main = detail::PrimalDual{};
     pd_phase1 = detail::PrimalDual{};
     auto setup_pd = [&](detail::Engine& E, detail::PrimalDual& pd) {
-      pd.setup(E, settings.linear_solver);
+      pd.setup(E, settings);
       if (pd.linear_solver() == LinearSolver::block_elimination && !E.elimination_ready()) {
         E.prepare_elimination();
-        pd.setup(E, settings.linear_solver);  // (its spans take the Engine's classes)
+        pd.setup(E, settings);  // (its spans take the Engine's classes)
       }
     };
     if (main_pd || barrier_may_run) setup_pd(main, pd_main);
@@ -195,11 +198,11 @@ struct Solver::Impl {
   }
 
   /// Runs the primal-dual method on one engine, reporting each iterate.
-  detail::PrimalDual::Outcome primal_dual(detail::Engine& E, detail::PrimalDual& pd, bool ph1) {
+  Status primal_dual(detail::Engine& E, detail::PrimalDual& pd, bool ph1) {
     result.info.method = Method::primal_dual;
     result.info.linear_solver = pd.linear_solver();
     const int before = result.info.iterations;
-    const auto o = pd.solve(E, settings, result.info.iterations);
+    const Status o = pd.solve(E, settings, result.info.iterations, result.info.phase_times);
     if (ph1) result.info.phase1_iterations += result.info.iterations - before;
     return o;
   }
@@ -516,29 +519,28 @@ struct Solver::Impl {
   }
 
   /// What a primal-dual run reports: the point, objectives, gap, duals.
-  Status take_primal_dual(const detail::Engine& E, const detail::PrimalDual& pd, detail::PrimalDual::Outcome o) {
-    using PD = detail::PrimalDual::Outcome;
+  Status take_primal_dual(const detail::Engine& E, const detail::PrimalDual& pd, Status o) {
     Info& info = result.info;
     result.y = pd.x().head(p);
     info.primal_objective = pd.primal_objective();
     info.dual_objective = pd.dual_objective();
     info.gap = pd.gap();
+    info.primal_residual = pd.primal_residual();
+    info.dual_residual = pd.dual_residual();
     copy_duals(E, pd, result.s, result.y_eq);
-    if (o == PD::optimal) return Status::optimal;
-    if (o == PD::optimal_inaccurate) return Status::optimal_inaccurate;
-    return o == PD::max_iterations ? Status::max_iterations : Status::numerical_error;
+    if (o == Status::optimal || o == Status::optimal_inaccurate || o == Status::max_iterations) return o;
+    return Status::numerical_error;
   }
 
   /// The primal-dual method where it applies (nothing where it does not:
   /// log-det terms, or a warm start under `automatic`).
   std::optional<Status> run_primal_dual(const VecX* start) {
     Info& info = result.info;
-    using PD = detail::PrimalDual::Outcome;
     const bool pd_allowed = settings.method != Method::barrier;
     if (pd_allowed && settings.margin_only) {
-      const PD o = primal_dual(phase1, pd_phase1, true);
+      const Status o = primal_dual(phase1, pd_phase1, true);
       const VecX& x = pd_phase1.x();
-      if (o == PD::unbounded) {
+      if (o == Status::unbounded) {
         result.ray = x.head(p);
         if (result.ray.norm() > 0) result.ray /= result.ray.norm();
         info.margin_unbounded = true;
@@ -546,7 +548,7 @@ struct Solver::Impl {
         if (!certify_unbounded_margin(result.ray, result.y)) return (Status::numerical_error);
         return (Status::unbounded);
       }
-      if (o == PD::infeasible) return (Status::numerical_error);  // t free: cannot happen
+      if (o == Status::infeasible) return (Status::numerical_error);  // t free: cannot happen
       info.margin = -x[p];
       const Status st = take_primal_dual(phase1, pd_phase1, o);
       const bool solved = st == Status::optimal || st == Status::optimal_inaccurate;
@@ -555,12 +557,12 @@ struct Solver::Impl {
       return (st);
     }
     if (pd_allowed && !has_log_det && (!start || settings.method == Method::primal_dual)) {
-      const PD o = primal_dual(main, pd_main, false);
-      if (o == PD::infeasible) {
+      const Status o = primal_dual(main, pd_main, false);
+      if (o == Status::infeasible) {
         copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
         return (Status::infeasible);
       }
-      if (o == PD::unbounded) {
+      if (o == Status::unbounded) {
         result.ray = pd_main.x();
         return (Status::unbounded);
       }
@@ -800,13 +802,12 @@ struct Solver::Impl {
     // A warm-started barrier run that stopped short: the primal-dual method
     // from scratch (it needs no start).
     return better_of(b, [&] {
-      using PD = detail::PrimalDual::Outcome;
-      const PD o = primal_dual(main, pd_main, false);
-      if (o == PD::infeasible) {
+      const Status o = primal_dual(main, pd_main, false);
+      if (o == Status::infeasible) {
         copy_duals(main, pd_main, result.certificate.s, result.certificate.y_eq);
         return Status::infeasible;
       }
-      if (o == PD::unbounded) {
+      if (o == Status::unbounded) {
         result.ray = pd_main.x();
         return Status::unbounded;
       }

@@ -129,6 +129,22 @@ struct Settings {
   /// step (as ECOS and Clarabel print theirs), the barrier method's phase,
   /// objective, certified gap and mu.
   bool verbose = false;
+  /// Primal-dual method: the proximal term added to the KKT matrix's
+  /// diagonal, relative to its largest entry (1 + max_i |M_ii|). It keeps
+  /// variables that no block determines solvable; refinement removes its
+  /// effect. Of rounding's size: at 1e-13 it swamped the small eigenvalue
+  /// of a contact whose cone is active near the end, and refinement
+  /// stalled. Where a factorization still fails, shifts 100 times larger
+  /// are tried, up to 1e-4.
+  double kkt_proximal = 1e-16;
+  /// Primal-dual method: a KKT solve is refined while its residual exceeds
+  /// this, relative to its right side, and while each pass at least halves
+  /// it, for at most kkt_refine_passes passes. At 1e-10 an 8-contact
+  /// margin problem on the grouped back end ended with its dual residual
+  /// stuck at 4e-9 (the rows' terms cancel near the end, and the right
+  /// side is small next to them); 1e-12 solves it in 12 iterations.
+  double kkt_refine_tolerance = 1e-12;
+  int kkt_refine_passes = 8;
   void validate() const;
 };
 
@@ -159,6 +175,29 @@ struct Iterate {
 };
 using Callback = std::function<void(const Iterate&)>;
 
+/// Time spent in each phase of the iterations, in microseconds, summed
+/// over the iterations and over every run of a solve (Phase I, fallbacks).
+/// The primal-dual method's phases are Clarabel's: the iterate's residuals,
+/// the termination check, the Nesterov-Todd scaling update, the KKT
+/// system's update and factorization, the affine (predictor) direction
+/// with the tau column, the centering parameter, the combined (corrector)
+/// direction, the step length and the update. The barrier method's Newton
+/// steps count under residuals (the barrier's gradient and Hessian at y),
+/// kkt_factor (the Newton system), termination (the certificate) and
+/// step_length (the line search).
+struct PhaseTimes {
+  double start = 0;  ///< the primal-dual starting point (one factorization, two solves)
+  double residuals = 0;
+  double termination = 0;
+  double scaling = 0;
+  double kkt_factor = 0;
+  double affine = 0;
+  double centering = 0;
+  double combined = 0;
+  double step_length = 0;
+  double update = 0;
+};
+
 /// Solve statistics.
 struct Info {
   Status status = Status::not_solved;
@@ -177,6 +216,13 @@ struct Info {
   LinearSolver linear_solver = LinearSolver::automatic;
   /// whether the answer came from the equilibrated data (`Settings::equilibrate`)
   bool equilibrated = false;
+  /// The primal-dual method's relative residuals of its primal equations
+  /// (A x = b, s = h + U x) and dual ones (U'z + A'y_eq = c) at the reported
+  /// point (0 where the barrier method or no method answered: its points are
+  /// feasible by construction, and its dual's residual is in the certified gap).
+  double primal_residual = 0;
+  double dual_residual = 0;
+  PhaseTimes phase_times;
 };
 
 /// A Farkas certificate of infeasibility: `s_j` in the dual cones,

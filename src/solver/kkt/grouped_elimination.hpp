@@ -14,7 +14,7 @@
 
 namespace grasplmi::solver::detail {
 
-class GroupedKkt {
+class GroupedElimination {
  public:
   using VecX = Eigen::VectorXd;
   using MatX = Eigen::MatrixXd;
@@ -36,9 +36,10 @@ class GroupedKkt {
   }
   /// M += k for block j of one variable.
   void add_scalar(int j, double k) { acc_[slot_[slot_off_[j]]] += k; }
-  /// Factors [M A'; A 0] (A: me x p with orthonormal rows). False when the
-  /// system is singular.
-  bool factor(const MatX& A);
+  /// Factors [M A'; A 0] (A: me x p with orthonormal rows), each group's
+  /// matrix and the global variables' diagonal shifted by the proximal
+  /// term (regularize.hpp). False when the system is singular.
+  bool factor(const MatX& A, double proximal);
   /// Solves with the last factorization.
   void solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy);
 

@@ -1,8 +1,9 @@
-#include "grouped_kkt.hpp"
+#include "grouped_elimination.hpp"
 
 #include <numeric>
 
-#include "small_dense.hpp"
+#include "../small_dense.hpp"
+#include "regularize.hpp"
 
 namespace grasplmi::solver::detail {
 
@@ -12,13 +13,6 @@ namespace {
 constexpr int kGlobalBlocks = 8;
 // At most this many global variables (they are eliminated densely).
 constexpr int kMaxGlobals = 16;
-// Proximal term on the diagonal, relative to its largest entry: keeps
-// variables that no block determines solvable (refinement removes it). Of
-// rounding's size: at 1e-13 it swamped the small eigenvalue of a contact
-// whose cone is active near the end (its matrix spans 1/mu to mu), and
-// refinement stalled; on a 1000-contact grasp 93 linear solves a solve
-// became 78, with the same iterations.
-constexpr double kProximal = 1e-16;
 
 /// Loops over a group's n variables and its nc couplings (globals and
 /// equality rows), each fixed at compile time for the sizes grasps give
@@ -29,19 +23,8 @@ struct Group {
   int size() const { return N > 0 ? N : n; }
   int width() const { return NC > 0 ? NC : nc; }
   void cholesky_solve(const double* L, double* x) const { detail::cholesky_solve<N>(L, n, x); }
-  /// L = the Cholesky factor of H; near the boundary a group's matrix can
-  /// lose definiteness to rounding: a larger shift then restores it, and
-  /// refinement works against the unshifted system. False if none does.
-  bool factor(const double* H, double* L) const {
-    const int m = size();
-    double big = 0;
-    for (int i = 0; i < m; ++i) big = std::max(big, std::abs(H[i * m + i]));
-    for (double shift = kProximal; shift < 1e-4; shift *= 100) {
-      std::copy(H, H + m * m, L);
-      for (int i = 0; i < m; ++i) L[i * m + i] += shift * (1.0 + big);
-      if (detail::cholesky<N>(L, m)) return true;
-    }
-    return false;
+  bool factor(const double* H, double* L, double proximal) const {
+    return regularized_cholesky<N>(H, size(), proximal, L);
   }
   /// E's equality columns: A_g' (A: me x p, column-major; they follow the
   /// nc - me global columns).
@@ -112,7 +95,7 @@ int find(std::vector<int>& parent, int v) {
 }
 }  // namespace
 
-bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets,
+bool GroupedElimination::setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets,
                        const std::vector<int>& rows, int max_group) {
   p_ = p;
   me_ = me;
@@ -241,18 +224,18 @@ bool GroupedKkt::setup(int p, int me, const std::vector<int>& vars, const std::v
   return true;
 }
 
-void GroupedKkt::begin() {
+void GroupedElimination::begin() {
   // (E's equality columns are zeroed too: factor sets them.)
   acc_.setZero();
 }
 
-bool GroupedKkt::factor(const MatX& A) {
+bool GroupedElimination::factor(const MatX& A, double proximal) {
   // S = D - sum_g E_g' H_g^-1 E_g, with D = [M_GG, A_G'; A_G, 0].
   S_.setZero();
   const double* C = acc_.data() + c_at_;
   for (int a = 0; a < ng_; ++a) {
     for (int b = 0; b < ng_; ++b) S_(a, b) = C[b * ng_ + a];
-    S_(a, a) += kProximal * (1.0 + std::abs(C[a * ng_ + a]));
+    S_(a, a) += proximal * (1.0 + std::abs(C[a * ng_ + a]));
     for (int k = 0; k < me_; ++k) S_(a, ng_ + k) = S_(ng_ + k, a) = A(k, globals_[a]);
   }
   for (int g = 0; g < num_groups(); ++g) {
@@ -262,7 +245,7 @@ bool GroupedKkt::factor(const MatX& A) {
     const int* gv = group_var_.data() + var_off_[g];
     bool ok = true;
     with_group(group_size_[g], nc_, [&](auto grp) {
-      ok = grp.factor(H, L);
+      ok = grp.factor(H, L, proximal);
       if (!ok) return;
       grp.equality_columns(A.data(), me_, gv, E);
       grp.eliminate(L, E, X_.data() + e_off_[g], S_.data());
@@ -272,7 +255,7 @@ bool GroupedKkt::factor(const MatX& A) {
   return nc_ == 0 || lu_factor(S_.data(), nc_, pivots_.data());
 }
 
-void GroupedKkt::solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
+void GroupedElimination::solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
   for (int a = 0; a < ng_; ++a) rc_[a] = r[globals_[a]];
   for (int k = 0; k < me_; ++k) rc_[ng_ + k] = q[k];
   const double* R = r.data();

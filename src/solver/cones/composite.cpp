@@ -1,0 +1,99 @@
+#include "composite.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace grasplmi::solver::detail {
+
+void CompositeCone::setup(const std::vector<ConeBlockSpec>& blocks, int n) {
+  n_ = n;
+  nonnegative_ = NonnegativeCone();
+  second_order_ = SecondOrderCones();
+  semidefinite_ = SemidefiniteCones();
+  refs_.clear();
+  int scalars = 0;
+  for (const ConeBlockSpec& b : blocks) {
+    switch (b.family) {
+      case ConeRef::nonnegative: refs_.push_back({ConeRef::nonnegative, b.flat}); ++scalars; break;
+      case ConeRef::second_order:
+        refs_.push_back({ConeRef::second_order, second_order_.count()});
+        second_order_.add(b.flat, b.dim);
+        break;
+      case ConeRef::semidefinite:
+        refs_.push_back({ConeRef::semidefinite, semidefinite_.count()});
+        semidefinite_.add(b.flat, static_cast<int>(std::lround(std::sqrt(b.dim))));
+        break;
+    }
+  }
+  nonnegative_.setup(scalars);
+  second_order_.setup(n);
+  lambda_.setZero(n);
+}
+
+double CompositeCone::margin(const double* v) {
+  return std::min({nonnegative_.margin(v), second_order_.margin(v), semidefinite_.margin(v)});
+}
+
+void CompositeCone::shift(double* v, double t) const {
+  nonnegative_.shift(v, t);
+  second_order_.shift(v, t);
+  semidefinite_.shift(v, t);
+}
+
+bool CompositeCone::update_scaling(const VecX& s, const VecX& z) {
+  double* lambda = lambda_.data();
+  return nonnegative_.update_scaling(s.data(), z.data(), lambda) &&
+         second_order_.update_scaling(s.data(), z.data(), lambda) &&
+         semidefinite_.update_scaling(s.data(), z.data(), lambda);
+}
+
+void CompositeCone::mul_w_inv_t(const double* v, double* out) {
+  nonnegative_.mul_w_inv(v, out);
+  second_order_.mul_w_inv(v, out);  // (W symmetric)
+  semidefinite_.mul_w_inv_t(v, out);
+}
+
+void CompositeCone::mul_w_inv(const double* v, double* out) {
+  nonnegative_.mul_w_inv(v, out);
+  second_order_.mul_w_inv(v, out);
+  semidefinite_.mul_w_inv(v, out);
+}
+
+void CompositeCone::mul_w_inv_t_block(ConeRef c, const double* v, double* out) {
+  switch (c.family) {
+    case ConeRef::nonnegative: *out = *v * nonnegative_.w_inv(c.index); return;
+    case ConeRef::second_order: second_order_.mul_w_inv_block(c.index, v, out); return;
+    case ConeRef::semidefinite: semidefinite_.mul_w_inv_t_block(c.index, v, out); return;
+  }
+}
+
+void CompositeCone::nt_hessian_block(ConeRef c, double* H, int ld) const {
+  switch (c.family) {
+    case ConeRef::nonnegative: {
+      const double w = nonnegative_.w_inv(c.index);
+      *H = w * w;
+      return;
+    }
+    case ConeRef::second_order: second_order_.nt_hessian_block(c.index, H, ld); return;
+    case ConeRef::semidefinite: semidefinite_.nt_hessian_block(c.index, H, ld); return;
+  }
+}
+
+double CompositeCone::step_length(const VecX& ds, const VecX& dz) {
+  const double* l = lambda_.data();
+  const double inverse = std::max({nonnegative_.inverse_step(ds.data(), dz.data()),
+                                   second_order_.inverse_step(l, ds.data(), dz.data()),
+                                   semidefinite_.inverse_step(l, ds.data(), dz.data())});
+  if (std::isnan(inverse)) return 0;
+  return inverse > 0 ? 1.0 / inverse : std::numeric_limits<double>::infinity();
+}
+
+void CompositeCone::combined_shift(const VecX& ds, const VecX& dz, double target, VecX& xi) {
+  const double* l = lambda_.data();
+  nonnegative_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
+  second_order_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
+  semidefinite_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
+}
+
+}  // namespace grasplmi::solver::detail

@@ -1,0 +1,68 @@
+#pragma once
+// The product of all blocks' cones, as the primal-dual method sees it: the
+// three families (scalars, second-order cones, dense LMI blocks), each over
+// its own entries of the flat vectors, and lambda = W z. The method's
+// phases call these whole-vector operations and never ask what kind a
+// block is; the KKT back ends scale their blocks' rows through
+// mul_w_inv_t_block. Private to the solver.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "family.hpp"
+#include "nonnegative.hpp"
+#include "second_order.hpp"
+#include "semidefinite.hpp"
+
+namespace grasplmi::solver::detail {
+
+/// One block as the cones see it: its kind's family, its first flat entry
+/// and its length (scalars first in the flat order).
+struct ConeBlockSpec {
+  ConeRef::Family family;
+  int flat, dim;
+};
+
+class CompositeCone {
+ public:
+  using VecX = Eigen::VectorXd;
+  /// The blocks, in flat order (every scalar before the first other block);
+  /// n: the flat length.
+  void setup(const std::vector<ConeBlockSpec>& blocks, int n);
+  int size() const { return n_; }
+  /// The barrier parameter nu: the sum of the blocks' degrees.
+  double degree() const { return nonnegative_.degree() + second_order_.degree() + semidefinite_.degree(); }
+  /// Where block j (setup's order) sits among the families.
+  ConeRef ref(int j) const { return refs_[j]; }
+
+  /// The smallest eigenvalue over all blocks at v.
+  double margin(const double* v);
+  /// v + t e.
+  void shift(double* v, double t) const;
+  /// The NT scalings at interior s and z, and lambda; false where either
+  /// point is not interior.
+  bool update_scaling(const VecX& s, const VecX& z);
+  const VecX& lambda() const { return lambda_; }
+  /// out = W^-T v and W^-1 v over all blocks (out must not alias v).
+  void mul_w_inv_t(const double* v, double* out);
+  void mul_w_inv(const double* v, double* out);
+  /// W^-T of one block on its own entries, and its (W'W)^-1 (d x d, column-major, leading dimension ld).
+  void mul_w_inv_t_block(ConeRef c, const double* v, double* out);
+  void nt_hessian_block(ConeRef c, double* H, int ld) const;
+  /// The largest alpha keeping lambda + alpha ds~ and lambda + alpha dz~ in
+  /// every cone (+inf where every alpha does).
+  double step_length(const VecX& ds, const VecX& dz);
+  /// Mehrotra's corrected complementarity target, divided by lambda:
+  /// xi = lambda \ (target e - lambda o lambda - ds~_a o dz~_a).
+  void combined_shift(const VecX& ds, const VecX& dz, double target, VecX& xi);
+
+ private:
+  int n_ = 0;
+  NonnegativeCone nonnegative_;
+  SecondOrderCones second_order_;
+  SemidefiniteCones semidefinite_;
+  std::vector<ConeRef> refs_;
+  VecX lambda_;
+};
+
+}  // namespace grasplmi::solver::detail

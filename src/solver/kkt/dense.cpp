@@ -1,0 +1,191 @@
+#include "dense.hpp"
+
+#include <algorithm>
+
+#include "../lanes.hpp"
+#include "../small_dense.hpp"
+#include "regularize.hpp"
+
+namespace grasplmi::solver::detail {
+
+namespace {
+using lanes::load;
+using lanes::RowSums;
+using lanes::store;
+
+// Each kernel is one pass down the rows of a tall n x P column-major U
+// with P <= 6 fixed at compile time (P = 0: any width, plain column loops),
+// its sums in registers.
+
+/// o = U x.
+template <int P>
+void map_p(const double* __restrict U, int n, int p, const double* x, double* __restrict o) {
+  if constexpr (P == 0) {
+    std::fill(o, o + n, 0.0);
+    for (int c = 0; c < p; ++c) {
+      const double xc = x[c];
+      const double* uc = U + static_cast<Eigen::Index>(c) * n;
+      for (int i = 0; i < n; ++i) o[i] += xc * uc[i];
+    }
+  } else {
+    double xc[P];
+    for (int c = 0; c < P; ++c) xc[c] = x[c];
+    lanes::rows(0, n, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T v = load<T>(U + i) * xc[0];
+      for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+      store(o + i, v);
+    });
+  }
+}
+
+/// o = U'v: a dot product down each contiguous column.
+void map_transpose_columns(const double* U, int n, int p, const double* v, double* o) {
+  for (int c = 0; c < p; ++c) o[c] = dot(U + static_cast<Eigen::Index>(c) * n, v, n);
+}
+
+/// M = U'U (both triangles).
+template <int P>
+void gram_p(const double* __restrict U, int n, int p, double* __restrict M) {
+  if constexpr (P == 0) {
+    for (int c = 0; c < p; ++c) {
+      const double* uc = U + static_cast<Eigen::Index>(c) * n;
+      for (int r = c; r < p; ++r) M[c * p + r] = M[r * p + c] = dot(U + static_cast<Eigen::Index>(r) * n, uc, n);
+    }
+  } else {
+    constexpr int G = P * (P + 1) / 2;
+    RowSums<G> row_sums;  // the lower triangle, column by column
+    lanes::rows(0, n, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T* acc = row_sums.of(tag);
+      T ui[P];
+      for (int c = 0; c < P; ++c) ui[c] = load<T>(U + c * n + i);
+      int k = 0;
+      for (int c = 0; c < P; ++c)
+        for (int r = c; r < P; ++r) acc[k++] += ui[r] * ui[c];
+    });
+    int k = 0;
+    for (int c = 0; c < P; ++c)
+      for (int r = c; r < P; ++r, ++k) M[c * P + r] = M[r * P + c] = row_sums.sum(k);
+  }
+}
+
+/// Calls f(std::integral_constant<int, P>) with P = p for 1..6, 0 otherwise.
+template <typename F>
+auto with_width(int p, F&& f) {
+  using std::integral_constant;
+  switch (p) {
+    case 1: return f(integral_constant<int, 1>{});
+    case 2: return f(integral_constant<int, 2>{});
+    case 3: return f(integral_constant<int, 3>{});
+    case 4: return f(integral_constant<int, 4>{});
+    case 5: return f(integral_constant<int, 5>{});
+    case 6: return f(integral_constant<int, 6>{});
+    default: return f(integral_constant<int, 0>{});
+  }
+}
+}  // namespace
+
+void DenseKkt::setup(const ConicModel& model, const KktSettings& settings) {
+  setup_base(model, settings);
+  Ut_.setZero(n_, p_);
+  M_.setZero(p_, p_);
+  L_.setZero(p_, p_);
+  B_.setZero(p_, me_);
+  S_.setZero(me_, me_);
+  ata_.setZero(p_, p_);
+  t_.setZero(p_);
+  w_.setZero(p_);
+  u_.setZero(me_);
+}
+
+void DenseKkt::load(const ConicModel& model) {
+  U_ = &model.U;
+  A_ = model.A;
+  if (me_ > 0) {  // (A'A by columns of A: no product's temporary)
+    const double* A = A_->data();
+    for (int i = 0; i < p_; ++i)
+      for (int j = i; j < p_; ++j) ata_(i, j) = ata_(j, i) = dot(A + i * me_, A + j * me_, me_);
+  }
+}
+
+void DenseKkt::map(const VecX& x, VecX& out) const {
+  with_width(p_, [&](auto P) { map_p<decltype(P)::value>(U_->data(), n_, p_, x.data(), out.data()); });
+}
+
+void DenseKkt::map_transpose(const VecX& z, VecX& out) const {
+  map_transpose_columns(U_->data(), n_, p_, z.data(), out.data());
+}
+
+void DenseKkt::scaled_map(const VecX& x, VecX& out) const {
+  with_width(p_, [&](auto P) { map_p<decltype(P)::value>(Ut_.data(), n_, p_, x.data(), out.data()); });
+}
+
+void DenseKkt::scaled_map_transpose(const VecX& v, VecX& out) const {
+  map_transpose_columns(Ut_.data(), n_, p_, v.data(), out.data());
+}
+
+void DenseKkt::update(CompositeCone* cones) {
+  if (!cones) {
+    Ut_ = *U_;
+  } else {
+    for (int c = 0; c < p_; ++c) cones->mul_w_inv_t(U_->col(c).data(), Ut_.col(c).data());
+  }
+  if (p_ > 0) with_width(p_, [&](auto P) { gram_p<decltype(P)::value>(Ut_.data(), n_, p_, M_.data()); });
+}
+
+bool DenseKkt::factor() {
+  // M_rho = M + rho A'A with rho of M's size, regularized.
+  const double big = p_ > 0 ? M_.diagonal().maxCoeff() : 0.0;
+  rho_ = me_ > 0 ? std::max(big, 1.0) : 0.0;
+  double* M = M_.data();
+  if (me_ > 0) {
+    const double* ata = ata_.data();
+    for (int i = 0; i < p_ * p_; ++i) M[i] += rho_ * ata[i];
+  }
+  const bool ok = with_width(p_, [&](auto P) {
+    return regularized_cholesky<decltype(P)::value>(M, p_, settings_.proximal, L_.data());
+  });
+  if (!ok) return false;
+  if (me_ == 0) return true;
+  // B = L^-1 A', so that A M_rho^-1 A' = B'B.
+  const double* a = A_->data();
+  double* B = B_.data();
+  for (int k = 0; k < me_; ++k) {
+    double* bk = B + k * p_;
+    for (int j = 0; j < p_; ++j) bk[j] = a[j * me_ + k];
+    forward_substitute(L_.data(), p_, bk);
+  }
+  double* S = S_.data();
+  for (int k = 0; k < me_; ++k)
+    for (int l = k; l < me_; ++l) S[k * me_ + l] = S[l * me_ + k] = dot(B + k * p_, B + l * p_, p_);
+  return cholesky(S, me_);
+}
+
+void DenseKkt::solve_reduced(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
+  auto solve_m = [&](double* x) {
+    with_width(p_, [&](auto P) { cholesky_solve<decltype(P)::value>(L_.data(), p_, x); });
+  };
+  if (me_ == 0) {
+    dx = r;
+    solve_m(dx.data());
+    return;
+  }
+  // M_rho dx + A'dy = r + rho A'q, so t = M_rho^-1 (r + rho A'q),
+  // (A M_rho^-1 A') dy = A t - q, and dx = t - L'^-1 (B dy).
+  const double* a = A_->data();
+  double *t = t_.data(), *u = u_.data(), *w = w_.data();
+  for (int c = 0; c < p_; ++c) t[c] = r[c];
+  gemv_t(a, me_, p_, rho_, q.data(), t);
+  solve_m(t);
+  for (int k = 0; k < me_; ++k) u[k] = -q[k];
+  gemv(a, me_, p_, 1.0, t, u);
+  cholesky_solve(S_.data(), me_, u);
+  for (int k = 0; k < me_; ++k) dy[k] = u[k];
+  for (int c = 0; c < p_; ++c) w[c] = 0;
+  gemv(B_.data(), p_, me_, 1.0, u, w);
+  back_substitute(L_.data(), p_, w);
+  for (int c = 0; c < p_; ++c) dx[c] = t[c] - w[c];
+}
+
+}  // namespace grasplmi::solver::detail

@@ -1,0 +1,107 @@
+#include "kkt.hpp"
+
+#include "../small_dense.hpp"
+#include "block_elimination.hpp"
+#include "dense.hpp"
+#include "grouped.hpp"
+
+namespace grasplmi::solver::detail {
+
+namespace {
+double inf_norm(const VecX& v) { return amax(v.data(), static_cast<int>(v.size())); }
+
+// Problems of at most this many variables use the dense back end (its
+// kernels compiled for each width); so do problems of at most kDenseMax
+// that the grouped elimination does not take.
+constexpr int kDenseVariables = 6;
+constexpr int kDenseMax = 256;
+// Problems with equality rows that leave at most this many free directions
+// are solved in them (x = x0 + N x~) on the dense back end. Closure of k
+// point contacts (3k + 1 variables, 7 rows): k = 4 went from 113 to 19 us,
+// k = 5 from 117 (grouped) to 31, k = 6 from 74 to 48; at k = 8 (18 free)
+// the grouped elimination is as fast, and beyond it faster.
+constexpr int kReducedVariables = 16;
+// Larger ones use the grouped elimination where no group of variables tied
+// together by blocks is larger than this (the block elimination otherwise).
+constexpr int kGroupVariables = 16;
+}  // namespace
+
+void KktSystem::setup_base(const ConicModel& model, const KktSettings& settings) {
+  p_ = model.p;
+  me_ = model.me;
+  n_ = model.n;
+  A_ = model.A;
+  settings_ = settings;
+  for (VecX* v : {&t_, &rv_, &e1_, &ex_}) v->setZero(p_);
+  for (VecX* v : {&e2_, &ey_}) v->setZero(me_);
+  ez_.setZero(n_);
+}
+
+bool KktSystem::solve(const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt) {
+  // Reduced solve, then dz~ = -(U~ dx + rz); refined against rows 1 and 2
+  // of the whole system (row 3 holds by construction): forming U~'U~,
+  // whose scales range from 1/mu to mu near the end, loses digits.
+  scaled_map_transpose(rz, t_);
+  rv_ = r1 - t_;
+  solve_reduced(rv_, r2, dx, dy);
+  scaled_map(dx, dzt);
+  dzt = -(dzt + rz);
+  scaled_map_transpose(dzt, t_);
+  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(rz);
+  refine(
+      settings_.refinement, size,
+      [&] {
+        // e1 = r1 - (A'dy - U~'dz~), e2 = r2 - A dx
+        e1_ = r1 + t_;
+        e2_ = r2;
+        if (me_ > 0) {
+          gemv_t(A_->data(), me_, p_, -1.0, dy.data(), e1_.data());
+          gemv(A_->data(), me_, p_, -1.0, dx.data(), e2_.data());
+        }
+        return inf_norm(e1_) + inf_norm(e2_);
+      },
+      [&] {
+        solve_reduced(e1_, e2_, ex_, ey_);
+        dx += ex_;
+        dy += ey_;
+        scaled_map(ex_, ez_);
+        dzt -= ez_;
+        scaled_map_transpose(dzt, t_);
+      });
+  return dx.allFinite() && dy.allFinite() && dzt.allFinite();
+}
+
+bool runs_reduced(LinearSolver asked, const Engine& E) {
+  const int p = E.num_variables(), me = E.num_equalities();
+  return me > 0 && (asked == LinearSolver::automatic || asked == LinearSolver::dense) && p - me <= kReducedVariables;
+}
+
+std::unique_ptr<KktSystem> make_kkt(LinearSolver asked, ConicModel& model, const CompositeCone& cones, Engine& E,
+                                    const KktSettings& settings) {
+  using LS = LinearSolver;
+  const int p = model.p;
+  auto dense = [&] {
+    model.keep_dense_map();
+    auto kkt = std::make_unique<DenseKkt>();
+    kkt->setup(model, settings);
+    return std::unique_ptr<KktSystem>(std::move(kkt));
+  };
+  if (model.reduced() || (asked == LS::dense && p <= kDenseMax) || (asked == LS::automatic && p <= kDenseVariables))
+    return dense();
+  if (asked != LS::block_elimination) {
+    auto grouped = std::make_unique<GroupedKktSystem>();
+    if (grouped->setup(model, cones, settings, kGroupVariables)) return grouped;
+  }
+  // Not grouped (blocks that touch most variables, as the paper's z-form
+  // of a large grasp, or a hand's effort rows that tie every contact
+  // together): the dense back end, whose one Cholesky factor of at most
+  // 256 variables is both cheaper and more accurate than the block
+  // elimination's nested Schur complements.
+  if (asked == LS::automatic && p <= kDenseMax) return dense();
+  if (!E.elimination_ready()) return nullptr;
+  auto elimination = std::make_unique<BlockEliminationKkt>();
+  elimination->setup(model, cones, E, settings);
+  return elimination;
+}
+
+}  // namespace grasplmi::solver::detail

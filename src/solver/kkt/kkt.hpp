@@ -1,0 +1,83 @@
+#pragma once
+// The primal-dual method's Newton (KKT) system, one interface over three
+// back ends (as Clarabel's kktsolvers and ECOS's kkt.c). In scaled
+// variables dz~ = W dz and rz = W^-T r3, with U~ = W^-T U,
+//
+//   [ 0   A'  -U~' ] [dx ]   [r1]          [U~'U~  A'] [dx]   [r1 - U~'rz]
+//   [ A   0    0   ] [dy ] = [r2]   i.e.   [  A    0 ] [dy] = [    r2    ],
+//   [-U~  0   -I   ] [dz~]   [rz]          dz~ = -(U~ dx + rz),
+//
+// so that (W'W)^-1, whose condition number is the square of W's, is never
+// formed. A back end keeps U in its own layout (map, map_transpose), forms
+// U~ and M = U~'U~ at each scaling (update), factors [M A'; A 0] with a
+// proximal term (factor), and solves it (solve_reduced); solve() refines
+// against the unregularized system, the same for all. Back ends:
+// - dense (kkt/dense.hpp): one Cholesky factor of M + rho A'A and the Schur
+//   complement of A, kernels compiled for 1-6 variables;
+// - grouped (kkt/grouped.hpp): each group of variables that blocks tie
+//   together (a contact's forces) eliminated onto the shared variables;
+// - block elimination (kkt/block_elimination.hpp): the barrier engine's,
+//   for any structure.
+// Knows cones only through CompositeCone's W^-T. Private to the solver.
+
+#include <memory>
+
+#include "../cones/composite.hpp"
+#include "../model.hpp"
+#include "refinement.hpp"
+
+namespace grasplmi::solver::detail {
+
+struct KktSettings {
+  double proximal;        ///< Settings::kkt_proximal
+  Refinement refinement;  ///< Settings::kkt_refine_tolerance, kkt_refine_passes
+};
+
+class KktSystem {
+ public:
+  virtual ~KktSystem() = default;
+  virtual LinearSolver kind() const = 0;
+  /// Reads the model's coefficients again (after an update of the data).
+  virtual void load(const ConicModel& model) = 0;
+  /// out = U x and out = U'z.
+  virtual void map(const VecX& x, VecX& out) const = 0;
+  virtual void map_transpose(const VecX& z, VecX& out) const = 0;
+  /// U~ = W^-T U at the cones' current scaling (null: W = I, the start's
+  /// system) and M = U~'U~.
+  virtual void update(CompositeCone* cones) = 0;
+  /// Factors [M A'; A 0], regularized; false where it is singular.
+  virtual bool factor() = 0;
+  /// Solves the whole system above with the last factorization, refined;
+  /// false where the result is not finite. (r1, r2, rz are not changed and
+  /// must not be dx, dy or dzt.)
+  bool solve(const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt);
+  void set_settings(const KktSettings& settings) { settings_ = settings; }
+
+ protected:
+  /// Sizes the shared scratch for the model's p, me and n.
+  void setup_base(const ConicModel& model, const KktSettings& settings);
+  /// [M A'; A 0] [dx; dy] = [r; q] with the factorization, once.
+  virtual void solve_reduced(const VecX& r, const VecX& q, VecX& dx, VecX& dy) = 0;
+  /// out = U~ x and out = U~'v.
+  virtual void scaled_map(const VecX& x, VecX& out) const = 0;
+  virtual void scaled_map_transpose(const VecX& v, VecX& out) const = 0;
+
+  int p_ = 0, me_ = 0, n_ = 0;
+  const MatX* A_ = nullptr;
+  KktSettings settings_{};
+
+ private:
+  VecX t_, rv_, e1_, e2_, ex_, ey_, ez_;
+};
+
+/// Whether the method runs on x~ (the equality rows eliminated: few free
+/// directions left, and the dense back end allowed).
+bool runs_reduced(LinearSolver asked, const Engine& E);
+/// The back end for the model's structure: `asked` where it allows it, else
+/// the next general one (LinearSolver's documentation). A dense one has
+/// the model keep its dense U. The engine's block elimination must be
+/// prepared where that is asked for.
+std::unique_ptr<KktSystem> make_kkt(LinearSolver asked, ConicModel& model, const CompositeCone& cones, Engine& E,
+                                    const KktSettings& settings);
+
+}  // namespace grasplmi::solver::detail

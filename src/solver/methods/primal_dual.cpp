@@ -1,0 +1,450 @@
+#include "primal_dual.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "../small_dense.hpp"
+#include "phase_clock.hpp"
+
+namespace grasplmi::solver::detail {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Fraction of the way to the boundary a step goes.
+constexpr double kStepFraction = 0.99;
+// An iterate this many times worse than the best, once the best is near a
+// solution, ends the run (solve()).
+constexpr double kProgressLoss = 100;
+// The start's smallest margin in each of s and z, relative to its largest
+// entry. 0.04-0.07 took the fewest iterations on random grasps (min_normal,
+// min_max_force, max_margin) and on the paper's example; 0.08 and 0.02 cost
+// more on either.
+constexpr double kStartMargin = 0.05;
+
+double inf_norm(const VecX& v) { return amax(v.data(), static_cast<int>(v.size())); }
+double dot(const VecX& a, const VecX& b) { return detail::dot(a.data(), b.data(), static_cast<int>(a.size())); }
+}  // namespace
+
+// --- the iterate, its residuals and measures --------------------------------
+
+void Variables::resize(int p, int me, int n) {
+  x.setZero(p);
+  y.setZero(me);
+  s.setZero(n);
+  z.setZero(n);
+  tau = kappa = 1;
+}
+
+void Direction::resize(int p, int me, int n) {
+  dx.setZero(p);
+  dy.setZero(me);
+  for (VecX* v : {&dzt, &dst, &dz, &ds}) v->setZero(n);
+}
+
+void Residuals::resize(int p, int me, int n) {
+  for (VecX* v : {&r1, &utz, &farkas_}) v->setZero(p);
+  for (VecX* v : {&r2, &ax_}) v->setZero(me);
+  for (VecX* v : {&r3, &ux, &ray_}) v->setZero(n);
+}
+
+void Residuals::update(const Variables& v, const ConicModel& m, const KktSystem& kkt) {
+  kkt.map(v.x, ux);
+  kkt.map_transpose(v.z, utz);
+  hz = sz = norm_r3 = norm_ux = norm_s = 0;
+  for (int i = 0; i < m.n; ++i) {
+    r3[i] = v.s[i] - ux[i] - v.tau * m.h[i];
+    hz += m.h[i] * v.z[i];
+    sz += v.s[i] * v.z[i];
+    norm_r3 = std::max(norm_r3, std::abs(r3[i]));
+    norm_ux = std::max(norm_ux, std::abs(ux[i]));
+    norm_s = std::max(norm_s, std::abs(v.s[i]));
+  }
+  r1 = v.tau * m.c - utz;
+  if (m.me > 0) {
+    r2 = -v.tau * m.b;
+    gemv_t(m.A->data(), m.me, m.p, 1.0, v.y.data(), r1.data());
+    gemv(m.A->data(), m.me, m.p, 1.0, v.x.data(), r2.data());
+  }
+  cx = dot(m.c, v.x);
+  by = dot(m.b, v.y);
+  r4 = v.kappa + cx + by + hz;
+}
+
+double Residuals::farkas_residual(const Variables& v, const ConicModel& m) {
+  farkas_ = -utz;
+  if (m.me > 0) gemv_t(m.A->data(), m.me, m.p, 1.0, v.y.data(), farkas_.data());
+  return inf_norm(farkas_);
+}
+
+double Residuals::ray_residual(const Variables& v, const ConicModel& m) {
+  ray_ = ux - v.s;
+  double res = inf_norm(ray_);
+  if (m.me > 0) {
+    ax_.setZero();
+    gemv(m.A->data(), m.me, m.p, 1.0, v.x.data(), ax_.data());
+    res = std::max(res, inf_norm(ax_));
+  }
+  return res;
+}
+
+void Measures::update(const Residuals& r, const Variables& v, const ConicModel& m, double degree) {
+  // Residuals relative to the size of the terms of their equation: the
+  // measures do not change when the data are scaled. (|A| |x| rather than
+  // |A x|, which the residual itself may be.) The maps' own sizes (|A| and
+  // |U| at a unit x) are terms too: where the solution is the apex (x = 0,
+  // s = 0, h = 0) the other terms shrink with the residual and would keep
+  // its ratio at 1 for ever.
+  constexpr double tiny = 1e-300;
+  const double tau = v.tau;
+  const double ax = m.anorm * inf_norm(v.x), aty = m.anorm * inf_norm(v.y);
+  const double p2 = inf_norm(r.r2) / std::max({tau * m.bnorm, tau * m.anorm, ax, tiny});
+  const double p3 = r.norm_r3 / std::max({tau * m.hnorm, tau * m.unorm, r.norm_ux, r.norm_s, tiny});
+  pres = std::max(p2, p3);
+  dres = inf_norm(r.r1) / std::max({tau * m.cnorm, aty, inf_norm(r.utz), tiny});
+  pcost = r.cx / tau + m.cx0;
+  dcost = -(r.by + r.hz) / tau + m.cx0;
+  gap = std::max(r.sz / (tau * tau), pcost - dcost);
+  mu = (r.sz + tau * v.kappa) / (degree + 1);
+}
+
+bool Measures::finite() const { return std::isfinite(pres + dres + gap); }
+
+bool Measures::converged(const Settings& st) const {
+  const double size = std::min(std::abs(pcost), std::abs(dcost));
+  return pres <= st.feastol && dres <= st.feastol && (gap <= st.abstol || gap <= st.reltol * size);
+}
+
+bool Measures::near(const Settings& st) const {
+  const double size = std::min(std::abs(pcost), std::abs(dcost));
+  const double tol = st.reduced_tol;
+  return pres <= tol && dres <= tol && gap <= tol * std::max(1.0, size);
+}
+
+double Measures::score() const {
+  const double relgap = gap / std::max(1e-300, std::min(std::abs(pcost), std::abs(dcost)));
+  return std::max({pres, dres, std::min(relgap, gap)});
+}
+
+Measures::Verdict Measures::check_termination(const Settings& st, Residuals& r, const Variables& v,
+                                              const ConicModel& m) const {
+  if (converged(st)) return Verdict::optimal;
+  // (Certificates relative to t alone, as ECOS: a residual small next to
+  // |U'z| but not next to t proves nothing.)
+  if (r.by + r.hz < 0 && r.farkas_residual(v, m) <= st.feastol * -(r.by + r.hz)) return Verdict::infeasible;
+  if (r.cx < 0 && r.ray_residual(v, m) <= st.feastol * -r.cx) return Verdict::unbounded;
+  return Verdict::go_on;
+}
+
+// --- setup --------------------------------------------------------------------
+
+void PrimalDual::setup(Engine& E, const Settings& settings) {
+  model_.setup(E, runs_reduced(settings.linear_solver, E));
+  std::vector<ConeBlockSpec> specs;
+  for (const BlockWork& bw : E.blocks()) {
+    const ConeRef::Family family = bw.dim == 1                                   ? ConeRef::nonnegative
+                                   : bw.cone.kind() == ConeKind::semidefinite ? ConeRef::semidefinite
+                                                                              : ConeRef::second_order;
+    specs.push_back({family, bw.flat, bw.dim});
+  }
+  cones_.setup(specs, model_.n);
+  degree_ = cones_.degree();
+  const KktSettings kkt{settings.kkt_proximal, {settings.kkt_refine_tolerance, settings.kkt_refine_passes}};
+  kkt_ = make_kkt(settings.linear_solver, model_, cones_, E, kkt);
+  const int p = model_.p, me = model_.me, n = model_.n;
+  v_.resize(p, me, n);
+  best_v_.resize(p, me, n);
+  r_.resize(p, me, n);
+  d_.resize(p, me, n);
+  for (VecX* v : {&x1_, &rx_, &minus_c_}) v->setZero(p);
+  for (VecX* v : {&y1_, &ry_}) v->setZero(me);
+  for (VecX* v : {&ht_, &r3t_, &z1t_, &rz_, &xi_}) v->setZero(n);
+  xo_.setZero(model_.original_variables());
+  yo_.setZero(model_.original_equalities());
+  zo_.setZero(n);
+  loaded_ = false;
+}
+
+// --- the method -----------------------------------------------------------------
+
+Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, PhaseTimes& times) {
+  settings_ = &st;
+  if (!loaded_) {
+    model_.load(E);
+    kkt_->load(model_);
+    minus_c_ = -model_.c;
+    loaded_ = true;
+  }
+  if (st.verbose) print_header();
+  // What a run that fails before its first iterate reports.
+  xo_.setZero();
+  yo_.setZero();
+  zo_.setZero();
+  pcost_ = dcost_ = 0;
+  gap_ = kInf;
+  have_best_ = false;
+  best_ = Measures{};
+  PhaseClock clock(times);
+  if (!start()) return Status::numerical_error;
+  clock.lap(&PhaseTimes::start);
+
+  double step = 0;  // (the last step's length, for the table)
+  for (int steps = 0;; ++steps) {
+    r_.update(v_, model_, *kkt_);
+    m_.update(r_, v_, model_, degree_);
+    clock.lap(&PhaseTimes::residuals);
+
+    if (!m_.finite()) return stop_short(Status::numerical_error);
+    keep_best();
+    if (st.verbose) print_row(steps, step);
+    if (observe && steps > 0) {
+      model_.original_x(v_.x, 1.0 / v_.tau, true, xo_);
+      observe(xo_, m_.pcost, m_.gap, m_.mu);
+    }
+    switch (m_.check_termination(st, r_, v_, model_)) {
+      case Measures::Verdict::optimal: set_optimal(v_); return Status::optimal;
+      case Measures::Verdict::infeasible: set_infeasible(); return Status::infeasible;
+      case Measures::Verdict::unbounded: set_unbounded(); return Status::unbounded;
+      case Measures::Verdict::go_on: break;
+    }
+    if (iterations >= st.max_iterations) return stop_short(Status::max_iterations);
+    // Insufficient progress, as Clarabel has it: once the best iterate meets
+    // the reduced tolerances, one 100 times worse ends the run with it
+    // (rounding has taken over: on degenerate problems the iterates then
+    // drift off toward a certificate that does not exist).
+    if (best_.near(st) && m_.score() > kProgressLoss * best_.score()) return stop_short(Status::numerical_error);
+    ++iterations;
+    clock.lap(&PhaseTimes::termination);
+
+    if (!scale()) return stop_short(Status::numerical_error);
+    clock.lap(&PhaseTimes::scaling);
+
+    kkt_->update(&cones_);
+    if (!kkt_->factor()) return stop_short(Status::numerical_error);
+    clock.lap(&PhaseTimes::kkt_factor);
+
+    if (!solve_tau_column()) return stop_short(Status::numerical_error);
+    const double alpha_affine = affine_direction();
+    if (!(alpha_affine > 0)) return stop_short(Status::numerical_error);
+    clock.lap(&PhaseTimes::affine);
+
+    const double sigma = centering(alpha_affine);
+    clock.lap(&PhaseTimes::centering);
+
+    combined_direction(sigma);
+    clock.lap(&PhaseTimes::combined);
+
+    step = step_length(sigma);
+    if (!(step > 1e-12)) return stop_short(Status::numerical_error);
+    clock.lap(&PhaseTimes::step_length);
+
+    take_step(step);
+    if (!(v_.tau > 0) || !(v_.kappa > 0)) return stop_short(Status::numerical_error);
+    clock.lap(&PhaseTimes::update);
+  }
+}
+
+bool PrimalDual::start() {
+  // ECOS's start: least-squares points for W = I, pushed into the cones.
+  // Primal: [0 A' -U'; A 0 0; -U 0 -I] [x; y; z~] = [0; b; h], s = -z~ =
+  // h + U x. Dual: right side [-c; 0; 0], z = z~ = -U x'.
+  kkt_->update(nullptr);
+  if (!kkt_->factor()) return false;
+
+  rx_.setZero();
+  if (!kkt_->solve(rx_, model_.b, model_.h, v_.x, v_.y, d_.dzt)) return false;
+  v_.s = -d_.dzt;
+  ry_.setZero();
+  rz_.setZero();
+  if (!kkt_->solve(minus_c_, ry_, rz_, d_.dx, v_.y, v_.z)) return false;
+  // One shift along e for every block, as ECOS and Clarabel do, to a
+  // smallest margin of kStartMargin times the vector's largest entry (the
+  // data's scale, not 1). Lifting only the blocks that are short, each to
+  // that size, distorts the least-squares point: on random grasps it took
+  // 12% more iterations (29% more on min_normal).
+  for (VecX* w : {&v_.s, &v_.z}) {
+    double ref = inf_norm(*w);
+    if (!(ref > 0) || !std::isfinite(ref)) ref = 1.0;
+    const double low = kStartMargin * ref, margin = cones_.margin(w->data());
+    if (margin < low) cones_.shift(w->data(), low - margin);
+  }
+  v_.tau = v_.kappa = 1.0;
+  return v_.s.allFinite() && v_.z.allFinite() && v_.x.allFinite() && v_.y.allFinite();
+}
+
+bool PrimalDual::scale() {
+  // W at (s, z), lambda = W z, and the data in the scaled space.
+  if (!cones_.update_scaling(v_.s, v_.z)) return false;
+  cones_.mul_w_inv_t(model_.h.data(), ht_.data());
+  cones_.mul_w_inv_t(r_.r3.data(), r3t_.data());
+  return true;
+}
+
+bool PrimalDual::solve_tau_column() {
+  // The system for the right side [-c; b; h~]: the column of tau. The tau
+  // row's pivot c'x1 + b'y1 + h~'dz~1 - kappa / tau is computed the way
+  // the row itself is, so that the step satisfies the row to rounding; it
+  // equals -(|dz~1|^2 + kappa / tau) in exact arithmetic, the form used
+  // where rounding gives the other the wrong sign.
+  if (!kkt_->solve(minus_c_, model_.b, ht_, x1_, y1_, z1t_)) return false;
+  const double kt = v_.kappa / v_.tau;
+  denom_ = dot(model_.c, x1_) + dot(model_.b, y1_) + dot(ht_, z1t_) - kt;
+  if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kt);
+  return std::isfinite(denom_) && denom_ < 0;
+}
+
+bool PrimalDual::add_tau_column(double keep, double dk) {
+  const double tau = v_.tau, kappa = v_.kappa;
+  d_.dtau = (-keep * r_.r4 - dk / tau - (dot(model_.c, d_.dx) + dot(model_.b, d_.dy) + dot(ht_, d_.dzt))) / denom_;
+  d_.dkappa = (dk - kappa * d_.dtau) / tau;
+  if (!std::isfinite(d_.dtau) || !std::isfinite(d_.dkappa)) return false;
+  d_.dx += d_.dtau * x1_;
+  d_.dy += d_.dtau * y1_;
+  d_.dzt += d_.dtau * z1t_;
+  return true;
+}
+
+double PrimalDual::tau_kappa_limit(double alpha) const {
+  if (d_.dtau < 0) alpha = std::min(alpha, -v_.tau / d_.dtau);
+  if (d_.dkappa < 0) alpha = std::min(alpha, -v_.kappa / d_.dkappa);
+  return alpha;
+}
+
+double PrimalDual::affine_direction() {
+  // Complementarity, linearized in the scaled space: lambda o (dz~ + ds~)
+  // = d_c with d_c = -lambda o lambda, so dz~ + ds~ = xi = -lambda, and
+  // row 3 of the system has the right side rz = -r3~ - xi. The affine step
+  // only sets sigma and the corrector's second-order term, so its length is
+  // measured in the scaled space, where ds = W'ds~ is never formed.
+  const VecX& lambda = cones_.lambda();
+  rx_ = -r_.r1;
+  ry_ = -r_.r2;
+  rz_ = lambda - r3t_;
+  if (!kkt_->solve(rx_, ry_, rz_, d_.dx, d_.dy, d_.dzt)) return 0;
+  if (!add_tau_column(1.0, -v_.tau * v_.kappa)) return 0;
+  d_.dst = -lambda - d_.dzt;
+  return std::min(1.0, tau_kappa_limit(cones_.step_length(d_.dst, d_.dzt)));
+}
+
+double PrimalDual::centering(double alpha_affine) const {
+  // (1 - alpha_aff)^2, rather than Mehrotra's cube (ECOS, Clarabel): 4%
+  // fewer iterations over closure, feasibility and the three linear
+  // objectives on random grasps of 3-128 contacts, and none more on the
+  // paper's example. (In the embedding the affine step leaves mu
+  // (1 - alpha_aff) mu exactly, so this is also (mu_aff / mu)^2.)
+  const double miss = 1.0 - alpha_affine;
+  return miss * miss;
+}
+
+void PrimalDual::combined_direction(double sigma) {
+  // d_c = sigma mu e - lambda o lambda - ds~_a o dz~_a (Mehrotra's second-
+  // order term from the affine step just taken), xi = lambda \ d_c, and the
+  // right side [-(1 - sigma) r1; -(1 - sigma) r2; -(1 - sigma) r3~ - xi].
+  const double keep = 1.0 - sigma, target = sigma * m_.mu;
+  cones_.combined_shift(d_.dst, d_.dzt, target, xi_);
+  const double dk = -v_.tau * v_.kappa - d_.dtau * d_.dkappa + target;
+  rx_ = -keep * r_.r1;
+  ry_ = -keep * r_.r2;
+  rz_ = -keep * r3t_ - xi_;
+  solved_ = kkt_->solve(rx_, ry_, rz_, d_.dx, d_.dy, d_.dzt) && add_tau_column(keep, dk);
+}
+
+double PrimalDual::step_length(double sigma) {
+  // ds from the primal row, ds = U dx + dtau h - (1 - sigma) r3 (rather
+  // than W'(xi - dz~): the linear row keeps the primal residual shrinking
+  // by exactly (1 - alpha)); dz = W^-1 dz~.
+  if (!solved_) return 0;
+  kkt_->map(d_.dx, d_.ds);
+  d_.ds += d_.dtau * model_.h - (1.0 - sigma) * r_.r3;
+  cones_.mul_w_inv_t(d_.ds.data(), d_.dst.data());
+  cones_.mul_w_inv(d_.dzt.data(), d_.dz.data());
+  const double alpha = tau_kappa_limit(cones_.step_length(d_.dst, d_.dzt));
+  return std::min(1.0, kStepFraction * alpha);
+}
+
+void PrimalDual::take_step(double alpha) {
+  v_.x += alpha * d_.dx;
+  v_.y += alpha * d_.dy;
+  v_.s += alpha * d_.ds;
+  v_.z += alpha * d_.dz;
+  v_.tau += alpha * d_.dtau;
+  v_.kappa += alpha * d_.dkappa;
+}
+
+// --- answers --------------------------------------------------------------------
+
+void PrimalDual::keep_best() {
+  if (have_best_ && !(m_.score() < best_.score())) return;
+  have_best_ = true;
+  best_ = m_;
+  best_v_.x = v_.x;
+  best_v_.y = v_.y;
+  best_v_.s = v_.s;
+  best_v_.z = v_.z;
+  best_v_.tau = v_.tau;
+}
+
+Status PrimalDual::stop_short(Status reason) {
+  if (!have_best_ || !std::isfinite(best_.score())) return reason;  // no iterate worth reporting: zeros
+  set_optimal(best_v_);
+  if (best_.converged(*settings_)) return Status::optimal;
+  return best_.near(*settings_) ? Status::optimal_inaccurate : reason;
+}
+
+void PrimalDual::set_optimal(const Variables& v) {
+  const double tau = v.tau;
+  zo_ = v.z / tau;
+  if (model_.reduced()) {
+    model_.original_x(v.x, 1.0 / tau, true, xo_);
+    model_.original_multipliers(zo_, true, yo_);
+    pcost_ = model_.cx0 + dot(model_.c, v.x) / tau;
+    dcost_ = model_.cx0 - dot(model_.h, zo_);  // (b'y_eq - h'z of the original rows)
+  } else {
+    xo_ = v.x / tau;
+    // Rows of A are orthonormal (the solver reduces them): project exactly.
+    if (model_.me > 0) {
+      ry_ = model_.b;
+      ry_.noalias() -= *model_.A * xo_;
+      xo_.noalias() += model_.A->transpose() * ry_;
+    }
+    yo_ = -v.y / tau;
+    pcost_ = dot(model_.c, xo_);
+    dcost_ = dot(model_.b, yo_) - dot(model_.h, zo_);
+  }
+  // The complementarity of the iterate bounds the gap too (where rounding
+  // makes pcost - dcost come out negative).
+  gap_ = std::max(pcost_ - dcost_, dot(v.s, v.z) / (tau * tau));
+  if (&v == &v_) best_ = m_;
+}
+
+void PrimalDual::set_infeasible() {
+  const double t = -(r_.by + r_.hz);
+  zo_ = v_.z / t;
+  if (model_.reduced()) {
+    model_.original_multipliers(zo_, false, yo_);
+  } else {
+    yo_ = -v_.y / t;  // y_eq = -y / t: b'y_eq - h'z = 1
+  }
+  best_ = m_;
+}
+
+void PrimalDual::set_unbounded() {
+  model_.original_x(v_.x, 1.0 / v_.x.norm(), false, xo_);
+  best_ = m_;
+}
+
+void PrimalDual::print_header() const {
+  std::fprintf(stderr, "primal-dual: %d variables (of %d), %d equality rows (of %d), %d cone entries, %s KKT\n",
+               model_.p, model_.original_variables(), model_.me, model_.original_equalities(), model_.n,
+               std::string(to_string(kkt_->kind())).c_str());
+  std::fprintf(stderr, "%4s %14s %14s %9s %9s %9s %9s %9s %6s\n", "iter", "pcost", "dcost", "gap", "pres", "dres",
+               "k/t", "mu", "step");
+}
+
+void PrimalDual::print_row(int iteration, double step) const {
+  std::fprintf(stderr, "%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %6.4f\n", iteration, m_.pcost, m_.dcost,
+               m_.gap, m_.pres, m_.dres, v_.kappa / v_.tau, m_.mu, step);
+}
+
+}  // namespace grasplmi::solver::detail
