@@ -422,7 +422,7 @@ bool Engine::solve(const VecX& rv, const VecX& r_eq, VecX& dy, VecX& sol_eq, dou
   // and one eliminated solve loses digits; two corrections recover them.
   const double rhs_size = inf_norm(rhs_v_) + inf_norm(rhs_c_);
   detail::refine(
-      {1e-13, refine}, rhs_size,
+      {1e-13, refine}, 1e-13 * rhs_size,
       [&] {
         kkt_residual(dy, sol_, mu);
         return inf_norm(res_v_) + inf_norm(res_c_);

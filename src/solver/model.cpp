@@ -18,6 +18,7 @@ void ConicModel::setup(const Engine& E, bool reduce) {
   n = E.flat_size();
   A = reduced_ ? nullptr : &E.A();
   blocks.clear();
+  blocks.reserve(E.blocks().size());
   for (const BlockWork& bw : E.blocks()) blocks.push_back({bw.flat, bw.dim, &bw.vars, &bw.coef, bw.cls == BlockWork::wide});
   c.setZero(p);
   b.setZero(me);

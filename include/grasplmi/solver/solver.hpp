@@ -143,7 +143,7 @@ struct Settings {
   /// margin problem on the grouped back end ended with its dual residual
   /// stuck at 4e-9 (the rows' terms cancel near the end, and the right
   /// side is small next to them); 1e-12 solves it in 12 iterations.
-  double kkt_refine_tolerance = 1e-12;
+  double kkt_refine_tolerance = 1e-10;
   int kkt_refine_passes = 8;
   void validate() const;
 };

@@ -12,7 +12,10 @@ void CompositeCone::setup(const std::vector<ConeBlockSpec>& blocks, int n) {
   second_order_ = SecondOrderCones();
   semidefinite_ = SemidefiniteCones();
   refs_.clear();
-  int scalars = 0;
+  refs_.reserve(blocks.size());
+  int scalars = 0, arrows = 0;
+  for (const ConeBlockSpec& b : blocks) arrows += b.family == ConeRef::second_order;
+  second_order_.reserve(arrows);
   for (const ConeBlockSpec& b : blocks) {
     switch (b.family) {
       case ConeRef::nonnegative: refs_.push_back({ConeRef::nonnegative, b.flat}); ++scalars; break;
@@ -54,6 +57,13 @@ void CompositeCone::mul_w_inv_t(const double* v, double* out) {
   semidefinite_.mul_w_inv_t(v, out);
 }
 
+void CompositeCone::mul_w_inv_t_columns(const double* V, int p, double* out) {
+  const Eigen::Index n = n_;
+  for (int c = 0; c < p; ++c) nonnegative_.mul_w_inv(V + c * n, out + c * n);
+  second_order_.mul_w_inv_columns(V, n_, p, out);
+  for (int c = 0; c < p; ++c) semidefinite_.mul_w_inv_t(V + c * n, out + c * n);
+}
+
 void CompositeCone::mul_w_inv(const double* v, double* out) {
   nonnegative_.mul_w_inv(v, out);
   second_order_.mul_w_inv(v, out);
@@ -83,6 +93,17 @@ void CompositeCone::nt_hessian_block(ConeRef c, double* H, int ld) const {
 double CompositeCone::step_length(const VecX& ds, const VecX& dz) {
   const double* l = lambda_.data();
   const double inverse = std::max({nonnegative_.inverse_step(ds.data(), dz.data()),
+                                   second_order_.inverse_step(l, ds.data(), dz.data()),
+                                   semidefinite_.inverse_step(l, ds.data(), dz.data())});
+  if (std::isnan(inverse)) return 0;
+  return inverse > 0 ? 1.0 / inverse : std::numeric_limits<double>::infinity();
+}
+
+double CompositeCone::affine_step_length(const VecX& dz, VecX& ds) {
+  const double* l = lambda_.data();
+  const int n1 = nonnegative_.size();
+  for (int i = n1; i < n_; ++i) ds[i] = -l[i] - dz[i];
+  const double inverse = std::max({nonnegative_.affine_inverse_step(l, dz.data(), ds.data()),
                                    second_order_.inverse_step(l, ds.data(), dz.data()),
                                    semidefinite_.inverse_step(l, ds.data(), dz.data())});
   if (std::isnan(inverse)) return 0;

@@ -46,12 +46,18 @@ class CompositeCone {
   /// out = W^-T v and W^-1 v over all blocks (out must not alias v).
   void mul_w_inv_t(const double* v, double* out);
   void mul_w_inv(const double* v, double* out);
+  /// W^-T of each of the p columns of the column-major n x p V into OUT.
+  void mul_w_inv_t_columns(const double* V, int p, double* out);
   /// W^-T of one block on its own entries, and its (W'W)^-1 (d x d, column-major, leading dimension ld).
   void mul_w_inv_t_block(ConeRef c, const double* v, double* out);
   void nt_hessian_block(ConeRef c, double* H, int ld) const;
   /// The largest alpha keeping lambda + alpha ds~ and lambda + alpha dz~ in
   /// every cone (+inf where every alpha does).
   double step_length(const VecX& ds, const VecX& dz);
+  /// The affine step's ds~ = -lambda - dz~ (complementarity linearized:
+  /// lambda o (ds~ + dz~) = -lambda o lambda) into ds, and step_length(ds,
+  /// dz), sharing the passes.
+  double affine_step_length(const VecX& dz, VecX& ds);
   /// Mehrotra's corrected complementarity target, divided by lambda:
   /// xi = lambda \ (target e - lambda o lambda - ds~_a o dz~_a).
   void combined_shift(const VecX& ds, const VecX& dz, double target, VecX& xi);

@@ -63,6 +63,20 @@ double NonnegativeCone::inverse_step(const double* ds, const double* dz) const {
   return inverse.max(0);
 }
 
+double NonnegativeCone::affine_inverse_step(const double* lambda, const double* dz, double* ds) const {
+  const double* __restrict inv_lambda = inv_lambda_.data();
+  lanes::RowSums<1> inverse;
+  lanes::rows(0, n_, [&](auto tag, int i) {
+    using T = decltype(tag);
+    const T dzi = load<T>(dz + i);
+    const T dsi = -load<T>(lambda + i) - dzi;
+    store(ds + i, dsi);
+    T& m = *inverse.of(tag);
+    m = lanes::max(m, lanes::max(-dsi, -dzi) * load<T>(inv_lambda + i));
+  });
+  return inverse.max(0);
+}
+
 void NonnegativeCone::combined_shift(const double* lambda, const double* ds, const double* dz, double target,
                                      double* xi) const {
   const double* __restrict inv_lambda = inv_lambda_.data();

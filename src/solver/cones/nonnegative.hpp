@@ -22,6 +22,9 @@ class NonnegativeCone {
   /// W^-T = W^-1 (diagonal): one function for both sides.
   void mul_w_inv(const double* v, double* out) const;
   double inverse_step(const double* ds, const double* dz) const;
+  /// ds = -lambda - dz (the affine step's ds~, from its dz~ alone), then
+  /// inverse_step(ds, dz), in one pass.
+  double affine_inverse_step(const double* lambda, const double* dz, double* ds) const;
   void combined_shift(const double* lambda, const double* ds, const double* dz, double target, double* xi) const;
   /// W^-1 of entry i.
   double w_inv(int i) const { return w_inv_[i]; }

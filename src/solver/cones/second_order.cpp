@@ -67,6 +67,16 @@ void SecondOrderCones::mul_w_inv(const double* v, double* out) const {
   });
 }
 
+void SecondOrderCones::mul_w_inv_columns(const double* V, int n, int p, double* out) const {
+  const double* wbar = wbar_.data();
+  each([&](auto D, const Arrow& c) {
+    for (int k = 0; k < p; ++k) {
+      const Eigen::Index at = static_cast<Eigen::Index>(k) * n + c.f;
+      soc::scale<decltype(D)::value>(wbar + c.f, c.d, c.inv_eta, -1.0, c.r, V + at, out + at);
+    }
+  });
+}
+
 void SecondOrderCones::mul_w_inv_block(int k, const double* v, double* out) const {
   const Arrow& c = cones_[k];
   soc::with_dim(c.d, [&](auto D) {

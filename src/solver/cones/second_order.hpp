@@ -13,6 +13,7 @@ namespace grasplmi::solver::detail {
 
 class SecondOrderCones {
  public:
+  void reserve(int cones) { cones_.reserve(cones); }
   /// A cone at flat entries [flat, flat + dim).
   void add(int flat, int dim);
   /// Sizes the scaling's storage for flat vectors of n entries.
@@ -26,6 +27,8 @@ class SecondOrderCones {
   void shift(double* v, double t) const;
   bool update_scaling(const double* s, const double* z, double* lambda);
   void mul_w_inv(const double* v, double* out) const;
+  /// The same on each of the p columns (length n, column-major) of V.
+  void mul_w_inv_columns(const double* V, int n, int p, double* out) const;
   /// W^-1 of cone k on its own d entries (v, out point at them).
   void mul_w_inv_block(int k, const double* v, double* out) const;
   /// (W'W)^-1 of cone k into the d x d column-major H of leading dimension ld.

@@ -70,6 +70,127 @@ void gram_p(const double* __restrict U, int n, int p, double* __restrict M) {
   }
 }
 
+/// ux = U x and utz = U'z, one pass.
+template <int P>
+void map_pair_p(const double* __restrict U, int n, int p, const double* x, const double* __restrict z,
+                double* __restrict ux, double* utz) {
+  if constexpr (P == 0) {
+    map_p<0>(U, n, p, x, ux);
+    map_transpose_columns(U, n, p, z, utz);
+  } else {
+    double xc[P];
+    for (int c = 0; c < P; ++c) xc[c] = x[c];
+    RowSums<P> row_sums;  // U'z
+    lanes::rows(0, n, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T* acc = row_sums.of(tag);
+      const T zi = load<T>(z + i);
+      T v = load<T>(U + i) * xc[0];
+      acc[0] += load<T>(U + i) * zi;
+      for (int c = 1; c < P; ++c) {
+        const T uc = load<T>(U + c * n + i);
+        v += uc * xc[c];
+        acc[c] += uc * zi;
+      }
+      store(ux + i, v);
+    });
+    for (int c = 0; c < P; ++c) utz[c] = row_sums.sum(c);
+  }
+}
+
+/// o = -(U x + z) (z given) or o -= U x (z null), then t = U'o, one pass.
+template <int P>
+void step_p(const double* __restrict U, int n, int p, const double* x, const double* __restrict z,
+            double* __restrict o, double* t) {
+  if constexpr (P == 0) {
+    for (int i = 0; i < n; ++i) o[i] = z ? -z[i] : o[i];
+    for (int c = 0; c < p; ++c) {
+      const double xc = x[c];
+      const double* uc = U + static_cast<Eigen::Index>(c) * n;
+      for (int i = 0; i < n; ++i) o[i] -= xc * uc[i];
+    }
+    map_transpose_columns(U, n, p, o, t);
+  } else {
+    double xc[P];
+    for (int c = 0; c < P; ++c) xc[c] = x[c];
+    RowSums<P> row_sums;  // U'o
+    lanes::rows(0, n, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T* acc = row_sums.of(tag);
+      T v = load<T>(U + i) * xc[0];
+      for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+      const T oi = z ? T(-(v + load<T>(z + i))) : T(load<T>(o + i) - v);
+      store(o + i, oi);
+      for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * oi;
+    });
+    for (int c = 0; c < P; ++c) t[c] = row_sums.sum(c);
+  }
+}
+
+/// ta = U'va and tb = U'vb, one pass.
+template <int P>
+void project_pair_p(const double* __restrict U, int n, int p, const double* __restrict va,
+                    const double* __restrict vb, double* ta, double* tb) {
+  if constexpr (P == 0) {
+    map_transpose_columns(U, n, p, va, ta);
+    map_transpose_columns(U, n, p, vb, tb);
+  } else {
+    RowSums<2 * P> row_sums;
+    lanes::rows(0, n, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T* acc = row_sums.of(tag);
+      const T a = load<T>(va + i), b = load<T>(vb + i);
+      for (int c = 0; c < P; ++c) {
+        const T uc = load<T>(U + c * n + i);
+        acc[c] += uc * a;
+        acc[P + c] += uc * b;
+      }
+    });
+    for (int c = 0; c < P; ++c) {
+      ta[c] = row_sums.sum(c);
+      tb[c] = row_sums.sum(P + c);
+    }
+  }
+}
+
+/// oa = -(U xa + za), ta = U'oa, and the same for b, one pass.
+template <int P>
+void step_pair_p(const double* __restrict U, int n, int p, const double* xa, const double* __restrict za,
+                 double* __restrict oa, double* ta, const double* xb, const double* __restrict zb,
+                 double* __restrict ob, double* tb) {
+  if constexpr (P == 0) {
+    step_p<0>(U, n, p, xa, za, oa, ta);
+    step_p<0>(U, n, p, xb, zb, ob, tb);
+  } else {
+    double ca[P], cb[P];
+    for (int c = 0; c < P; ++c) ca[c] = xa[c], cb[c] = xb[c];
+    RowSums<2 * P> row_sums;
+    lanes::rows(0, n, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T* acc = row_sums.of(tag);
+      const T u0 = load<T>(U + i);
+      T va = u0 * ca[0], vb = u0 * cb[0];
+      for (int c = 1; c < P; ++c) {
+        const T uc = load<T>(U + c * n + i);
+        va += uc * ca[c];
+        vb += uc * cb[c];
+      }
+      const T a = -(va + load<T>(za + i)), b = -(vb + load<T>(zb + i));
+      store(oa + i, a);
+      store(ob + i, b);
+      for (int c = 0; c < P; ++c) {
+        const T uc = load<T>(U + c * n + i);
+        acc[c] += uc * a;
+        acc[P + c] += uc * b;
+      }
+    });
+    for (int c = 0; c < P; ++c) {
+      ta[c] = row_sums.sum(c);
+      tb[c] = row_sums.sum(P + c);
+    }
+  }
+}
+
 /// Calls f(std::integral_constant<int, P>) with P = p for 1..6, 0 otherwise.
 template <typename F>
 auto with_width(int p, F&& f) {
@@ -94,8 +215,10 @@ void DenseKkt::setup(const ConicModel& model, const KktSettings& settings) {
   B_.setZero(p_, me_);
   S_.setZero(me_, me_);
   ata_.setZero(p_, p_);
-  t_.setZero(p_);
+  tq_.setZero(p_);
   w_.setZero(p_);
+  t2_.setZero(p_);
+  rv2_.setZero(p_);
   u_.setZero(me_);
 }
 
@@ -117,6 +240,18 @@ void DenseKkt::map_transpose(const VecX& z, VecX& out) const {
   map_transpose_columns(U_->data(), n_, p_, z.data(), out.data());
 }
 
+void DenseKkt::map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) const {
+  with_width(p_, [&](auto P) {
+    map_pair_p<decltype(P)::value>(U_->data(), n_, p_, x.data(), z.data(), ux.data(), utz.data());
+  });
+}
+
+void DenseKkt::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const {
+  with_width(p_, [&](auto P) {
+    step_p<decltype(P)::value>(Ut_.data(), n_, p_, x.data(), z ? z->data() : nullptr, o.data(), t.data());
+  });
+}
+
 void DenseKkt::scaled_map(const VecX& x, VecX& out) const {
   with_width(p_, [&](auto P) { map_p<decltype(P)::value>(Ut_.data(), n_, p_, x.data(), out.data()); });
 }
@@ -125,11 +260,29 @@ void DenseKkt::scaled_map_transpose(const VecX& v, VecX& out) const {
   map_transpose_columns(Ut_.data(), n_, p_, v.data(), out.data());
 }
 
+bool DenseKkt::solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktStep out_b, double target) {
+  const double* Ut = Ut_.data();
+  with_width(p_, [&](auto P) {
+    project_pair_p<decltype(P)::value>(Ut, n_, p_, a.rz.data(), b.rz.data(), t_.data(), t2_.data());
+  });
+  for (int i = 0; i < p_; ++i) {
+    rv_[i] = a.r1[i] - t_[i];
+    rv2_[i] = b.r1[i] - t2_[i];
+  }
+  solve_reduced(rv_, a.r2, out_a.dx, out_a.dy);
+  solve_reduced(rv2_, b.r2, out_b.dx, out_b.dy);
+  with_width(p_, [&](auto P) {
+    step_pair_p<decltype(P)::value>(Ut, n_, p_, out_a.dx.data(), a.rz.data(), out_a.dzt.data(), t_.data(),
+                                    out_b.dx.data(), b.rz.data(), out_b.dzt.data(), t2_.data());
+  });
+  return refine_step(a, out_a, t_, target) && refine_step(b, out_b, t2_, target);
+}
+
 void DenseKkt::update(CompositeCone* cones) {
   if (!cones) {
     Ut_ = *U_;
   } else {
-    for (int c = 0; c < p_; ++c) cones->mul_w_inv_t(U_->col(c).data(), Ut_.col(c).data());
+    cones->mul_w_inv_t_columns(U_->data(), p_, Ut_.data());
   }
   if (p_ > 0) with_width(p_, [&](auto P) { gram_p<decltype(P)::value>(Ut_.data(), n_, p_, M_.data()); });
 }
@@ -174,7 +327,7 @@ void DenseKkt::solve_reduced(const VecX& r, const VecX& q, VecX& dx, VecX& dy) {
   // M_rho dx + A'dy = r + rho A'q, so t = M_rho^-1 (r + rho A'q),
   // (A M_rho^-1 A') dy = A t - q, and dx = t - L'^-1 (B dy).
   const double* a = A_->data();
-  double *t = t_.data(), *u = u_.data(), *w = w_.data();
+  double *t = tq_.data(), *u = u_.data(), *w = w_.data();
   for (int c = 0; c < p_; ++c) t[c] = r[c];
   gemv_t(a, me_, p_, rho_, q.data(), t);
   solve_m(t);

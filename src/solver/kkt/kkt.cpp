@@ -1,5 +1,7 @@
 #include "kkt.hpp"
 
+#include <cmath>
+
 #include "../small_dense.hpp"
 #include "block_elimination.hpp"
 #include "dense.hpp"
@@ -34,41 +36,64 @@ void KktSystem::setup_base(const ConicModel& model, const KktSettings& settings)
   settings_ = settings;
   for (VecX* v : {&t_, &rv_, &e1_, &ex_}) v->setZero(p_);
   for (VecX* v : {&e2_, &ey_}) v->setZero(me_);
-  ez_.setZero(n_);
+  scratch_.setZero(n_);
 }
 
-bool KktSystem::solve(const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt) {
+void KktSystem::map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) const {
+  map(x, ux);
+  map_transpose(z, utz);
+}
+
+void KktSystem::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const {
+  if (z) {
+    scaled_map(x, o);
+    o = -(o + *z);
+  } else {
+    scaled_map(x, scratch_);
+    o -= scratch_;
+  }
+  scaled_map_transpose(o, t);
+}
+
+bool KktSystem::solve(const KktRhs& rhs, KktStep out, double target) {
   // Reduced solve, then dz~ = -(U~ dx + rz); refined against rows 1 and 2
   // of the whole system (row 3 holds by construction): forming U~'U~,
   // whose scales range from 1/mu to mu near the end, loses digits.
-  scaled_map_transpose(rz, t_);
-  rv_ = r1 - t_;
-  solve_reduced(rv_, r2, dx, dy);
-  scaled_map(dx, dzt);
-  dzt = -(dzt + rz);
-  scaled_map_transpose(dzt, t_);
-  const double size = inf_norm(r1) + inf_norm(r2) + inf_norm(rz);
+  scaled_map_transpose(rhs.rz, t_);
+  for (int i = 0; i < p_; ++i) rv_[i] = rhs.r1[i] - t_[i];
+  solve_reduced(rv_, rhs.r2, out.dx, out.dy);
+  scaled_step(out.dx, &rhs.rz, out.dzt, t_);
+  return refine_step(rhs, out, t_, target);
+}
+
+bool KktSystem::solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktStep out_b, double target) {
+  return solve(a, out_a, target) && solve(b, out_b, target);
+}
+
+bool KktSystem::refine_step(const KktRhs& rhs, KktStep out, VecX& t, double target) {
+  // (Plain loops: these vectors have a few entries, where an expression's
+  // set-up costs more than its arithmetic.)
+  const double size = inf_norm(rhs.r1) + (me_ > 0 ? inf_norm(rhs.r2) : 0.0) + inf_norm(rhs.rz);
+  double* e1 = e1_.data();
+  double* e2 = e2_.data();
   refine(
-      settings_.refinement, size,
+      settings_.refinement, std::min(settings_.refinement.tolerance * size, target),
       [&] {
         // e1 = r1 - (A'dy - U~'dz~), e2 = r2 - A dx
-        e1_ = r1 + t_;
-        e2_ = r2;
-        if (me_ > 0) {
-          gemv_t(A_->data(), me_, p_, -1.0, dy.data(), e1_.data());
-          gemv(A_->data(), me_, p_, -1.0, dx.data(), e2_.data());
-        }
-        return inf_norm(e1_) + inf_norm(e2_);
+        for (int i = 0; i < p_; ++i) e1[i] = rhs.r1[i] + t[i];
+        if (me_ == 0) return amax(e1, p_);
+        for (int k = 0; k < me_; ++k) e2[k] = rhs.r2[k];
+        gemv_t(A_->data(), me_, p_, -1.0, out.dy.data(), e1);
+        gemv(A_->data(), me_, p_, -1.0, out.dx.data(), e2);
+        return amax(e1, p_) + amax(e2, me_);
       },
       [&] {
         solve_reduced(e1_, e2_, ex_, ey_);
-        dx += ex_;
-        dy += ey_;
-        scaled_map(ex_, ez_);
-        dzt -= ez_;
-        scaled_map_transpose(dzt, t_);
+        for (int i = 0; i < p_; ++i) out.dx[i] += ex_[i];
+        for (int k = 0; k < me_; ++k) out.dy[k] += ey_[k];
+        scaled_step(ex_, nullptr, out.dzt, t);
       });
-  return dx.allFinite() && dy.allFinite() && dzt.allFinite();
+  return std::isfinite(detail::dot(out.dx.data(), out.dx.data(), p_) + detail::dot(out.dy.data(), out.dy.data(), me_));
 }
 
 bool runs_reduced(LinearSolver asked, const Engine& E) {

@@ -20,6 +20,7 @@
 //   for any structure.
 // Knows cones only through CompositeCone's W^-T. Private to the solver.
 
+#include <limits>
 #include <memory>
 
 #include "../cones/composite.hpp"
@@ -27,6 +28,18 @@
 #include "refinement.hpp"
 
 namespace grasplmi::solver::detail {
+
+/// A right side [r1; r2; rz] and a solution [dx; dy; dz~] of the system.
+struct KktRhs {
+  const VecX& r1;
+  const VecX& r2;
+  const VecX& rz;
+};
+struct KktStep {
+  VecX& dx;
+  VecX& dy;
+  VecX& dzt;
+};
 
 struct KktSettings {
   double proximal;        ///< Settings::kkt_proximal
@@ -42,15 +55,25 @@ class KktSystem {
   /// out = U x and out = U'z.
   virtual void map(const VecX& x, VecX& out) const = 0;
   virtual void map_transpose(const VecX& z, VecX& out) const = 0;
+  /// ux = U x and utz = U'z (the residuals' two maps; a back end may take
+  /// both in one pass).
+  virtual void map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) const;
   /// U~ = W^-T U at the cones' current scaling (null: W = I, the start's
   /// system) and M = U~'U~.
   virtual void update(CompositeCone* cones) = 0;
   /// Factors [M A'; A 0], regularized; false where it is singular.
   virtual bool factor() = 0;
-  /// Solves the whole system above with the last factorization, refined;
-  /// false where the result is not finite. (r1, r2, rz are not changed and
-  /// must not be dx, dy or dzt.)
-  bool solve(const VecX& r1, const VecX& r2, const VecX& rz, VecX& dx, VecX& dy, VecX& dzt);
+  /// Solves the whole system above with the last factorization, refined
+  /// until the residual of rows 1 and 2 is at most the refinement tolerance
+  /// times the right side's size, and at most `target` where that is
+  /// smaller (the method's own need near the end); false where dx or dy is
+  /// not finite (dz~ follows from dx). (The right side must not alias the
+  /// solution.)
+  bool solve(const KktRhs& rhs, KktStep out, double target = std::numeric_limits<double>::infinity());
+  /// Two systems with the same factorization (the method's tau column and
+  /// affine direction), each as solve() would; a back end may share their
+  /// passes.
+  virtual bool solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktStep out_b, double target);
   void set_settings(const KktSettings& settings) { settings_ = settings; }
 
  protected:
@@ -61,13 +84,22 @@ class KktSystem {
   /// out = U~ x and out = U~'v.
   virtual void scaled_map(const VecX& x, VecX& out) const = 0;
   virtual void scaled_map_transpose(const VecX& v, VecX& out) const = 0;
+  /// o = -(U~ x + z) where z is given, else o -= U~ x; then t = U~'o (dz~
+  /// and the projection refinement needs; a back end may take both in one
+  /// pass).
+  virtual void scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const;
+
+  /// Refines a solution whose U~'dz~ is in t (see solve()).
+  bool refine_step(const KktRhs& rhs, KktStep out, VecX& t, double target);
 
   int p_ = 0, me_ = 0, n_ = 0;
   const MatX* A_ = nullptr;
   KktSettings settings_{};
+  VecX t_, rv_;  // U~'dz~ (U~'rz first) and the reduced right side
 
  private:
-  VecX t_, rv_, e1_, e2_, ex_, ey_, ez_;
+  VecX e1_, e2_, ex_, ey_;
+  mutable VecX scratch_;  // (n: scaled_step's default)
 };
 
 /// Whether the method runs on x~ (the equality rows eliminated: few free

@@ -7,20 +7,20 @@
 namespace grasplmi::solver::detail {
 
 struct Refinement {
-  double tolerance;  ///< stop once the residual is at most this, relative to the right side
+  double tolerance;  ///< enough: the residual at most this, relative to the right side
   int max_passes;
 };
 
 /// Runs correct() (solve for the residual with the factorization, add the
 /// correction) while residual() (fills it, returns its size) exceeds
-/// tolerance * size, passes remain, and each pass at least halves it (a
-/// factor too far off makes refinement stall, not converge).
+/// `enough`, passes remain (r.max_passes), and each pass at least halves it
+/// (a factor too far off makes refinement stall, not converge).
 template <typename Residual, typename Correct>
-void refine(const Refinement& r, double size, Residual&& residual, Correct&& correct) {
+void refine(const Refinement& r, double enough, Residual&& residual, Correct&& correct) {
   double last = -1;
   for (int pass = 0;; ++pass) {
     const double res = residual();
-    if (!(res > r.tolerance * size) || pass == r.max_passes || (last >= 0 && !(res < 0.5 * last))) return;
+    if (!(res > enough) || pass == r.max_passes || (last >= 0 && !(res < 0.5 * last))) return;
     last = res;
     correct();
   }

@@ -5,12 +5,15 @@
 #include <cstdio>
 #include <limits>
 
+#include "../lanes.hpp"
 #include "../small_dense.hpp"
 #include "phase_clock.hpp"
 
 namespace grasplmi::solver::detail {
 
 namespace {
+using lanes::load;
+using lanes::store;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Fraction of the way to the boundary a step goes.
 constexpr double kStepFraction = 0.99;
@@ -50,17 +53,31 @@ void Residuals::resize(int p, int me, int n) {
 }
 
 void Residuals::update(const Variables& v, const ConicModel& m, const KktSystem& kkt) {
-  kkt.map(v.x, ux);
-  kkt.map_transpose(v.z, utz);
-  hz = sz = norm_r3 = norm_ux = norm_s = 0;
-  for (int i = 0; i < m.n; ++i) {
-    r3[i] = v.s[i] - ux[i] - v.tau * m.h[i];
-    hz += m.h[i] * v.z[i];
-    sz += v.s[i] * v.z[i];
-    norm_r3 = std::max(norm_r3, std::abs(r3[i]));
-    norm_ux = std::max(norm_ux, std::abs(ux[i]));
-    norm_s = std::max(norm_s, std::abs(v.s[i]));
-  }
+  kkt.map_pair(v.x, v.z, ux, utz);
+  // One pass down the rows, two at a time (lanes.hpp: the sums and maxima
+  // across rows keep the compiler from vectorizing it).
+  const double *__restrict s = v.s.data(), *__restrict z = v.z.data(), *__restrict h = m.h.data(),
+                           *__restrict u = ux.data();
+  double* __restrict r = r3.data();
+  const double tau = v.tau;
+  lanes::RowSums<5> acc;  // h'z, s'z, |r3|, |U x|, |s|
+  lanes::rows(0, m.n, [&](auto tag, int i) {
+    using T = decltype(tag);
+    T* a = acc.of(tag);
+    const T si = load<T>(s + i), zi = load<T>(z + i), hi = load<T>(h + i), ui = load<T>(u + i);
+    const T ri = si - ui - tau * hi;
+    store(r + i, ri);
+    a[0] += hi * zi;
+    a[1] += si * zi;
+    a[2] = lanes::max(a[2], lanes::abs(ri));
+    a[3] = lanes::max(a[3], lanes::abs(ui));
+    a[4] = lanes::max(a[4], lanes::abs(si));
+  });
+  hz = acc.sum(0);
+  sz = acc.sum(1);
+  norm_r3 = acc.max(2);
+  norm_ux = acc.max(3);
+  norm_s = acc.max(4);
   r1 = v.tau * m.c - utz;
   if (m.me > 0) {
     r2 = -v.tau * m.b;
@@ -99,10 +116,12 @@ void Measures::update(const Residuals& r, const Variables& v, const ConicModel& 
   constexpr double tiny = 1e-300;
   const double tau = v.tau;
   const double ax = m.anorm * inf_norm(v.x), aty = m.anorm * inf_norm(v.y);
-  const double p2 = inf_norm(r.r2) / std::max({tau * m.bnorm, tau * m.anorm, ax, tiny});
+  equality_scale = std::max({tau * m.bnorm, tau * m.anorm, ax, tiny});
+  dual_scale = std::max({tau * m.cnorm, aty, inf_norm(r.utz), tiny});
+  const double p2 = inf_norm(r.r2) / equality_scale;
   const double p3 = r.norm_r3 / std::max({tau * m.hnorm, tau * m.unorm, r.norm_ux, r.norm_s, tiny});
   pres = std::max(p2, p3);
-  dres = inf_norm(r.r1) / std::max({tau * m.cnorm, aty, inf_norm(r.utz), tiny});
+  dres = inf_norm(r.r1) / dual_scale;
   pcost = r.cx / tau + m.cx0;
   dcost = -(r.by + r.hz) / tau + m.cx0;
   gap = std::max(r.sz / (tau * tau), pcost - dcost);
@@ -142,6 +161,7 @@ Measures::Verdict Measures::check_termination(const Settings& st, Residuals& r, 
 void PrimalDual::setup(Engine& E, const Settings& settings) {
   model_.setup(E, runs_reduced(settings.linear_solver, E));
   std::vector<ConeBlockSpec> specs;
+  specs.reserve(E.blocks().size());
   for (const BlockWork& bw : E.blocks()) {
     const ConeRef::Family family = bw.dim == 1                                   ? ConeRef::nonnegative
                                    : bw.cone.kind() == ConeKind::semidefinite ? ConeRef::semidefinite
@@ -159,7 +179,7 @@ void PrimalDual::setup(Engine& E, const Settings& settings) {
   d_.resize(p, me, n);
   for (VecX* v : {&x1_, &rx_, &minus_c_}) v->setZero(p);
   for (VecX* v : {&y1_, &ry_}) v->setZero(me);
-  for (VecX* v : {&ht_, &r3t_, &z1t_, &rz_, &xi_}) v->setZero(n);
+  for (VecX* v : {&ht_, &r3t_, &z1t_, &rz_}) v->setZero(n);
   xo_.setZero(model_.original_variables());
   yo_.setZero(model_.original_equalities());
   zo_.setZero(n);
@@ -217,6 +237,13 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
     ++iterations;
     clock.lap(&PhaseTimes::termination);
 
+    // A step adds its solves' error in rows 1 and 2 to their residuals.
+    // Near the end it must stay below a tenth of what they are now, or of
+    // what termination accepts: the right sides' sizes alone let it through
+    // where r3~ is large next to r1, and the dual residual stalled.
+    kkt_target_ = !m_.near(st) ? kInf
+                               : 0.1 * std::max(inf_norm(r_.r1) + inf_norm(r_.r2),
+                                                st.feastol * std::min(m_.dual_scale, m_.equality_scale));
     if (!scale()) return stop_short(Status::numerical_error);
     clock.lap(&PhaseTimes::scaling);
 
@@ -224,7 +251,6 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
     if (!kkt_->factor()) return stop_short(Status::numerical_error);
     clock.lap(&PhaseTimes::kkt_factor);
 
-    if (!solve_tau_column()) return stop_short(Status::numerical_error);
     const double alpha_affine = affine_direction();
     if (!(alpha_affine > 0)) return stop_short(Status::numerical_error);
     clock.lap(&PhaseTimes::affine);
@@ -253,11 +279,11 @@ bool PrimalDual::start() {
   if (!kkt_->factor()) return false;
 
   rx_.setZero();
-  if (!kkt_->solve(rx_, model_.b, model_.h, v_.x, v_.y, d_.dzt)) return false;
+  if (!kkt_->solve({rx_, model_.b, model_.h}, {v_.x, v_.y, d_.dzt})) return false;
   v_.s = -d_.dzt;
   ry_.setZero();
   rz_.setZero();
-  if (!kkt_->solve(minus_c_, ry_, rz_, d_.dx, v_.y, v_.z)) return false;
+  if (!kkt_->solve({minus_c_, ry_, rz_}, {d_.dx, v_.y, v_.z})) return false;
   // One shift along e for every block, as ECOS and Clarabel do, to a
   // smallest margin of kStartMargin times the vector's largest entry (the
   // data's scale, not 1). Lifting only the blocks that are short, each to
@@ -281,13 +307,12 @@ bool PrimalDual::scale() {
   return true;
 }
 
-bool PrimalDual::solve_tau_column() {
-  // The system for the right side [-c; b; h~]: the column of tau. The tau
-  // row's pivot c'x1 + b'y1 + h~'dz~1 - kappa / tau is computed the way
-  // the row itself is, so that the step satisfies the row to rounding; it
-  // equals -(|dz~1|^2 + kappa / tau) in exact arithmetic, the form used
-  // where rounding gives the other the wrong sign.
-  if (!kkt_->solve(minus_c_, model_.b, ht_, x1_, y1_, z1t_)) return false;
+bool PrimalDual::tau_pivot() {
+  // The tau row's pivot c'x1 + b'y1 + h~'dz~1 - kappa / tau, for the tau
+  // column (x1, y1, dz~1) that solves the system for [-c; b; h~], is
+  // computed the way the row itself is, so that the step satisfies the row
+  // to rounding; it equals -(|dz~1|^2 + kappa / tau) in exact arithmetic,
+  // the form used where rounding gives the other the wrong sign.
   const double kt = v_.kappa / v_.tau;
   denom_ = dot(model_.c, x1_) + dot(model_.b, y1_) + dot(ht_, z1t_) - kt;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kt);
@@ -317,14 +342,16 @@ double PrimalDual::affine_direction() {
   // row 3 of the system has the right side rz = -r3~ - xi. The affine step
   // only sets sigma and the corrector's second-order term, so its length is
   // measured in the scaled space, where ds = W'ds~ is never formed.
+  // Solved with the tau column, which shares its factorization.
   const VecX& lambda = cones_.lambda();
   rx_ = -r_.r1;
   ry_ = -r_.r2;
   rz_ = lambda - r3t_;
-  if (!kkt_->solve(rx_, ry_, rz_, d_.dx, d_.dy, d_.dzt)) return 0;
-  if (!add_tau_column(1.0, -v_.tau * v_.kappa)) return 0;
-  d_.dst = -lambda - d_.dzt;
-  return std::min(1.0, tau_kappa_limit(cones_.step_length(d_.dst, d_.dzt)));
+  if (!kkt_->solve_pair({minus_c_, model_.b, ht_}, {x1_, y1_, z1t_}, {rx_, ry_, rz_}, {d_.dx, d_.dy, d_.dzt},
+                        kkt_target_))
+    return 0;
+  if (!tau_pivot() || !add_tau_column(1.0, -v_.tau * v_.kappa)) return 0;
+  return std::min(1.0, tau_kappa_limit(cones_.affine_step_length(d_.dzt, d_.dst)));
 }
 
 double PrimalDual::centering(double alpha_affine) const {
@@ -342,12 +369,12 @@ void PrimalDual::combined_direction(double sigma) {
   // order term from the affine step just taken), xi = lambda \ d_c, and the
   // right side [-(1 - sigma) r1; -(1 - sigma) r2; -(1 - sigma) r3~ - xi].
   const double keep = 1.0 - sigma, target = sigma * m_.mu;
-  cones_.combined_shift(d_.dst, d_.dzt, target, xi_);
+  cones_.combined_shift(d_.dst, d_.dzt, target, rz_);  // (xi, in place)
   const double dk = -v_.tau * v_.kappa - d_.dtau * d_.dkappa + target;
   rx_ = -keep * r_.r1;
   ry_ = -keep * r_.r2;
-  rz_ = -keep * r3t_ - xi_;
-  solved_ = kkt_->solve(rx_, ry_, rz_, d_.dx, d_.dy, d_.dzt) && add_tau_column(keep, dk);
+  rz_ = -keep * r3t_ - rz_;
+  solved_ = kkt_->solve({rx_, ry_, rz_}, {d_.dx, d_.dy, d_.dzt}, kkt_target_) && add_tau_column(keep, dk);
 }
 
 double PrimalDual::step_length(double sigma) {

@@ -58,6 +58,9 @@ struct Residuals {
 /// The measures of an iterate and the termination test on them.
 struct Measures {
   double pres = 0, dres = 0, pcost = 0, dcost = 0, gap = 0, mu = 0;
+  // The sizes the dual residual and the equality rows' residual are
+  // measured against.
+  double dual_scale = 1, equality_scale = 1;
   enum class Verdict { go_on, optimal, infeasible, unbounded };
   /// Relative residuals, objectives, gap and mu.
   void update(const Residuals& r, const Variables& v, const ConicModel& m, double degree);
@@ -119,8 +122,8 @@ class PrimalDual {
   // The phases.
   bool start();
   bool scale();
-  bool solve_tau_column();
   double affine_direction();
+  bool tau_pivot();
   double centering(double alpha_affine) const;
   void combined_direction(double sigma);
   double step_length(double sigma);
@@ -153,9 +156,12 @@ class PrimalDual {
   Direction d_;
   bool have_best_ = false;
   // The scaled data h~ = W^-T h and r3~ = W^-T r3; the tau column (the
-  // solve for [-c; b; h~]) and its pivot; right sides and xi.
-  VecX ht_, r3t_, x1_, y1_, z1t_, rx_, ry_, rz_, xi_, minus_c_;
+  // solve for [-c; b; h~]) and its pivot; right sides (rz_ holds xi first).
+  VecX ht_, r3t_, x1_, y1_, z1t_, rx_, ry_, rz_, minus_c_;
   double denom_ = 0;
+  // How small this iteration's KKT solves must make rows 1 and 2's residual
+  // (solve()).
+  double kkt_target_ = 0;
   bool solved_ = false;  // the combined direction's solve succeeded
   VecX xo_, yo_, zo_;
   double pcost_ = 0, dcost_ = 0, gap_ = 0;
