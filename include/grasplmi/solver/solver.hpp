@@ -139,10 +139,13 @@ struct Settings {
   double kkt_proximal = 1e-16;
   /// Primal-dual method: a KKT solve is refined while its residual exceeds
   /// this, relative to its right side, and while each pass at least halves
-  /// it, for at most kkt_refine_passes passes. At 1e-10 an 8-contact
-  /// margin problem on the grouped back end ended with its dual residual
-  /// stuck at 4e-9 (the rows' terms cancel near the end, and the right
-  /// side is small next to them); 1e-12 solves it in 12 iterations.
+  /// it, for at most kkt_refine_passes passes. (A tenth of the default
+  /// tolerances: 1e-12 cost a pass in the middle iterations and saved no
+  /// iteration on random grasps.) Once the iterate is within reduced_tol,
+  /// solves are also refined until their error is a tenth of what the dual
+  /// and equality residuals are, or of what feastol accepts: near the end
+  /// r3~ dwarfs r1 in the right side, and an 8-contact margin problem's
+  /// dual residual stalled at 4e-9 without it.
   double kkt_refine_tolerance = 1e-10;
   int kkt_refine_passes = 8;
   void validate() const;
