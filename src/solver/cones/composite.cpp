@@ -57,6 +57,20 @@ void CompositeCone::mul_w_inv_t(const double* v, double* out) {
   semidefinite_.mul_w_inv_t(v, out);
 }
 
+void CompositeCone::mul_w_inv_t(const double* a, double* out_a, const double* b, double* out_b) {
+  nonnegative_.mul_w_inv_pair(a, out_a, b, out_b);
+  second_order_.mul_w_inv_pair(a, out_a, b, out_b);
+  semidefinite_.mul_w_inv_t(a, out_a);
+  semidefinite_.mul_w_inv_t(b, out_b);
+}
+
+void CompositeCone::scale_direction(const double* ds, double* dst, const double* dzt, double* dz) {
+  nonnegative_.mul_w_inv_pair(ds, dst, dzt, dz);
+  second_order_.mul_w_inv_pair(ds, dst, dzt, dz);  // (W symmetric: W^-T = W^-1)
+  semidefinite_.mul_w_inv_t(ds, dst);
+  semidefinite_.mul_w_inv(dzt, dz);
+}
+
 void CompositeCone::mul_w_inv_t_columns(const double* V, int p, double* out) {
   const Eigen::Index n = n_;
   for (int c = 0; c < p; ++c) nonnegative_.mul_w_inv(V + c * n, out + c * n);

@@ -46,6 +46,11 @@ class CompositeCone {
   /// out = W^-T v and W^-1 v over all blocks (out must not alias v).
   void mul_w_inv_t(const double* v, double* out);
   void mul_w_inv(const double* v, double* out);
+  /// out_a = W^-T a and out_b = W^-T b, in one walk over the blocks.
+  void mul_w_inv_t(const double* a, double* out_a, const double* b, double* out_b);
+  /// A direction in both scalings: ds~ = W^-T ds and dz = W^-1 dz~, in one
+  /// walk over the blocks.
+  void scale_direction(const double* ds, double* dst, const double* dzt, double* dz);
   /// W^-T of each of the p columns of the column-major n x p V into OUT.
   void mul_w_inv_t_columns(const double* V, int p, double* out);
   /// W^-T of one block on its own entries, and its (W'W)^-1 (d x d, column-major, leading dimension ld).

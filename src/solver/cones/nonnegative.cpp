@@ -50,6 +50,14 @@ void NonnegativeCone::mul_w_inv(const double* v, double* out) const {
   for (int i = 0; i < n_; ++i) out[i] = v[i] * w_inv[i];
 }
 
+void NonnegativeCone::mul_w_inv_pair(const double* a, double* out_a, const double* b, double* out_b) const {
+  const double* __restrict w_inv = w_inv_.data();
+  for (int i = 0; i < n_; ++i) {
+    out_a[i] = a[i] * w_inv[i];
+    out_b[i] = b[i] * w_inv[i];
+  }
+}
+
 double NonnegativeCone::inverse_step(const double* ds, const double* dz) const {
   // The largest -ds~ / lambda and -dz~ / lambda: no branch (the signs are
   // as good as random) and no division.

@@ -21,6 +21,8 @@ class NonnegativeCone {
   bool update_scaling(const double* s, const double* z, double* lambda);
   /// W^-T = W^-1 (diagonal): one function for both sides.
   void mul_w_inv(const double* v, double* out) const;
+  /// The same on two vectors, in one pass.
+  void mul_w_inv_pair(const double* a, double* out_a, const double* b, double* out_b) const;
   double inverse_step(const double* ds, const double* dz) const;
   /// ds = -lambda - dz (the affine step's ds~, from its dz~ alone), then
   /// inverse_step(ds, dz), in one pass.

@@ -67,6 +67,15 @@ void SecondOrderCones::mul_w_inv(const double* v, double* out) const {
   });
 }
 
+void SecondOrderCones::mul_w_inv_pair(const double* a, double* out_a, const double* b, double* out_b) const {
+  const double* wbar = wbar_.data();
+  each([&](auto D, const Arrow& c) {
+    constexpr int k = decltype(D)::value;
+    soc::scale<k>(wbar + c.f, c.d, c.inv_eta, -1.0, c.r, a + c.f, out_a + c.f);
+    soc::scale<k>(wbar + c.f, c.d, c.inv_eta, -1.0, c.r, b + c.f, out_b + c.f);
+  });
+}
+
 void SecondOrderCones::mul_w_inv_columns(const double* V, int n, int p, double* out) const {
   const double* wbar = wbar_.data();
   each([&](auto D, const Arrow& c) {

@@ -27,6 +27,8 @@ class SecondOrderCones {
   void shift(double* v, double t) const;
   bool update_scaling(const double* s, const double* z, double* lambda);
   void mul_w_inv(const double* v, double* out) const;
+  /// The same on two vectors at once.
+  void mul_w_inv_pair(const double* a, double* out_a, const double* b, double* out_b) const;
   /// The same on each of the p columns (length n, column-major) of V.
   void mul_w_inv_columns(const double* V, int n, int p, double* out) const;
   /// W^-1 of cone k on its own d entries (v, out point at them).

@@ -127,29 +127,43 @@ void step_p(const double* __restrict U, int n, int p, const double* x, const dou
   }
 }
 
-/// ta = U'va and tb = U'vb, one pass.
+/// ta = U'va and tb = U'vb (vb null: ta only), with |va|_inf and |vb|_inf, one pass.
 template <int P>
-void project_pair_p(const double* __restrict U, int n, int p, const double* __restrict va,
-                    const double* __restrict vb, double* ta, double* tb) {
+void project_p(const double* __restrict U, int n, int p, const double* __restrict va, const double* __restrict vb,
+               double* ta, double* tb, double* norms) {
   if constexpr (P == 0) {
     map_transpose_columns(U, n, p, va, ta);
-    map_transpose_columns(U, n, p, vb, tb);
+    norms[0] = amax(va, n);
+    if (vb) {
+      map_transpose_columns(U, n, p, vb, tb);
+      norms[1] = amax(vb, n);
+    }
   } else {
-    RowSums<2 * P> row_sums;
-    lanes::rows(0, n, [&](auto tag, int i) {
+    RowSums<2 * P + 2> row_sums;  // U'va, U'vb, |va|, |vb|
+    auto row = [&](auto tag, int i, bool two) {
       using T = decltype(tag);
       T* acc = row_sums.of(tag);
-      const T a = load<T>(va + i), b = load<T>(vb + i);
+      const T a = load<T>(va + i);
+      const T b = two ? load<T>(vb + i) : T(a);
+      acc[2 * P] = lanes::max(acc[2 * P], lanes::abs(a));
+      if (two) acc[2 * P + 1] = lanes::max(acc[2 * P + 1], lanes::abs(b));
       for (int c = 0; c < P; ++c) {
         const T uc = load<T>(U + c * n + i);
         acc[c] += uc * a;
-        acc[P + c] += uc * b;
+        if (two) acc[P + c] += uc * b;
       }
-    });
+    };
+    if (vb) {
+      lanes::rows(0, n, [&](auto tag, int i) { row(tag, i, true); });
+    } else {
+      lanes::rows(0, n, [&](auto tag, int i) { row(tag, i, false); });
+    }
     for (int c = 0; c < P; ++c) {
       ta[c] = row_sums.sum(c);
-      tb[c] = row_sums.sum(P + c);
+      if (vb) tb[c] = row_sums.sum(P + c);
     }
+    norms[0] = row_sums.max(2 * P);
+    norms[1] = row_sums.max(2 * P + 1);
   }
 }
 
@@ -208,7 +222,7 @@ auto with_width(int p, F&& f) {
 }  // namespace
 
 void DenseKkt::setup(const ConicModel& model, const KktSettings& settings) {
-  setup_base(model, settings);
+  setup_base(model, settings, false);
   Ut_.setZero(n_, p_);
   M_.setZero(p_, p_);
   L_.setZero(p_, p_);
@@ -246,6 +260,14 @@ void DenseKkt::map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) const
   });
 }
 
+double DenseKkt::project(const VecX& rz, VecX& t) const {
+  double norms[2];
+  with_width(p_, [&](auto P) {
+    project_p<decltype(P)::value>(Ut_.data(), n_, p_, rz.data(), nullptr, t.data(), nullptr, norms);
+  });
+  return norms[0];
+}
+
 void DenseKkt::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const {
   with_width(p_, [&](auto P) {
     step_p<decltype(P)::value>(Ut_.data(), n_, p_, x.data(), z ? z->data() : nullptr, o.data(), t.data());
@@ -262,8 +284,9 @@ void DenseKkt::scaled_map_transpose(const VecX& v, VecX& out) const {
 
 bool DenseKkt::solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktStep out_b, double target) {
   const double* Ut = Ut_.data();
+  double norms[2];
   with_width(p_, [&](auto P) {
-    project_pair_p<decltype(P)::value>(Ut, n_, p_, a.rz.data(), b.rz.data(), t_.data(), t2_.data());
+    project_p<decltype(P)::value>(Ut, n_, p_, a.rz.data(), b.rz.data(), t_.data(), t2_.data(), norms);
   });
   for (int i = 0; i < p_; ++i) {
     rv_[i] = a.r1[i] - t_[i];
@@ -275,7 +298,7 @@ bool DenseKkt::solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktSt
     step_pair_p<decltype(P)::value>(Ut, n_, p_, out_a.dx.data(), a.rz.data(), out_a.dzt.data(), t_.data(),
                                     out_b.dx.data(), b.rz.data(), out_b.dzt.data(), t2_.data());
   });
-  return refine_step(a, out_a, t_, target) && refine_step(b, out_b, t2_, target);
+  return refine_step(a, out_a, t_, target, norms[0]) && refine_step(b, out_b, t2_, target, norms[1]);
 }
 
 void DenseKkt::update(CompositeCone* cones) {

@@ -32,6 +32,7 @@ class DenseKkt final : public KktSystem {
   void scaled_map(const VecX& x, VecX& out) const override;
   void scaled_map_transpose(const VecX& v, VecX& out) const override;
   void scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const override;
+  double project(const VecX& rz, VecX& t) const override;
 
  private:
   const MatX* U_ = nullptr;  // the model's

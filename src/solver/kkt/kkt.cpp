@@ -28,7 +28,7 @@ constexpr int kReducedVariables = 16;
 constexpr int kGroupVariables = 16;
 }  // namespace
 
-void KktSystem::setup_base(const ConicModel& model, const KktSettings& settings) {
+void KktSystem::setup_base(const ConicModel& model, const KktSettings& settings, bool default_step) {
   p_ = model.p;
   me_ = model.me;
   n_ = model.n;
@@ -36,7 +36,7 @@ void KktSystem::setup_base(const ConicModel& model, const KktSettings& settings)
   settings_ = settings;
   for (VecX* v : {&t_, &rv_, &e1_, &ex_}) v->setZero(p_);
   for (VecX* v : {&e2_, &ey_}) v->setZero(me_);
-  scratch_.setZero(n_);
+  if (default_step) scratch_.setZero(n_);
 }
 
 void KktSystem::map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) const {
@@ -59,21 +59,26 @@ bool KktSystem::solve(const KktRhs& rhs, KktStep out, double target) {
   // Reduced solve, then dz~ = -(U~ dx + rz); refined against rows 1 and 2
   // of the whole system (row 3 holds by construction): forming U~'U~,
   // whose scales range from 1/mu to mu near the end, loses digits.
-  scaled_map_transpose(rhs.rz, t_);
+  const double rz_norm = project(rhs.rz, t_);
   for (int i = 0; i < p_; ++i) rv_[i] = rhs.r1[i] - t_[i];
   solve_reduced(rv_, rhs.r2, out.dx, out.dy);
   scaled_step(out.dx, &rhs.rz, out.dzt, t_);
-  return refine_step(rhs, out, t_, target);
+  return refine_step(rhs, out, t_, target, rz_norm);
+}
+
+double KktSystem::project(const VecX& rz, VecX& t) const {
+  scaled_map_transpose(rz, t);
+  return inf_norm(rz);
 }
 
 bool KktSystem::solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktStep out_b, double target) {
   return solve(a, out_a, target) && solve(b, out_b, target);
 }
 
-bool KktSystem::refine_step(const KktRhs& rhs, KktStep out, VecX& t, double target) {
+bool KktSystem::refine_step(const KktRhs& rhs, KktStep out, VecX& t, double target, double rz_norm) {
   // (Plain loops: these vectors have a few entries, where an expression's
   // set-up costs more than its arithmetic.)
-  const double size = inf_norm(rhs.r1) + (me_ > 0 ? inf_norm(rhs.r2) : 0.0) + inf_norm(rhs.rz);
+  const double size = inf_norm(rhs.r1) + (me_ > 0 ? inf_norm(rhs.r2) : 0.0) + rz_norm;
   double* e1 = e1_.data();
   double* e2 = e2_.data();
   refine(

@@ -77,8 +77,9 @@ class KktSystem {
   void set_settings(const KktSettings& settings) { settings_ = settings; }
 
  protected:
-  /// Sizes the shared scratch for the model's p, me and n.
-  void setup_base(const ConicModel& model, const KktSettings& settings);
+  /// Sizes the shared scratch for the model's p, me and n (with
+  /// default_step, what the default scaled_step needs too).
+  void setup_base(const ConicModel& model, const KktSettings& settings, bool default_step = true);
   /// [M A'; A 0] [dx; dy] = [r; q] with the factorization, once.
   virtual void solve_reduced(const VecX& r, const VecX& q, VecX& dx, VecX& dy) = 0;
   /// out = U~ x and out = U~'v.
@@ -88,9 +89,12 @@ class KktSystem {
   /// and the projection refinement needs; a back end may take both in one
   /// pass).
   virtual void scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const;
+  /// t = U~'rz, returning |rz|_inf (the refinement's scale; a back end may
+  /// take both in one pass).
+  virtual double project(const VecX& rz, VecX& t) const;
 
-  /// Refines a solution whose U~'dz~ is in t (see solve()).
-  bool refine_step(const KktRhs& rhs, KktStep out, VecX& t, double target);
+  /// Refines a solution whose U~'dz~ is in t (see solve()); rz_norm: |rz|_inf.
+  bool refine_step(const KktRhs& rhs, KktStep out, VecX& t, double target, double rz_norm);
 
   int p_ = 0, me_ = 0, n_ = 0;
   const MatX* A_ = nullptr;

@@ -47,9 +47,9 @@ void Direction::resize(int p, int me, int n) {
 }
 
 void Residuals::resize(int p, int me, int n) {
-  for (VecX* v : {&r1, &utz, &farkas_}) v->setZero(p);
-  for (VecX* v : {&r2, &ax_}) v->setZero(me);
-  for (VecX* v : {&r3, &ux, &ray_}) v->setZero(n);
+  for (VecX* v : {&r1, &utz}) v->setZero(p);
+  r2.setZero(me);
+  for (VecX* v : {&r3, &ux}) v->setZero(n);
 }
 
 void Residuals::update(const Variables& v, const ConicModel& m, const KktSystem& kkt) {
@@ -89,21 +89,21 @@ void Residuals::update(const Variables& v, const ConicModel& m, const KktSystem&
   r4 = v.kappa + cx + by + hz;
 }
 
-double Residuals::farkas_residual(const Variables& v, const ConicModel& m) {
-  farkas_ = -utz;
-  if (m.me > 0) gemv_t(m.A->data(), m.me, m.p, 1.0, v.y.data(), farkas_.data());
-  return inf_norm(farkas_);
+double Residuals::farkas_residual(const Variables& v, const ConicModel& m) const {
+  // max_i |(A'y - U'z)_i|, column by column of A (no scratch).
+  double worst = 0;
+  for (int i = 0; i < m.p; ++i) {
+    const double aty = m.me > 0 ? detail::dot(m.A->col(i).data(), v.y.data(), m.me) : 0.0;
+    worst = std::max(worst, std::abs(aty - utz[i]));
+  }
+  return worst;
 }
 
-double Residuals::ray_residual(const Variables& v, const ConicModel& m) {
-  ray_ = ux - v.s;
-  double res = inf_norm(ray_);
-  if (m.me > 0) {
-    ax_.setZero();
-    gemv(m.A->data(), m.me, m.p, 1.0, v.x.data(), ax_.data());
-    res = std::max(res, inf_norm(ax_));
-  }
-  return res;
+double Residuals::ray_residual(const Variables& v, const ConicModel& m) const {
+  double worst = 0;
+  for (int i = 0; i < m.n; ++i) worst = std::max(worst, std::abs(ux[i] - v.s[i]));
+  for (int k = 0; k < m.me; ++k) worst = std::max(worst, std::abs(m.A->row(k).dot(v.x)));
+  return worst;
 }
 
 void Measures::update(const Residuals& r, const Variables& v, const ConicModel& m, double degree) {
@@ -146,7 +146,7 @@ double Measures::score() const {
   return std::max({pres, dres, std::min(relgap, gap)});
 }
 
-Measures::Verdict Measures::check_termination(const Settings& st, Residuals& r, const Variables& v,
+Measures::Verdict Measures::check_termination(const Settings& st, const Residuals& r, const Variables& v,
                                               const ConicModel& m) const {
   if (converged(st)) return Verdict::optimal;
   // (Certificates relative to t alone, as ECOS: a residual small next to
@@ -173,8 +173,9 @@ void PrimalDual::setup(Engine& E, const Settings& settings) {
   const KktSettings kkt{settings.kkt_proximal, {settings.kkt_refine_tolerance, settings.kkt_refine_passes}};
   kkt_ = make_kkt(settings.linear_solver, model_, cones_, E, kkt);
   const int p = model_.p, me = model_.me, n = model_.n;
-  v_.resize(p, me, n);
-  best_v_.resize(p, me, n);
+  for (Variables& b : iterates_) b.resize(p, me, n);
+  v_ = &iterates_[0];
+  best_v_ = nullptr;
   r_.resize(p, me, n);
   d_.resize(p, me, n);
   for (VecX* v : {&x1_, &rx_, &minus_c_}) v->setZero(p);
@@ -203,7 +204,8 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
   zo_.setZero();
   pcost_ = dcost_ = 0;
   gap_ = kInf;
-  have_best_ = false;
+  v_ = &iterates_[0];  // (pointers into this object: set again after any move)
+  best_v_ = nullptr;
   best_ = Measures{};
   PhaseClock clock(times);
   if (!start()) return Status::numerical_error;
@@ -211,19 +213,19 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
 
   double step = 0;  // (the last step's length, for the table)
   for (int steps = 0;; ++steps) {
-    r_.update(v_, model_, *kkt_);
-    m_.update(r_, v_, model_, degree_);
+    r_.update(*v_, model_, *kkt_);
+    m_.update(r_, *v_, model_, degree_);
     clock.lap(&PhaseTimes::residuals);
 
     if (!m_.finite()) return stop_short(Status::numerical_error);
     keep_best();
     if (st.verbose) print_row(steps, step);
     if (observe && steps > 0) {
-      model_.original_x(v_.x, 1.0 / v_.tau, true, xo_);
+      model_.original_x(v_->x, 1.0 / v_->tau, true, xo_);
       observe(xo_, m_.pcost, m_.gap, m_.mu);
     }
-    switch (m_.check_termination(st, r_, v_, model_)) {
-      case Measures::Verdict::optimal: set_optimal(v_); return Status::optimal;
+    switch (m_.check_termination(st, r_, *v_, model_)) {
+      case Measures::Verdict::optimal: set_optimal(*v_); return Status::optimal;
       case Measures::Verdict::infeasible: set_infeasible(); return Status::infeasible;
       case Measures::Verdict::unbounded: set_unbounded(); return Status::unbounded;
       case Measures::Verdict::go_on: break;
@@ -266,7 +268,7 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
     clock.lap(&PhaseTimes::step_length);
 
     take_step(step);
-    if (!(v_.tau > 0) || !(v_.kappa > 0)) return stop_short(Status::numerical_error);
+    if (!(v_->tau > 0) || !(v_->kappa > 0)) return stop_short(Status::numerical_error);
     clock.lap(&PhaseTimes::update);
   }
 }
@@ -279,31 +281,30 @@ bool PrimalDual::start() {
   if (!kkt_->factor()) return false;
 
   rx_.setZero();
-  if (!kkt_->solve({rx_, model_.b, model_.h}, {v_.x, v_.y, d_.dzt})) return false;
-  v_.s = -d_.dzt;
+  if (!kkt_->solve({rx_, model_.b, model_.h}, {v_->x, v_->y, d_.dzt})) return false;
+  v_->s = -d_.dzt;
   ry_.setZero();
   rz_.setZero();
-  if (!kkt_->solve({minus_c_, ry_, rz_}, {d_.dx, v_.y, v_.z})) return false;
+  if (!kkt_->solve({minus_c_, ry_, rz_}, {d_.dx, v_->y, v_->z})) return false;
   // One shift along e for every block, as ECOS and Clarabel do, to a
   // smallest margin of kStartMargin times the vector's largest entry (the
   // data's scale, not 1). Lifting only the blocks that are short, each to
   // that size, distorts the least-squares point: on random grasps it took
   // 12% more iterations (29% more on min_normal).
-  for (VecX* w : {&v_.s, &v_.z}) {
+  for (VecX* w : {&v_->s, &v_->z}) {
     double ref = inf_norm(*w);
     if (!(ref > 0) || !std::isfinite(ref)) ref = 1.0;
     const double low = kStartMargin * ref, margin = cones_.margin(w->data());
     if (margin < low) cones_.shift(w->data(), low - margin);
   }
-  v_.tau = v_.kappa = 1.0;
-  return v_.s.allFinite() && v_.z.allFinite() && v_.x.allFinite() && v_.y.allFinite();
+  v_->tau = v_->kappa = 1.0;
+  return v_->s.allFinite() && v_->z.allFinite() && v_->x.allFinite() && v_->y.allFinite();
 }
 
 bool PrimalDual::scale() {
   // W at (s, z), lambda = W z, and the data in the scaled space.
-  if (!cones_.update_scaling(v_.s, v_.z)) return false;
-  cones_.mul_w_inv_t(model_.h.data(), ht_.data());
-  cones_.mul_w_inv_t(r_.r3.data(), r3t_.data());
+  if (!cones_.update_scaling(v_->s, v_->z)) return false;
+  cones_.mul_w_inv_t(model_.h.data(), ht_.data(), r_.r3.data(), r3t_.data());
   return true;
 }
 
@@ -313,26 +314,27 @@ bool PrimalDual::tau_pivot() {
   // computed the way the row itself is, so that the step satisfies the row
   // to rounding; it equals -(|dz~1|^2 + kappa / tau) in exact arithmetic,
   // the form used where rounding gives the other the wrong sign.
-  const double kt = v_.kappa / v_.tau;
+  const double kt = v_->kappa / v_->tau;
   denom_ = dot(model_.c, x1_) + dot(model_.b, y1_) + dot(ht_, z1t_) - kt;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kt);
   return std::isfinite(denom_) && denom_ < 0;
 }
 
 bool PrimalDual::add_tau_column(double keep, double dk) {
-  const double tau = v_.tau, kappa = v_.kappa;
+  const double tau = v_->tau, kappa = v_->kappa;
   d_.dtau = (-keep * r_.r4 - dk / tau - (dot(model_.c, d_.dx) + dot(model_.b, d_.dy) + dot(ht_, d_.dzt))) / denom_;
   d_.dkappa = (dk - kappa * d_.dtau) / tau;
   if (!std::isfinite(d_.dtau) || !std::isfinite(d_.dkappa)) return false;
-  d_.dx += d_.dtau * x1_;
-  d_.dy += d_.dtau * y1_;
-  d_.dzt += d_.dtau * z1t_;
+  const double t = d_.dtau;
+  for (int i = 0; i < model_.p; ++i) d_.dx[i] += t * x1_[i];
+  for (int k = 0; k < model_.me; ++k) d_.dy[k] += t * y1_[k];
+  for (int i = 0; i < model_.n; ++i) d_.dzt[i] += t * z1t_[i];
   return true;
 }
 
 double PrimalDual::tau_kappa_limit(double alpha) const {
-  if (d_.dtau < 0) alpha = std::min(alpha, -v_.tau / d_.dtau);
-  if (d_.dkappa < 0) alpha = std::min(alpha, -v_.kappa / d_.dkappa);
+  if (d_.dtau < 0) alpha = std::min(alpha, -v_->tau / d_.dtau);
+  if (d_.dkappa < 0) alpha = std::min(alpha, -v_->kappa / d_.dkappa);
   return alpha;
 }
 
@@ -350,7 +352,7 @@ double PrimalDual::affine_direction() {
   if (!kkt_->solve_pair({minus_c_, model_.b, ht_}, {x1_, y1_, z1t_}, {rx_, ry_, rz_}, {d_.dx, d_.dy, d_.dzt},
                         kkt_target_))
     return 0;
-  if (!tau_pivot() || !add_tau_column(1.0, -v_.tau * v_.kappa)) return 0;
+  if (!tau_pivot() || !add_tau_column(1.0, -v_->tau * v_->kappa)) return 0;
   return std::min(1.0, tau_kappa_limit(cones_.affine_step_length(d_.dzt, d_.dst)));
 }
 
@@ -370,7 +372,7 @@ void PrimalDual::combined_direction(double sigma) {
   // right side [-(1 - sigma) r1; -(1 - sigma) r2; -(1 - sigma) r3~ - xi].
   const double keep = 1.0 - sigma, target = sigma * m_.mu;
   cones_.combined_shift(d_.dst, d_.dzt, target, rz_);  // (xi, in place)
-  const double dk = -v_.tau * v_.kappa - d_.dtau * d_.dkappa + target;
+  const double dk = -v_->tau * v_->kappa - d_.dtau * d_.dkappa + target;
   rx_ = -keep * r_.r1;
   ry_ = -keep * r_.r2;
   rz_ = -keep * r3t_ - rz_;
@@ -384,37 +386,39 @@ double PrimalDual::step_length(double sigma) {
   if (!solved_) return 0;
   kkt_->map(d_.dx, d_.ds);
   d_.ds += d_.dtau * model_.h - (1.0 - sigma) * r_.r3;
-  cones_.mul_w_inv_t(d_.ds.data(), d_.dst.data());
-  cones_.mul_w_inv(d_.dzt.data(), d_.dz.data());
+  cones_.scale_direction(d_.ds.data(), d_.dst.data(), d_.dzt.data(), d_.dz.data());
   const double alpha = tau_kappa_limit(cones_.step_length(d_.dst, d_.dzt));
   return std::min(1.0, kStepFraction * alpha);
 }
 
 void PrimalDual::take_step(double alpha) {
-  v_.x += alpha * d_.dx;
-  v_.y += alpha * d_.dy;
-  v_.s += alpha * d_.ds;
-  v_.z += alpha * d_.dz;
-  v_.tau += alpha * d_.dtau;
-  v_.kappa += alpha * d_.dkappa;
+  // In place, unless the current iterate is the best: then into the other
+  // buffer (whose best it superseded), so that the best stays uncopied.
+  Variables* next = v_ != best_v_ ? v_ : v_ == &iterates_[0] ? &iterates_[1] : &iterates_[0];
+  const Variables& v = *v_;
+  const int p = model_.p, me = model_.me, n = model_.n;
+  for (int i = 0; i < p; ++i) next->x[i] = v.x[i] + alpha * d_.dx[i];
+  for (int k = 0; k < me; ++k) next->y[k] = v.y[k] + alpha * d_.dy[k];
+  for (int i = 0; i < n; ++i) {
+    next->s[i] = v.s[i] + alpha * d_.ds[i];
+    next->z[i] = v.z[i] + alpha * d_.dz[i];
+  }
+  next->tau = v.tau + alpha * d_.dtau;
+  next->kappa = v.kappa + alpha * d_.dkappa;
+  v_ = next;
 }
 
 // --- answers --------------------------------------------------------------------
 
 void PrimalDual::keep_best() {
-  if (have_best_ && !(m_.score() < best_.score())) return;
-  have_best_ = true;
+  if (best_v_ && !(m_.score() < best_.score())) return;
+  best_v_ = v_;
   best_ = m_;
-  best_v_.x = v_.x;
-  best_v_.y = v_.y;
-  best_v_.s = v_.s;
-  best_v_.z = v_.z;
-  best_v_.tau = v_.tau;
 }
 
 Status PrimalDual::stop_short(Status reason) {
-  if (!have_best_ || !std::isfinite(best_.score())) return reason;  // no iterate worth reporting: zeros
-  set_optimal(best_v_);
+  if (!best_v_ || !std::isfinite(best_.score())) return reason;  // no iterate worth reporting: zeros
+  set_optimal(*best_v_);
   if (best_.converged(*settings_)) return Status::optimal;
   return best_.near(*settings_) ? Status::optimal_inaccurate : reason;
 }
@@ -442,22 +446,22 @@ void PrimalDual::set_optimal(const Variables& v) {
   // The complementarity of the iterate bounds the gap too (where rounding
   // makes pcost - dcost come out negative).
   gap_ = std::max(pcost_ - dcost_, dot(v.s, v.z) / (tau * tau));
-  if (&v == &v_) best_ = m_;
+  if (&v == v_) best_ = m_;
 }
 
 void PrimalDual::set_infeasible() {
   const double t = -(r_.by + r_.hz);
-  zo_ = v_.z / t;
+  zo_ = v_->z / t;
   if (model_.reduced()) {
     model_.original_multipliers(zo_, false, yo_);
   } else {
-    yo_ = -v_.y / t;  // y_eq = -y / t: b'y_eq - h'z = 1
+    yo_ = -v_->y / t;  // y_eq = -y / t: b'y_eq - h'z = 1
   }
   best_ = m_;
 }
 
 void PrimalDual::set_unbounded() {
-  model_.original_x(v_.x, 1.0 / v_.x.norm(), false, xo_);
+  model_.original_x(v_->x, 1.0 / v_->x.norm(), false, xo_);
   best_ = m_;
 }
 
@@ -471,7 +475,7 @@ void PrimalDual::print_header() const {
 
 void PrimalDual::print_row(int iteration, double step) const {
   std::fprintf(stderr, "%4d %+14.7e %+14.7e %9.2e %9.2e %9.2e %9.2e %9.2e %6.4f\n", iteration, m_.pcost, m_.dcost,
-               m_.gap, m_.pres, m_.dres, v_.kappa / v_.tau, m_.mu, step);
+               m_.gap, m_.pres, m_.dres, v_->kappa / v_->tau, m_.mu, step);
 }
 
 }  // namespace grasplmi::solver::detail

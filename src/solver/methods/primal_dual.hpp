@@ -48,11 +48,8 @@ struct Residuals {
   void update(const Variables& v, const ConicModel& m, const KktSystem& kkt);
   /// |A'y - U'z|: the Farkas certificate's residual, and max(|U x - s|,
   /// |A x|): the primal ray's.
-  double farkas_residual(const Variables& v, const ConicModel& m);
-  double ray_residual(const Variables& v, const ConicModel& m);
-
- private:
-  VecX farkas_, ray_, ax_;
+  double farkas_residual(const Variables& v, const ConicModel& m) const;
+  double ray_residual(const Variables& v, const ConicModel& m) const;
 };
 
 /// The measures of an iterate and the termination test on them.
@@ -72,7 +69,7 @@ struct Measures {
   double score() const;
   /// optimal, infeasible (a Farkas ray: b'y + h'z < 0 with A'y - U'z ~ 0),
   /// unbounded (c'x < 0 with A x ~ 0, U x ~ s), or go on.
-  Verdict check_termination(const Settings& st, Residuals& r, const Variables& v, const ConicModel& m) const;
+  Verdict check_termination(const Settings& st, const Residuals& r, const Variables& v, const ConicModel& m) const;
 };
 
 /// A search direction: dx, dy, dz~ = W dz, ds~ = W^-T ds, dz, ds, and its
@@ -150,11 +147,14 @@ class PrimalDual {
   std::unique_ptr<KktSystem> kkt_;
   bool loaded_ = false;
   double degree_ = 0;
-  Variables v_, best_v_;
+  // Two buffers for the iterate: the current one (v_) and the best so far
+  // (best_v_: the other, or the current).
+  Variables iterates_[2];
+  Variables* v_ = nullptr;
+  const Variables* best_v_ = nullptr;
   Residuals r_;
   Measures m_, best_;
   Direction d_;
-  bool have_best_ = false;
   // The scaled data h~ = W^-T h and r3~ = W^-T r3; the tau column (the
   // solve for [-c; b; h~]) and its pivot; right sides (rz_ holds xi first).
   VecX ht_, r3t_, x1_, y1_, z1t_, rx_, ry_, rz_, minus_c_;
