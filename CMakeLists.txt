@@ -65,6 +65,7 @@ add_library(grasplmi
   src/solver/kkt/block_elimination.cpp
   src/solver/model.cpp
   src/solver/methods/primal_dual.cpp
+  src/solver/methods/barrier.cpp
   src/solver/engine.cpp
   src/solver/equilibration.cpp
   src/solver/solver.cpp

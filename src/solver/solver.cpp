@@ -11,6 +11,7 @@
 
 #include "engine.hpp"
 #include "equilibration.hpp"
+#include "methods/barrier.hpp"
 #include "methods/primal_dual.hpp"
 
 namespace grasplmi::solver {
@@ -98,7 +99,8 @@ struct Solver::Impl {
   MatX eq_map;      // me x r
   VecX eq_residual; // component of b outside Range(A)
   bool eq_consistent = true;
-  VecX y, y1, ycb, last_y, y_begin, ray, eq_tmp, best_y;
+  VecX y, y1, ycb, eq_tmp;
+  detail::BarrierMethod barrier_method;
   // Badly scaled data is solved in equilibrated units by a solver of its
   // own (`equilibrated_first`, decided at setup; updates pass through the
   // same scaling); any other solve that stops short tries them once more.
@@ -262,11 +264,11 @@ struct Solver::Impl {
     y.resize(p);
     y1.resize(p + 1);
     ycb.resize(p);
-    last_y.resize(p + 1);
-    y_begin.resize(p + 1);
-    best_y.resize(p + 1);
     eq_tmp.resize(main.A().rows());
-    ray.resize(p + 1);
+    barrier_method.setup(p + 1);
+    barrier_method.observe = [this](int it, bool ph1, const VecX& yy, double obj, double gap, double mu) {
+      notify(it, ph1, yy, ph1 ? yy[p] : 0.0, obj, gap, mu);
+    };
   }
 
   void notify(int it, bool ph1, const VecX& yy, double t, double obj, double gap, double mu) {
@@ -275,189 +277,19 @@ struct Solver::Impl {
     callback(Iterate{it, ph1, ycb, t, obj, gap, mu});
   }
 
-  enum class Outcome { converged, inaccurate, found_interior, infeasible, unbounded, max_iterations, numerical_error };
-
   /// A Phase I dual bound above this proves infeasibility.
-  double infeasibility_tolerance(double t) const {
-    return std::max(settings.abstol, 1e-9 * std::max(1.0, std::abs(t)));
-  }
+  double infeasibility_tolerance(double t) const { return detail::phase1_infeasibility_tolerance(settings.abstol, t); }
 
-  /// The barrier method on one engine from an interior point.
-  Outcome barrier(detail::Engine& E, VecX& yy, bool ph1, bool stop_at_interior, bool stop_at_infeasible,
-                  double& gap_out, double& primal_out) {
-    const Settings& s = settings;
-    double mu = 0;
-    double margin = E.evaluate(yy);
-    if (!(margin > 0)) return Outcome::numerical_error;
-    double P = E.objective(yy);
-    if (E.has_barrier_blocks()) {
-      // The objective's size at the start, in the data's units.
-      const double scale = std::abs(P) + E.c().cwiseAbs().maxCoeff() * (1.0 + yy.cwiseAbs().maxCoeff());
-      mu = std::max(1e-300, 0.1 * scale / E.barrier_parameter());
-    }
-    if (settings.verbose)
-      std::fprintf(stderr, "barrier, %s: %d variables\n%4s %16s %9s %9s\n", ph1 ? "phase I (minimize t)" : "main problem",
-                   E.num_variables(), "iter", "objective", "gap", "mu");
-    gap_out = kInf;
-    primal_out = P;
-    y_begin.head(yy.size()) = yy;
-    // The best certified point so far: where rounding stops progress near
-    // the boundary (mu ~ 1e-10), it is returned with its true gap.
-    double best_gap = kInf, best_mu = mu;
-    auto stalled = [&](Outcome o) {
-      if (!std::isfinite(best_gap)) return o;
-      yy = best_y.head(yy.size());
-      E.evaluate(yy);
-      if (!E.newton(yy, best_mu)) return o;
-      const double g = E.certificate(best_mu);
-      if (!std::isfinite(g)) return o;
-      gap_out = g;
-      primal_out = E.objective(yy);
-      if (g <= s.abstol || g <= s.reltol * std::abs(primal_out)) return Outcome::converged;
-      return g <= s.reduced_tol * std::max(1.0, std::abs(primal_out)) ? Outcome::inaccurate : o;
-    };
-    // A point far out along a ray of the feasible set that lowers the
-    // objective proves unboundedness.
-    auto along_ray = [&]() {
-      const int n = static_cast<int>(yy.size());
-      // Candidates: the last Newton direction (offsets cancel out of it) and
-      // the whole displacement.
-      ray.head(n) = E.dy();
-      if (E.is_ray(ray.head(n))) return ray.head(n) /= ray.head(n).norm(), true;
-      ray.head(n) = yy - y_begin.head(n);
-      return E.is_ray(ray.head(n)) ? (ray.head(n) /= ray.head(n).norm(), true) : false;
-    };
-    bool polished = false;
-    int stalls = 0, raises = 0;
-    double last_lambda = kInf;
-    double polished_gap = kInf;
-    // Rounding can jam the iterates for good (degenerate LPs near the
-    // optimum): when neither the objective moves nor the certified gap
-    // shrinks for this many steps, stop with the best certified point.
-    constexpr int kIdleLimit = 25;
-    int idle = 0;
-    double last_P = P, last_best = kInf;
-    for (;;) {
-      if (result.info.iterations >= s.max_iterations) return stalled(Outcome::max_iterations);
-      ++result.info.iterations;
-      if (ph1) ++result.info.phase1_iterations;
-      if (!E.newton(yy, mu)) return stalled(Outcome::numerical_error);
-      const double gap = E.certificate(mu);
-      P = E.objective(yy);
-      if (gap < gap_out) gap_out = gap;
-      if (gap < best_gap) {
-        best_gap = gap;
-        best_mu = mu;
-        best_y.head(yy.size()) = yy;
-      }
-      primal_out = P;
-      if (settings.verbose) std::fprintf(stderr, "%4d %+16.9e %9.2e %9.2e\n", result.info.iterations, P, gap, mu);
-      notify(result.info.iterations, ph1, yy, ph1 ? yy[p] : 0.0, P, gap, mu);
-      idle = (std::abs(P - last_P) <= 1e-13 * (1.0 + std::abs(P)) && !(best_gap < last_best)) ? idle + 1 : 0;
-      last_P = P;
-      last_best = best_gap;
-      if (idle >= kIdleLimit) return stalled(Outcome::numerical_error);
-      if (ph1 && stop_at_interior && yy[p] < 0) return Outcome::found_interior;
-      if (ph1 && stop_at_infeasible && std::isfinite(gap) && P - gap > infeasibility_tolerance(P)) {
-        gap_out = gap;
-        return Outcome::infeasible;
-      }
-      const bool within = std::isfinite(gap) && (gap <= s.abstol || gap <= s.reltol * std::abs(P));
-      if (polished && !within) {  // the polishing step did not certify: keep the certified point
-        yy = last_y.head(yy.size());
-        E.evaluate(yy);
-        gap_out = polished_gap;
-        primal_out = E.objective(yy);
-        return Outcome::converged;
-      }
-      if (within) {
-        gap_out = gap;
-        // Without barrier terms Newton converges quadratically: one more full
-        // step costs one system and makes the point itself accurate.
-        if (mu > 0 || polished) return Outcome::converged;
-        polished = true;
-        if (!(E.max_step() > 1.0)) return Outcome::converged;
-        last_y.head(yy.size()) = yy;
-        polished_gap = gap;
-        yy.noalias() += E.dy();
-        margin = E.evaluate(yy);
-        if (!(margin > 0)) {
-          yy = last_y.head(yy.size());
-          E.evaluate(yy);
-          return Outcome::converged;
-        }
-        continue;
-      }
-      // Centered when the decrement of F_mu / mu (self-concordant) is small.
-      if (mu > 0 && E.decrement() < settings.centering * mu) {
-        mu /= s.mu_factor;
-        stalls = 0;
-        last_lambda = kInf;
-        continue;
-      }
-      const double amax = E.max_step();
-      if (!std::isfinite(amax)) {
-        // The whole ray y + a dy stays feasible: if it also lowers the
-        // objective without bound, it proves unboundedness.
-        const double slope = E.c().dot(E.dy());
-        const bool descends = slope < -1e-12 * (1 + E.dy().norm()) * (1 + E.c().norm());
-        if (descends && !(ph1 && stop_at_interior)) {
-          ray.head(yy.size()) = E.dy() / E.dy().norm();
-          return Outcome::unbounded;
-        }
-      }
-      double alpha = std::min(1.0, 0.99 * amax);
-      // Long steps (to 0.99 of the boundary, then backtracking) recenter in a
-      // few steps; when the decrement stops shrinking they have jammed along
-      // the boundary, and damped Newton (Nesterov's 1 / (1 + lambda)), which
-      // guarantees a fixed decrease, takes over until the next mu.
-      {
-        const double lam = std::sqrt(E.decrement() / (mu > 0 ? mu : 1.0));
-        if (lam > 0.5 && lam >= 0.95 * last_lambda) ++stalls;
-        last_lambda = lam;
-        if (stalls >= 3 && lam > 0.5) alpha = std::min(alpha, 1.0 / (1.0 + lam));
-        // Still far from the center after many steps: the center of a larger
-        // mu is nearer; back off a few times. Also in a Phase I run to its
-        // optimum (the margin is the answer), where degenerate LPs jam.
-        if ((!ph1 || !stop_at_interior) && stalls >= 8 && mu > 0 && raises < 4) {
-          mu *= s.mu_factor;
-          ++raises;
-          stalls = 0;
-          last_lambda = kInf;
-          continue;
-        }
-      }
-      if (ph1 && stop_at_interior && E.dy()[p] < 0) {
-        // Phase I only needs t < 0: do not run far along a long step.
-        const double target = -0.5 * std::abs(yy[p]) - 1e-3;
-        alpha = std::min(alpha, (yy[p] - target) / -E.dy()[p]);
-      }
-      const double f0 = E.merit(0.0, mu);
-      const double dec = E.decrement();
-      int tries = 0;
-      while (!(E.merit(alpha, mu) <= f0 - 0.25 * alpha * dec) && tries < 60) {
-        alpha *= 0.5;
-        ++tries;
-      }
-      if (tries == 60) return along_ray() ? Outcome::unbounded : stalled(Outcome::numerical_error);
-      yy.noalias() += alpha * E.dy();
-      margin = E.evaluate(yy);
-      // The largest step is computed, the margins evaluated, each with
-      // rounding in proportion to the forces: where these are large the
-      // step to 0.99 of the boundary may land just outside. Shorter steps.
-      for (int shorter = 0; !(margin > 0) && shorter < 30; ++shorter) {
-        alpha *= 0.5;
-        yy.noalias() -= alpha * E.dy();
-        margin = E.evaluate(yy);
-      }
-      if (!(margin > 0)) return along_ray() ? Outcome::unbounded : stalled(Outcome::numerical_error);
-      const double far = 1e6 * (1.0 + y_begin.head(yy.size()).cwiseAbs().maxCoeff());
-      if (yy.cwiseAbs().maxCoeff() > far && along_ray()) return Outcome::unbounded;
-      // Phase I's t falling far below where it began: try the ray early,
-      // the margin may be unbounded (a grasp without limits).
-      if (ph1 && -yy[p] > 1e2 * (1.0 + std::abs(y_begin[p])) && along_ray()) return Outcome::unbounded;
-      if (!(yy.cwiseAbs().maxCoeff() < 1e15 * far)) return stalled(Outcome::numerical_error);
-    }
+  /// The barrier method on one engine from an interior point (yy updated);
+  /// its gap and primal objective in gap_out and primal_out.
+  detail::BarrierMethod::Outcome barrier(detail::Engine& E, VecX& yy, bool ph1, bool stop_at_interior,
+                                         bool stop_at_infeasible, double& gap_out, double& primal_out) {
+    const detail::BarrierMethod::Task task{ph1, stop_at_interior, stop_at_infeasible};
+    const auto o = barrier_method.run(E, yy, task, settings, result.info.iterations, result.info.phase1_iterations,
+                                      result.info.phase_times);
+    gap_out = barrier_method.gap();
+    primal_out = barrier_method.primal();
+    return o;
   }
 
   /// Certifies an unbounded margin and gives its witness. The ray r
@@ -610,16 +442,17 @@ struct Solver::Impl {
       const double m0 = std::isfinite(margin) ? margin : -1e300;
       y1[p] = -m0 + std::max(1.0, 1e-3 * std::abs(m0));
       const bool early = settings.phase1_stop_early && !settings.margin_only;
-      const Outcome o = barrier(phase1, y1, true, early, !settings.margin_only, gap, primal);
-      switch (o) {
-        case Outcome::found_interior: y = y1.head(p); break;
-        case Outcome::infeasible:
+      const auto o = barrier(phase1, y1, true, early, !settings.margin_only, gap, primal);
+      if (o.found_interior) {
+        y = y1.head(p);
+      } else switch (o.status) {
+        case Status::infeasible:
           copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
           result.y = y1.head(p);
           info.margin = -y1[p];
           return (Status::infeasible);
-        case Outcome::converged:
-        case Outcome::inaccurate: {
+        case Status::optimal:
+        case Status::optimal_inaccurate: {
           const double tstar = y1[p];
           info.margin = -tstar;
           result.y = y1.head(p);
@@ -630,41 +463,41 @@ struct Solver::Impl {
           const bool certified = info.dual_objective > infeasibility_tolerance(tstar);
           if (certified) copy_duals(phase1, result.certificate.s, result.certificate.y_eq);
           if (settings.margin_only)
-            return (o == Outcome::converged ? Status::optimal : Status::optimal_inaccurate);
+            return o.status;
           if (tstar >= 0) return (certified ? Status::infeasible : Status::no_interior);
           y = y1.head(p);
           break;
         }
-        case Outcome::unbounded: {
+        case Status::unbounded: {
           result.y = y1.head(p);
-          result.ray = ray.head(p);
+          result.ray = barrier_method.ray().head(p);
           info.margin_unbounded = true;
           info.margin = kInf;
           if (!certify_unbounded_margin(result.ray, result.y)) return (Status::numerical_error);
           return (Status::unbounded);
         }
-        case Outcome::max_iterations:
+        case Status::max_iterations:
           result.y = y1.head(p);
           info.margin = -y1[p];
           return (Status::max_iterations);
-        case Outcome::numerical_error:
+        default:
           result.y = y1.head(p);
           info.margin = -y1[p];
           return (Status::numerical_error);
       }
     }
 
-    const Outcome o = barrier(main, y, false, false, false, gap, primal);
+    const Status o = barrier(main, y, false, false, false, gap, primal).status;
     result.y = y;
     info.primal_objective = primal;
     info.gap = gap;
     info.dual_objective = primal - gap;
     copy_duals(main, result.s, result.y_eq);
     switch (o) {
-      case Outcome::converged: return (Status::optimal);
-      case Outcome::inaccurate: return (Status::optimal_inaccurate);
-      case Outcome::unbounded: result.ray = ray.head(p); return (Status::unbounded);
-      case Outcome::max_iterations: return (Status::max_iterations);
+      case Status::optimal:
+      case Status::optimal_inaccurate:
+      case Status::max_iterations: return o;
+      case Status::unbounded: result.ray = barrier_method.ray().head(p); return (Status::unbounded);
       default: return (Status::numerical_error);
     }
   }
