@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
