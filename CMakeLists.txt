@@ -62,6 +62,7 @@ add_library(grasplmi
   src/solver/kkt/spans.cpp
   src/solver/kkt/grouped.cpp
   src/solver/kkt/grouped_elimination.cpp
+  src/solver/kkt/grouping.cpp
   src/solver/kkt/block_elimination.cpp
   src/solver/model.cpp
   src/solver/methods/primal_dual.cpp

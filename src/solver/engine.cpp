@@ -1,5 +1,6 @@
 #include "engine.hpp"
 
+#include "kkt/grouping.hpp"
 #include "kkt/refinement.hpp"
 
 #include <Eigen/QR>
@@ -14,15 +15,15 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // A block touching more (non-global) variables than this is eliminated
 // through auxiliary rows instead of merging its variables into one group.
 constexpr int kWideVariables = 16;
-// A variable shared by more blocks than this joins the dense Schur part.
+// A variable in more blocks than this joins the dense Schur part. Larger
+// than the grouped elimination's 8: there a small grasp's margin t, in
+// every block, is better in the one group (at 8, a 3-contact margin problem
+// ended optimal_inaccurate, and the paper's maxdet took 1.6% more
+// instructions).
 constexpr int kGlobalBlocks = 32;
 
 double inf_norm(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 
-int find(std::vector<int>& parent, int v) {
-  while (parent[v] != v) v = parent[v] = parent[parent[v]];
-  return v;
-}
 }  // namespace
 
 void Engine::setup(int p, const VecX& c, const MatX& A, const VecX& b, const std::vector<Block>& blocks,
@@ -101,14 +102,14 @@ void Engine::classify() {
   std::vector<int> count(p_, 0);
   for (const auto& bw : blocks_)
     for (int v : bw.vars) ++count[v];
-  std::vector<char> global(p_, 0);
-  for (int v = 0; v < p_; ++v) global[v] = count[v] > kGlobalBlocks || count[v] == 0;
+  std::vector<char> global = shared_variables(count, kGlobalBlocks);
 
   // Repeat until every group's Hessian is structurally nonsingular: a group
   // whose blocks do not determine all its variables goes global.
+  VariableGroups grouping;
+  std::vector<int> sizes;
   for (;;) {
-    std::vector<int> parent(p_);
-    std::iota(parent.begin(), parent.end(), 0);
+    grouping.reset(p_);
     std::vector<char> covered(p_, 0);
     for (auto& bw : blocks_) {
       int nlocal = 0;
@@ -119,13 +120,8 @@ void Engine::classify() {
         bw.cls = BlockWork::wide;
       } else {
         bw.cls = BlockWork::local;
-        int first = -1;
-        for (int v : bw.vars) {
-          if (global[v]) continue;
-          covered[v] = 1;
-          if (first < 0) first = v;
-          else parent[find(parent, v)] = find(parent, first);
-        }
+        for (int v : bw.vars) covered[v] = covered[v] || !global[v];
+        grouping.tie(bw.vars.data(), static_cast<int>(bw.vars.size()), global);
       }
     }
     bool changed = false;
@@ -133,30 +129,13 @@ void Engine::classify() {
       if (!global[v] && !covered[v]) global[v] = 1, changed = true;
     if (changed) continue;
 
-    // Build groups.
+    grouping.number(global, var_group_, var_local_, sizes, globals_, var_global_);
     groups_.clear();
-    groups_.reserve(p_);  // no reallocation: a moved LLT copies its unset state
-    var_group_.assign(p_, -1);
-    var_local_.assign(p_, -1);
-    var_global_.assign(p_, -1);
-    globals_.clear();
-    std::vector<int> root_group(p_, -1);
-    for (int v = 0; v < p_; ++v) {
-      if (global[v]) {
-        var_global_[v] = static_cast<int>(globals_.size());
-        globals_.push_back(v);
-        continue;
-      }
-      const int r = find(parent, v);
-      if (root_group[r] < 0) {
-        root_group[r] = static_cast<int>(groups_.size());
-        groups_.emplace_back();
-      }
-      Group& g = groups_[root_group[r]];
-      var_group_[v] = root_group[r];
-      var_local_[v] = static_cast<int>(g.vars.size());
-      g.vars.push_back(v);
-    }
+    groups_.reserve(sizes.size());  // no reallocation: a moved LLT copies its unset state
+    groups_.resize(sizes.size());
+    for (size_t g = 0; g < sizes.size(); ++g) groups_[g].vars.reserve(sizes[g]);
+    for (int v = 0; v < p_; ++v)
+      if (var_group_[v] >= 0) groups_[var_group_[v]].vars.push_back(v);
     // Rank check of each group's stacked block maps.
     std::vector<MatX> stacked(groups_.size());
     std::vector<int> rows(groups_.size(), 0);

@@ -3,15 +3,16 @@
 #include <numeric>
 
 #include "../small_dense.hpp"
+#include "grouping.hpp"
 #include "regularize.hpp"
 
 namespace grasplmi::solver::detail {
 
 namespace {
-// A variable in more blocks than this is global (a margin, a shared bound;
-// a contact's forces are in 3-5 blocks).
+// A variable in more blocks than this is global (a margin, a shared bound),
+// at most kMaxGlobals of them (they are eliminated densely, with the
+// equality rows, by kernels compiled for up to 7 couplings).
 constexpr int kGlobalBlocks = 8;
-// At most this many global variables (they are eliminated densely).
 constexpr int kMaxGlobals = 16;
 
 /// Loops over a group's n variables and its nc couplings (globals and
@@ -89,10 +90,6 @@ void with_group(int n, int nc, F&& f) {
   }
 }
 
-int find(std::vector<int>& parent, int v) {
-  while (parent[v] != v) v = parent[v] = parent[parent[v]];
-  return v;
-}
 }  // namespace
 
 bool GroupedElimination::setup(int p, int me, const std::vector<int>& vars, const std::vector<int>& offsets,
@@ -102,47 +99,34 @@ bool GroupedElimination::setup(int p, int me, const std::vector<int>& vars, cons
   const int nb = static_cast<int>(offsets.size()) - 1;
   std::vector<int> count(p, 0);
   for (int v : vars) ++count[v];
-  std::vector<char> global(p);
+  std::vector<char> global = shared_variables(count, kGlobalBlocks);
   int shared = 0;
-  for (int v = 0; v < p; ++v) {
-    global[v] = count[v] > kGlobalBlocks || count[v] == 0;
-    shared += global[v];
-  }
+  for (int v = 0; v < p; ++v) shared += global[v];
   if (shared > kMaxGlobals) return false;  // (not a grouped structure)
   // Groups: the variables that blocks tie together (globals aside). While a
   // group is too large, or its blocks have fewer rows than it has variables
   // (its matrix would be singular, whatever the data: the factor's shift
   // would then decide the solve), its variable in the most blocks (a shared
   // bound, a small grasp's margin) goes global, up to kMaxGlobals of them.
-  std::vector<int> parent(p), size(p), height(p);
+  VariableGroups grouping;
+  std::vector<int> size(p), height(p);
   for (int tries = 0;; ++tries) {
-    std::iota(parent.begin(), parent.end(), 0);
-    for (int j = 0; j < nb; ++j) {
-      int first = -1;
-      for (int k = offsets[j]; k < offsets[j + 1]; ++k) {
-        const int v = vars[k];
-        if (global[v]) continue;
-        if (first < 0) {
-          first = v;
-        } else {
-          parent[find(parent, v)] = find(parent, first);
-        }
-      }
-    }
+    grouping.reset(p);
+    for (int j = 0; j < nb; ++j) grouping.tie(vars.data() + offsets[j], offsets[j + 1] - offsets[j], global);
     std::fill(size.begin(), size.end(), 0);
     std::fill(height.begin(), height.end(), 0);
     for (int v = 0; v < p; ++v)
-      if (!global[v]) ++size[find(parent, v)];
+      if (!global[v]) ++size[grouping.root(v)];
     for (int j = 0; j < nb; ++j)
       for (int k = offsets[j]; k < offsets[j + 1]; ++k)
         if (!global[vars[k]]) {
-          height[find(parent, vars[k])] += rows[j];
+          height[grouping.root(vars[k])] += rows[j];
           break;
         }
     int worst = -1;  // the most shared variable of a group that is too large or short
     for (int v = 0; v < p; ++v) {
       if (global[v]) continue;
-      const int r = find(parent, v);
+      const int r = grouping.root(v);
       if ((size[r] > max_group || height[r] < size[r]) && (worst < 0 || count[v] > count[worst])) worst = v;
     }
     if (worst < 0) break;
@@ -153,23 +137,8 @@ bool GroupedElimination::setup(int p, int me, const std::vector<int>& vars, cons
     if (globals >= kMaxGlobals || count[worst] <= 2) return false;
     global[worst] = 1;
   }
-  std::vector<int> group_of_root(p, -1), var_group(p, -1), var_local(p, -1), global_index(p, -1);
-  group_size_.clear();
-  globals_.clear();
-  for (int v = 0; v < p; ++v) {
-    if (global[v]) {
-      global_index[v] = static_cast<int>(globals_.size());
-      globals_.push_back(v);
-      continue;
-    }
-    int& g = group_of_root[find(parent, v)];
-    if (g < 0) {
-      g = static_cast<int>(group_size_.size());
-      group_size_.push_back(0);
-    }
-    var_group[v] = g;
-    var_local[v] = group_size_[g]++;
-  }
+  std::vector<int> var_group, var_local, global_index;
+  grouping.number(global, var_group, var_local, group_size_, globals_, global_index);
   ng_ = static_cast<int>(globals_.size());
   nc_ = ng_ + me;
   const int G = num_groups();
