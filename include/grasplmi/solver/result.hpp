@@ -41,7 +41,8 @@ struct Iterate {
 using Callback = std::function<void(const Iterate&)>;
 
 /// Time spent in each phase of the iterations, in microseconds, summed
-/// over the iterations and over every run of a solve (Phase I, fallbacks).
+/// over the iterations and over every run of a solve (Phase I, fallbacks),
+/// where Settings::time_phases asks for it (zeros otherwise).
 /// The primal-dual method's phases are Clarabel's: the iterate's residuals,
 /// the termination check, the Nesterov-Todd scaling update, the KKT
 /// system's update and factorization, the affine (predictor) direction

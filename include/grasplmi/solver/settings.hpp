@@ -97,6 +97,10 @@ struct Settings {
   /// dual residual stalled at 4e-9 without it.
   double kkt_refine_tolerance = 1e-10;
   int kkt_refine_passes = 8;
+  /// Time each phase of the iterations into Info::phase_times. Off by
+  /// default: a clock reading costs some 25 ns, and at ten an iteration a
+  /// third of a paper-sized solve's time.
+  bool time_phases = false;
   void validate() const;
 };
 

@@ -45,19 +45,22 @@ void SecondOrderCones::shift(double* v, double t) const {
 }
 
 bool SecondOrderCones::update_scaling(const double* s, const double* z, double* lambda) {
+  // The scalings first, one cone after the other, so that their chains of
+  // square roots and divisions (which share one slow unit) overlap; then
+  // lambda = W z, which waits on each.
   double* wbar = wbar_.data();
   bool interior = true;
   each_mutable([&](auto D, Arrow& c) {
     constexpr int k = decltype(D)::value;
-    if (!soc::nt_scaling<k>(s + c.f, z + c.f, c.d, wbar + c.f, c.eta, c.inv_eta, c.lam_k)) {
-      interior = false;
-      return;
-    }
+    interior = soc::nt_scaling<k>(s + c.f, z + c.f, c.d, wbar + c.f, c.eta, c.inv_eta, c.lam_k) && interior;
     c.r = 1.0 / (1.0 + wbar[c.f]);
-    soc::scale<k>(wbar + c.f, c.d, c.eta, 1.0, c.r, z + c.f, lambda + c.f);
+  });
+  if (!interior) return false;
+  each_mutable([&](auto D, Arrow& c) {
+    soc::scale<decltype(D)::value>(wbar + c.f, c.d, c.eta, 1.0, c.r, z + c.f, lambda + c.f);
     c.lam_c = 1.0 / (c.lam_k * lambda[c.f] + 1.0);
   });
-  return interior;
+  return true;
 }
 
 void SecondOrderCones::mul_w_inv(const double* v, double* out) const {

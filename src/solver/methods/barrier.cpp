@@ -56,7 +56,7 @@ BarrierMethod::Outcome BarrierMethod::run(Engine& E, VecX& yy, const Task& task,
   last_lambda_ = kInf;
   last_P_ = P_;
   last_best_ = kInf;
-  PhaseClock clock(times);
+  PhaseClock clock(times, st.time_phases);
   for (;;) {
     if (iterations >= st.max_iterations) return stalled(Status::max_iterations);
     ++iterations;

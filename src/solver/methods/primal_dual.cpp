@@ -207,7 +207,7 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
   v_ = &iterates_[0];  // (pointers into this object: set again after any move)
   best_v_ = nullptr;
   best_ = Measures{};
-  PhaseClock clock(times);
+  PhaseClock clock(times, st.time_phases);
   if (!start()) return Status::numerical_error;
   clock.lap(&PhaseTimes::start);
 
