@@ -889,3 +889,67 @@ TEST(Solver, SettingsAreValidated) {
   P.blocks.push_back(scalar({0, 5}, {1, 1}, 0));
   EXPECT_THROW(solve(P), std::invalid_argument);
 }
+
+TEST(Solver, KktSettingsAreValidatedNamingTheField) {
+  auto message = [](Settings s) {
+    try {
+      s.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Settings s;
+  s.kkt_proximal = 0;  // (the regularized factorization's shifts would never grow)
+  EXPECT_NE(message(s).find("kkt_proximal"), std::string::npos);
+  s = Settings{};
+  s.kkt_refine_tolerance = -1;
+  EXPECT_NE(message(s).find("kkt_refine_tolerance"), std::string::npos);
+  s = Settings{};
+  s.kkt_refine_passes = -1;
+  EXPECT_NE(message(s).find("kkt_refine_passes"), std::string::npos);
+}
+
+TEST(Solver, InfoReportsResidualsAndTheTimeOfEachPhase) {
+  // minimize -u1 - u2 subject to ||(u1, u2)|| <= 2, by the primal-dual
+  // method; and minimize 2y - log y by the barrier method.
+  Problem P = empty_problem(2);
+  P.c << -1, -1;
+  MatX coef = MatX::Zero(3, 2);
+  coef(1, 0) = coef(2, 1) = 1;
+  P.blocks.push_back(arrow({0, 1}, coef, Eigen::Vector3d(2, 0, 0)));
+  Settings s;
+  Result r = solve(P, s);
+  ASSERT_EQ(r.info.status, Status::optimal);
+  EXPECT_LE(r.info.primal_residual, s.feastol);
+  EXPECT_LE(r.info.dual_residual, s.feastol);
+  // Independently of the method's measure: the dual equation c = coef's
+  // holds to the same order (coef's columns are e1, e2 in the cone's rows
+  // 1, 2, so s's tail is c).
+  EXPECT_NEAR(r.s[0][1], -1.0, 1e-7);
+  EXPECT_NEAR(r.s[0][2], -1.0, 1e-7);
+  const PhaseTimes& t = r.info.phase_times;
+  auto total = [](const PhaseTimes& t) {
+    return t.start + t.residuals + t.termination + t.scaling + t.kkt_factor + t.affine + t.centering + t.combined +
+           t.step_length + t.update;
+  };
+  EXPECT_EQ(total(t), 0.0);  // not asked for
+  s.time_phases = true;
+  r = solve(P, s);
+  ASSERT_EQ(r.info.status, Status::optimal);
+  EXPECT_GT(r.info.phase_times.kkt_factor, 0.0);
+  EXPECT_GT(r.info.phase_times.affine, 0.0);
+  EXPECT_GT(r.info.phase_times.combined, 0.0);
+  EXPECT_LE(total(r.info.phase_times), r.info.solve_time_us * 1.0001 + 1.0);  // the phases are inside the solve
+
+  Problem L = empty_problem(1);
+  L.c << 2;
+  L.blocks.push_back(scalar({0}, {1}, 0, true));
+  const Result b = solve(L, s);
+  ASSERT_EQ(b.info.status, Status::optimal);
+  EXPECT_EQ(b.info.method, Method::barrier);
+  EXPECT_GT(b.info.phase_times.kkt_factor, 0.0);   // its Newton steps
+  EXPECT_GT(b.info.phase_times.termination, 0.0);  // its certificates
+  EXPECT_EQ(b.info.phase_times.scaling, 0.0);      // no NT scaling in a barrier method
+  EXPECT_EQ(b.info.phase_times.affine, 0.0);
+}
