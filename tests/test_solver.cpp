@@ -151,6 +151,17 @@ Problem random_problem(std::mt19937& rng, int p, int n_lp, int n_soc, int n_sdp)
   return P;
 }
 
+/// minimize -u1 - u2 subject to ||(u1, u2)|| <= 2: optimum -2 sqrt 2 at
+/// u = (sqrt 2, sqrt 2).
+Problem disc_problem() {
+  Problem P = empty_problem(2);
+  P.c << -1, -1;
+  MatX coef = MatX::Zero(3, 2);
+  coef(1, 0) = coef(2, 1) = 1;
+  P.blocks.push_back(arrow({0, 1}, coef, Eigen::Vector3d(2, 0, 0)));
+  return P;
+}
+
 }  // namespace
 
 TEST(Solver, BoxLinearProgram) {
@@ -170,12 +181,7 @@ TEST(Solver, BoxLinearProgram) {
 }
 
 TEST(Solver, SingleSecondOrderCone) {
-  // minimize -u1 - u2 subject to ||(u1, u2)|| <= 2: optimum -2 sqrt 2.
-  Problem P = empty_problem(2);
-  P.c << -1, -1;
-  MatX coef = MatX::Zero(3, 2);
-  coef(1, 0) = coef(2, 1) = 1;
-  P.blocks.push_back(arrow({0, 1}, coef, Eigen::Vector3d(2, 0, 0)));
+  const Problem P = disc_problem();
   const Result r = solve(P);
   ASSERT_EQ(r.info.status, Status::optimal);
   EXPECT_NEAR(r.info.primal_objective, -2 * std::sqrt(2.0), 1e-8);
@@ -911,13 +917,9 @@ TEST(Solver, KktSettingsAreValidatedNamingTheField) {
 }
 
 TEST(Solver, InfoReportsResidualsAndTheTimeOfEachPhase) {
-  // minimize -u1 - u2 subject to ||(u1, u2)|| <= 2, by the primal-dual
-  // method; and minimize 2y - log y by the barrier method.
-  Problem P = empty_problem(2);
-  P.c << -1, -1;
-  MatX coef = MatX::Zero(3, 2);
-  coef(1, 0) = coef(2, 1) = 1;
-  P.blocks.push_back(arrow({0, 1}, coef, Eigen::Vector3d(2, 0, 0)));
+  // The disc by the primal-dual method; minimize 2y - log y by the barrier
+  // method.
+  const Problem P = disc_problem();
   Settings s;
   Result r = solve(P, s);
   ASSERT_EQ(r.info.status, Status::optimal);
