@@ -8,6 +8,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -301,13 +302,16 @@ void expect_same_pose(const urdf::Pose& a, const urdf::Pose& b, const std::strin
 }  // namespace
 
 TEST(HandModel, OwnAllegroHasThePublishedKinematicsLimitsAndMasses) {
-  // The published model, as the team keeps it beside the repository (CI
-  // has it; a clone on its own does not, and then this one check is
-  // skipped: every other test uses only data/hands/).
-  const std::string published = std::string(GRASPLMI_SOURCE_DIR) + "/../shared/data/hands/allegro_hand_right.urdf";
+  // The published model, where GRASPLMI_ALLEGRO_REFERENCE names a copy of
+  // it (a clone on its own has none, and then this one check is skipped:
+  // every other test uses only data/hands/).
+  const char* given = std::getenv("GRASPLMI_ALLEGRO_REFERENCE");
+  if (!given || !*given)
+    GTEST_SKIP() << "skipped: set GRASPLMI_ALLEGRO_REFERENCE to a copy of the published allegro_hand_right.urdf "
+                    "to compare data/hands/ against it";
+  const std::string published = given;
   if (!std::filesystem::exists(published))
-    GTEST_SKIP() << "skipped: the published Allegro model is not at " << published
-                 << " (the team's reference folder is not beside this clone)";
+    GTEST_SKIP() << "skipped: GRASPLMI_ALLEGRO_REFERENCE names " << published << ", which does not exist";
   auto read = [](const std::string& path) {
     std::ifstream in(path);
     const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
