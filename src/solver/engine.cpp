@@ -5,7 +5,6 @@
 
 #include <Eigen/QR>
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 
 namespace grasplmi::solver::detail {
@@ -131,7 +130,6 @@ void Engine::classify() {
 
     grouping.number(global, var_group_, var_local_, sizes, globals_, var_global_);
     groups_.clear();
-    groups_.reserve(sizes.size());  // no reallocation: a moved LLT copies its unset state
     groups_.resize(sizes.size());
     for (size_t g = 0; g < sizes.size(); ++g) groups_[g].vars.reserve(sizes[g]);
     for (int v = 0; v < p_; ++v)

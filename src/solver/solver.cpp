@@ -4,7 +4,6 @@
 #include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 #include <optional>
 #include <stdexcept>

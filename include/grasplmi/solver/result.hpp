@@ -47,10 +47,10 @@ using Callback = std::function<void(const Iterate&)>;
 /// the termination check, the Nesterov-Todd scaling update, the KKT
 /// system's update and factorization, the affine (predictor) direction
 /// with the tau column, the centering parameter, the combined (corrector)
-/// direction, the step length and the update. The barrier method's Newton
-/// steps count under residuals (the barrier's gradient and Hessian at y),
-/// kkt_factor (the Newton system), termination (the certificate) and
-/// step_length (the line search).
+/// direction, the step length and the update. The barrier method's count
+/// under kkt_factor (the whole Newton step: gradient, Hessian, factor and
+/// solve), termination (the certificate and its tests), centering,
+/// step_length (the largest step and the line search) and update.
 struct PhaseTimes {
   double start = 0;  ///< the primal-dual starting point (one factorization, two solves)
   double residuals = 0;

@@ -84,7 +84,8 @@ struct Settings {
   /// effect. Of rounding's size: at 1e-13 it swamped the small eigenvalue
   /// of a contact whose cone is active near the end, and refinement
   /// stalled. Where a factorization still fails, shifts 100 times larger
-  /// are tried, up to 1e-4.
+  /// are tried, up to 1e-4 (dense and grouped back ends; the block
+  /// elimination's groups keep the barrier engine's own shifts).
   double kkt_proximal = 1e-16;
   /// Primal-dual method: a KKT solve is refined while its residual exceeds
   /// this, relative to its right side, and while each pass at least halves

@@ -23,11 +23,13 @@
 ///   equality exactly; whenever it lies in the dual cones, it certifies a bound
 ///   on `objective - optimum` (see docs/design.md, "Certificates").
 ///
-/// Both solve their Newton systems by block elimination: variables that only
-/// small blocks share form independent groups, eliminated one by one onto a
-/// small dense Schur complement of the equality rows, the widely shared
-/// variables and the wide blocks, so that one iteration is linear in the
-/// number of groups.
+/// The barrier method solves its Newton systems by block elimination:
+/// variables that only small blocks share form independent groups,
+/// eliminated one by one onto a small dense Schur complement of the equality
+/// rows, the widely shared variables and the wide blocks, so that one
+/// iteration is linear in the number of groups. The primal-dual method picks
+/// a dense, grouped or block-elimination KKT back end
+/// (`Settings::linear_solver`).
 
 #include "grasplmi/solver/cones.hpp"
 #include "grasplmi/solver/problem.hpp"

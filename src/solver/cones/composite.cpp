@@ -51,12 +51,6 @@ bool CompositeCone::update_scaling(const VecX& s, const VecX& z) {
          semidefinite_.update_scaling(s.data(), z.data(), lambda);
 }
 
-void CompositeCone::mul_w_inv_t(const double* v, double* out) {
-  nonnegative_.mul_w_inv(v, out);
-  second_order_.mul_w_inv(v, out);  // (W symmetric)
-  semidefinite_.mul_w_inv_t(v, out);
-}
-
 void CompositeCone::mul_w_inv_t(const double* a, double* out_a, const double* b, double* out_b) {
   nonnegative_.mul_w_inv_pair(a, out_a, b, out_b);
   second_order_.mul_w_inv_pair(a, out_a, b, out_b);
@@ -76,12 +70,6 @@ void CompositeCone::mul_w_inv_t_columns(const double* V, int p, double* out) {
   for (int c = 0; c < p; ++c) nonnegative_.mul_w_inv(V + c * n, out + c * n);
   second_order_.mul_w_inv_columns(V, n_, p, out);
   for (int c = 0; c < p; ++c) semidefinite_.mul_w_inv_t(V + c * n, out + c * n);
-}
-
-void CompositeCone::mul_w_inv(const double* v, double* out) {
-  nonnegative_.mul_w_inv(v, out);
-  second_order_.mul_w_inv(v, out);
-  semidefinite_.mul_w_inv(v, out);
 }
 
 void CompositeCone::mul_w_inv_t_block(ConeRef c, const double* v, double* out) {

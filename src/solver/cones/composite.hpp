@@ -3,8 +3,9 @@
 // three families (scalars, second-order cones, dense LMI blocks), each over
 // its own entries of the flat vectors, and lambda = W z. The method's
 // phases call these whole-vector operations and never ask what kind a
-// block is; the KKT back ends scale their blocks' rows through
-// mul_w_inv_t_block. Private to the solver.
+// block is; the KKT back ends scale U through mul_w_inv_t_columns (dense)
+// or mul_w_inv_t_block and nt_hessian_block (by blocks). Private to the
+// solver.
 
 #include <Eigen/Core>
 #include <vector>
@@ -29,7 +30,6 @@ class CompositeCone {
   /// The blocks, in flat order (every scalar before the first other block);
   /// n: the flat length.
   void setup(const std::vector<ConeBlockSpec>& blocks, int n);
-  int size() const { return n_; }
   /// The barrier parameter nu: the sum of the blocks' degrees.
   double degree() const { return nonnegative_.degree() + second_order_.degree() + semidefinite_.degree(); }
   /// Where block j (setup's order) sits among the families.
@@ -43,9 +43,6 @@ class CompositeCone {
   /// point is not interior.
   bool update_scaling(const VecX& s, const VecX& z);
   const VecX& lambda() const { return lambda_; }
-  /// out = W^-T v and W^-1 v over all blocks (out must not alias v).
-  void mul_w_inv_t(const double* v, double* out);
-  void mul_w_inv(const double* v, double* out);
   /// out_a = W^-T a and out_b = W^-T b, in one walk over the blocks.
   void mul_w_inv_t(const double* a, double* out_a, const double* b, double* out_b);
   /// A direction in both scalings: ds~ = W^-T ds and dz = W^-1 dz~, in one

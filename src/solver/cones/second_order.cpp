@@ -63,13 +63,6 @@ bool SecondOrderCones::update_scaling(const double* s, const double* z, double* 
   return true;
 }
 
-void SecondOrderCones::mul_w_inv(const double* v, double* out) const {
-  const double* wbar = wbar_.data();
-  each([&](auto D, const Arrow& c) {
-    soc::scale<decltype(D)::value>(wbar + c.f, c.d, c.inv_eta, -1.0, c.r, v + c.f, out + c.f);
-  });
-}
-
 void SecondOrderCones::mul_w_inv_pair(const double* a, double* out_a, const double* b, double* out_b) const {
   const double* wbar = wbar_.data();
   each([&](auto D, const Arrow& c) {

@@ -20,14 +20,11 @@ class SecondOrderCones {
   void setup(int n);
   int count() const { return static_cast<int>(cones_.size()); }
   double degree() const { return 2.0 * count(); }
-  int flat(int k) const { return cones_[k].f; }
-  int dim(int k) const { return cones_[k].d; }
 
   double margin(const double* v) const;
   void shift(double* v, double t) const;
   bool update_scaling(const double* s, const double* z, double* lambda);
-  void mul_w_inv(const double* v, double* out) const;
-  /// The same on two vectors at once.
+  /// W^-1 (= W^-T) on two vectors at once.
   void mul_w_inv_pair(const double* a, double* out_a, const double* b, double* out_b) const;
   /// The same on each of the p columns (length n, column-major) of V.
   void mul_w_inv_columns(const double* V, int n, int p, double* out) const;

@@ -1,6 +1,5 @@
 #include "grouped_elimination.hpp"
 
-#include <numeric>
 
 #include "../small_dense.hpp"
 #include "grouping.hpp"

@@ -44,7 +44,6 @@ class GroupedElimination {
   void solve(const VecX& r, const VecX& q, VecX& dx, VecX& dy);
 
   int num_groups() const { return static_cast<int>(group_size_.size()); }
-  int num_globals() const { return ng_; }
 
  private:
   int p_ = 0, me_ = 0, ng_ = 0, nc_ = 0;  // nc_ = globals + equality rows

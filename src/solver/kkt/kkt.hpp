@@ -18,7 +18,8 @@
 //   together (a contact's forces) eliminated onto the shared variables;
 // - block elimination (kkt/block_elimination.hpp): the barrier engine's,
 //   for any structure.
-// Knows cones only through CompositeCone's W^-T. Private to the solver.
+// Knows cones only through CompositeCone's W^-T (and, for the block
+// elimination's wide blocks, their NT Hessians). Private to the solver.
 
 #include <limits>
 #include <memory>

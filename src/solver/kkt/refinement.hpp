@@ -18,9 +18,9 @@ struct Refinement {
 template <typename Residual, typename Correct>
 void refine(const Refinement& r, double enough, Residual&& residual, Correct&& correct) {
   double last = -1;
-  for (int pass = 0;; ++pass) {
+  for (int pass = 0; pass < r.max_passes; ++pass) {  // (no residual formed that no pass would use)
     const double res = residual();
-    if (!(res > enough) || pass == r.max_passes || (last >= 0 && !(res < 0.5 * last))) return;
+    if (!(res > enough) || (last >= 0 && !(res < 0.5 * last))) return;
     last = res;
     correct();
   }

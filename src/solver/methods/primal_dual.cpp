@@ -197,6 +197,8 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
     minus_c_ = -model_.c;
     loaded_ = true;
   }
+  // (Settings::update_settings may have changed them since setup.)
+  kkt_->set_settings({st.kkt_proximal, {st.kkt_refine_tolerance, st.kkt_refine_passes}});
   if (st.verbose) print_header();
   // What a run that fails before its first iterate reports.
   xo_.setZero();
