@@ -64,10 +64,12 @@ add_library(grasplmi
   src/solver/kkt/grouped_elimination.cpp
   src/solver/kkt/grouping.cpp
   src/solver/kkt/block_elimination.cpp
+  src/solver/kkt/schur.cpp
+  src/solver/standard_form.cpp
   src/solver/model.cpp
   src/solver/methods/primal_dual.cpp
+  src/solver/methods/barrier_newton.cpp
   src/solver/methods/barrier.cpp
-  src/solver/engine.cpp
   src/solver/equilibration.cpp
   src/solver/solver.cpp
 )
@@ -81,7 +83,9 @@ target_link_libraries(grasplmi
           urdfdom::urdfdom_model console_bridge::console_bridge ${orocos_kdl_LIBRARIES})
 target_include_directories(grasplmi PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_features(grasplmi PUBLIC cxx_std_20)
-target_compile_options(grasplmi PRIVATE -Wall -Wextra -Wpedantic)
+# (-fno-math-errno: nothing reads errno, and without it every square root
+# in the cones' kernels branches to a library call for negative arguments.)
+target_compile_options(grasplmi PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
 
 add_executable(grasplmi_cli apps/grasplmi.cpp)
 set_target_properties(grasplmi_cli PROPERTIES OUTPUT_NAME grasplmi)

@@ -2,9 +2,10 @@
 // (bench/instructions.sh runs it for N and 2N calls and takes the
 // difference, which setup, loading and the first call's page faults leave
 // out): the paper's example under three objectives and random grasps of 16
-// and 1000 point contacts under min_normal.
+// and 1000 point contacts under min_normal. With `solve`, the conic problem
+// is formed and the Solver set up once, and only its solve is repeated.
 //
-//   bench_instructions PROBLEM CALLS     PROBLEM: paper_min_normal |
+//   bench_instructions PROBLEM CALLS [solve]     PROBLEM: paper_min_normal |
 //     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 
 #include "example_files.hpp"
 #include "grasplmi/analysis.hpp"
+#include "grasplmi/solver/solver.hpp"
 
 using namespace grasplmi;
 
@@ -43,10 +45,11 @@ GraspProblem sphere_grasp(int k) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS\n");
+  if (argc != 3 && !(argc == 4 && std::string(argv[3]) == "solve")) {
+    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS [solve]\n");
     return 2;
   }
+  const bool solve_only = argc == 4;
   const std::string name = argv[1];
   const int calls = std::atoi(argv[2]);
   GraspProblem p;
@@ -67,7 +70,16 @@ int main(int argc, char** argv) {
   }
   const Objective objective{type, std::vector<double>(p.contacts.size(), type == ObjectiveType::maxdet_all ? 0.01 : 1.0)};
   int solved = 0;
-  for (int i = 0; i < calls; ++i) solved += force_optimization(p, objective).status == solver::Status::optimal;
+  if (solve_only) {
+    const ConicForm form = conic_form(p, Analysis::optimize, objective);
+    solver::Settings settings;
+    settings.margin_only = form.margin_only;
+    solver::Solver solver;
+    solver.setup(form.problem, settings);
+    for (int i = 0; i < calls; ++i) solved += solver.solve().info.status == solver::Status::optimal;
+  } else {
+    for (int i = 0; i < calls; ++i) solved += force_optimization(p, objective).status == solver::Status::optimal;
+  }
   if (solved != calls) {
     std::fprintf(stderr, "%s: %d of %d calls optimal\n", name.c_str(), solved, calls);
     return 1;

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Instructions per whole library call (force_optimization: formulation,
-# setup, solve, checks), counted by callgrind as the difference between N
-# and 2N calls: stable on noisy machines, where times are not. Run from the
-# repository root after scripts/setup.sh (needs valgrind).
+# setup, solve, checks), and per solve alone on a Solver set up once,
+# counted by callgrind as the difference between N and 2N calls: stable on
+# noisy machines, where times are not. Run from the repository root after
+# scripts/setup.sh (needs valgrind).
 #
 #   bash bench/instructions.sh [BUILD_DIR] [N]
 set -euo pipefail
@@ -14,17 +15,21 @@ command -v valgrind > /dev/null || { echo "valgrind is not installed" >&2; exit 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-count() {  # instructions of one run of PROBLEM with CALLS calls
-  valgrind --tool=callgrind --callgrind-out-file="$tmp/out" "$exe" "$1" "$2" > /dev/null 2> "$tmp/log"
+count() {  # instructions of one run of PROBLEM with CALLS calls (MODE: "" or solve)
+  valgrind --tool=callgrind --callgrind-out-file="$tmp/out" "$exe" "$1" "$2" $3 > /dev/null 2> "$tmp/log"
   awk '/Collected :/ {print $NF}' "$tmp/log"
 }
 
-echo "| problem | instructions per call |"
-echo "|---|---:|"
+echo "| problem | instructions per whole call | per solve alone |"
+echo "|---|---:|---:|"
 for problem in paper_min_normal paper_min_max_force paper_maxdet_all k16_min_normal k1000_min_normal; do
   calls=$n
   [ "$problem" = k1000_min_normal ] && calls=2  # (each call is ~10^8 instructions already)
-  one=$(count "$problem" "$calls")
-  two=$(count "$problem" $((2 * calls)))
-  echo "| $problem | $(( (two - one) / calls )) |"
+  row="| $problem |"
+  for mode in "" solve; do
+    one=$(count "$problem" "$calls" "$mode")
+    two=$(count "$problem" $((2 * calls)) "$mode")
+    row="$row $(( (two - one) / calls )) |"
+  done
+  echo "$row"
 done

@@ -21,6 +21,10 @@ int Cone::degree() const {
 }
 
 bool Cone::nt_scaling(const Eigen::Ref<const VecX>& s, const Eigen::Ref<const VecX>& z) {
+  if (lambda_.size() != dim_) {  // (first use: see reset())
+    lambda_.setZero(dim_);
+    wbar_.setZero(dim_);
+  }
   if (scalar()) {
     if (!(s[0] > 0) || !(z[0] > 0)) return false;
     w_ = std::sqrt(s[0] / z[0]);

@@ -16,9 +16,15 @@ void Cone::reset(ConeKind kind, int q) {
   q_ = q;
   dim_ = cone_dim(kind, q);
   sdp_.reset();
-  lambda_ = VecX::Zero(dim_);
-  wbar_ = VecX::Zero(dim_);
+  // The scaling's storage only where it is used: the primal-dual method
+  // scales scalars and arrows through its cone families, and a standard
+  // form's blocks (thousands, in a large grasp) never scale themselves;
+  // a scalar's or arrow's is sized at its first nt_scaling.
+  lambda_.resize(0);
+  wbar_.resize(0);
   if (kind_ == ConeKind::semidefinite) {
+    lambda_.setZero(dim_);
+    wbar_.setZero(dim_);
     sdp_ = std::make_unique<Scratch>();
     sdp_->W.resize(q, q);
     sdp_->Winv.resize(q, q);

@@ -24,7 +24,11 @@ using Mask = long long __attribute__((vector_size(2 * sizeof(long long))));
 inline Lanes splat(double a) { return Lanes{a, a}; }
 /// max(a, b) as std::max has it (a where the comparison fails).
 inline Lanes max(Lanes a, Lanes b) {
-#if defined(__clang__)
+#if defined(__SSE2__)
+  // maxpd(b, a) is b > a ? b : a per lane, NaN included: one instruction,
+  // where the comparison and select below take four.
+  return reinterpret_cast<Lanes>(_mm_max_pd(reinterpret_cast<__m128d>(b), reinterpret_cast<__m128d>(a)));
+#elif defined(__clang__)
   const Mask m = a < b;
   return reinterpret_cast<Lanes>((m & reinterpret_cast<Mask>(b)) | (~m & reinterpret_cast<Mask>(a)));
 #else

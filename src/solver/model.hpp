@@ -1,6 +1,6 @@
 #pragma once
-// The problem as the primal-dual method runs it, read from the engine's
-// blocks:
+// The problem as the primal-dual method runs it, read from the standard
+// form's blocks (standard_form.hpp):
 //
 //     minimize c'x  s.t.  A x = b,  s = h + U x in K
 //
@@ -14,28 +14,27 @@
 
 #include <vector>
 
-#include "engine.hpp"
+#include "standard_form.hpp"
 
 namespace grasplmi::solver::detail {
 
 class ConicModel {
  public:
   /// One block of U: its flat rows, the variables it touches and their
-  /// columns (dim x vars, in the engine: the model keeps pointers).
+  /// columns (dim x vars, in the standard form: the model keeps pointers).
   struct BlockMap {
     int flat, dim;
     const std::vector<int>* vars;
     const MatX* coef;
-    bool wide;  // the engine's block elimination keeps it wide (wants its NT Hessian)
   };
 
-  /// Sizes the model for the engine's structure; with `reduce`, on x~
+  /// Sizes the model for the form's structure; with `reduce`, on x~
   /// (where U is kept as a dense matrix too).
-  void setup(const Engine& E, bool reduce);
+  void setup(const StandardForm& form, bool reduce);
   /// Keeps U as a dense matrix too (the dense back end reads it).
   void keep_dense_map() { U.resize(n, p); }
-  /// Reads c, b, h (and the dense U, reduced where asked) from the engine.
-  void load(const Engine& E);
+  /// Reads c, b, h (and the dense U, reduced where asked) from the form.
+  void load(const StandardForm& form);
 
   // As the method runs it.
   int p = 0, me = 0, n = 0;
@@ -51,19 +50,19 @@ class ConicModel {
   bool reduced() const { return reduced_; }
   int original_variables() const { return po_; }
   int original_equalities() const { return meo_; }
-  /// xo = scale x, in the engine's variables (reduced: N scale x, plus x0
+  /// xo = scale x, in the form's variables (reduced: N scale x, plus x0
   /// where shift).
   void original_x(const VecX& x, double scale, bool shift, VecX& xo) const;
-  /// The engine's equality multipliers from the block duals zo (reduced
+  /// The form's equality multipliers from the block duals zo (reduced
   /// only): c = U'z + A'y_eq, or 0 = U'z + A'y_eq for a certificate
   /// (with_cost false).
   void original_multipliers(const VecX& zo, bool with_cost, VecX& yo);
 
  private:
-  const Engine* engine_ = nullptr;
+  const StandardForm* form_ = nullptr;
   bool reduced_ = false;
   int po_ = 0, meo_ = 0;
-  MatX Uo_, N_;  // reduced: the engine's U (n x po) and the null-space basis
+  MatX Uo_, N_;  // reduced: the form's U (n x po) and the null-space basis
   VecX x0_, tmp_;
 };
 

@@ -45,6 +45,15 @@ inline double dot(const double* a, const double* b, int n) {
   return (s0 + s1) + (s2 + s3);
 }
 
+/// y += a x (x and y do not overlap: the compiler may vectorize).
+inline void axpy(double a, const double* __restrict x, double* __restrict y, int n) {
+  for (int i = 0; i < n; ++i) y[i] += a * x[i];
+}
+/// o = y + a x (o overlaps neither, or is y itself).
+inline void axpy_into(const double* y, double a, const double* __restrict x, double* o, int n) {
+  for (int i = 0; i < n; ++i) o[i] = y[i] + a * x[i];
+}
+
 /// In-place Cholesky factor L (lower triangle) of the n x n column-major
 /// positive definite matrix in a, with 1 / L_jj in place of each diagonal
 /// entry: the substitutions then multiply, and a solve is no chain of 2n

@@ -9,7 +9,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine.hpp"
 #include "equilibration.hpp"
 #include "methods/barrier.hpp"
 #include "methods/primal_dual.hpp"
@@ -87,11 +86,27 @@ void Settings::validate() const {
 }
 
 struct Solver::Impl {
+  /// One problem the methods solve (the main one, or Phase I's, augmented
+  /// by t): its standard form, and the block elimination with the barrier
+  /// method's Newton steps on it, built where a method will use them (the
+  /// groups' rank checks cost more than a small grasp's whole solve).
+  struct Instance {
+    detail::StandardForm form;
+    detail::SchurElimination elimination;
+    detail::BarrierNewton newton;
+    bool eliminated = false;
+    void prepare_elimination() {
+      elimination.setup(form);
+      newton.setup(form, elimination);
+      eliminated = true;
+    }
+  };
+
   Problem problem;
   Settings settings;
   Result result;
   Callback callback;
-  detail::Engine main, phase1;
+  Instance main, phase1;
   detail::PrimalDual pd_main, pd_phase1;
   bool has_log_det = false;
   // Equality rows reduced to an orthonormal basis of A's row space:
@@ -135,37 +150,23 @@ struct Solver::Impl {
       eq_residual = problem.b - U * (U.transpose() * problem.b);
       eq_consistent = eq_residual.norm() <= 1e-10 * (1 + problem.b.norm());
     }
-    if (main.num_variables() == p && main.A().rows() == Ar.rows()) {
-      main.A() = Ar;
-      main.b() = br;
-      phase1.A().leftCols(p) = Ar;
-      phase1.b() = br;
+    if (main.form.num_variables() == p && main.form.A().rows() == Ar.rows()) {
+      main.form.A() = Ar;
+      main.form.b() = br;
+      phase1.form.A().leftCols(p) = Ar;
+      phase1.form.b() = br;
     } else {
-      build_engines(Ar, br);
+      build_instances(Ar, br);
     }
   }
 
-  std::vector<Block> phase1_blocks() const {
-    std::vector<Block> out = problem.blocks;
-    for (auto& b : out) {
-      Cone cone(b.kind, b.size);
-      VecX e(cone.dim());
-      cone.identity(e);
-      b.vars.push_back(p);
-      b.coef.conservativeResize(Eigen::NoChange, b.coef.cols() + 1);
-      b.coef.col(b.coef.cols() - 1) = e;
-      b.in_log_det = false;
-    }
-    return out;
-  }
-
-  void build_engines(const MatX& Ar, const VecX& br) {
+  void build_instances(const MatX& Ar, const VecX& br) {
     has_log_det = false;
     for (const auto& b : problem.blocks) has_log_det = has_log_det || b.in_log_det;
     // What these settings can run (run() below): the barrier method needs
-    // both engines whole; otherwise only one engine's primal-dual method
-    // runs (Phase I's for a margin, even from a warm start; the main one's
-    // under Method::primal_dual), and the other engine keeps its data only.
+    // both instances whole; otherwise only one instance's primal-dual
+    // method runs (Phase I's for a margin, even from a warm start; the main
+    // one's under Method::primal_dual), and the other keeps its form only.
     // The block elimination is then built only where that method's linear
     // solver is the block elimination: its groups' rank checks cost more
     // than a small grasp's whole solve.
@@ -173,19 +174,20 @@ struct Solver::Impl {
                                  (!settings.margin_only && (has_log_det || settings.method == Method::automatic));
     const bool main_pd = !settings.margin_only && !has_log_det && settings.method != Method::barrier;
     const bool phase1_pd = settings.margin_only && settings.method != Method::barrier;
-    main.setup(p, problem.c, Ar, br, problem.blocks, barrier_may_run);
-    VecX c1 = VecX::Zero(p + 1);
-    c1[p] = 1;
-    MatX A1 = MatX::Zero(Ar.rows(), p + 1);
-    A1.leftCols(p) = Ar;
-    phase1.setup(p + 1, c1, A1, br, phase1_blocks(), barrier_may_run);
+    main.form.setup(p, problem.c, Ar, br, problem.blocks);
+    phase1.form.setup_phase1(main.form);
+    main.eliminated = phase1.eliminated = false;
+    if (barrier_may_run) {
+      main.prepare_elimination();
+      phase1.prepare_elimination();
+    }
     pd_main = detail::PrimalDual{};
     pd_phase1 = detail::PrimalDual{};
-    auto setup_pd = [&](detail::Engine& E, detail::PrimalDual& pd) {
-      pd.setup(E, settings);
-      if (pd.linear_solver() == LinearSolver::block_elimination && !E.elimination_ready()) {
-        E.prepare_elimination();
-        pd.setup(E, settings);  // (its spans take the Engine's classes)
+    auto setup_pd = [&](Instance& I, detail::PrimalDual& pd) {
+      pd.setup(I.form, I.eliminated ? &I.elimination : nullptr, settings);
+      if (pd.linear_solver() == LinearSolver::block_elimination && !I.eliminated) {
+        I.prepare_elimination();
+        pd.setup(I.form, &I.elimination, settings);
       }
     };
     if (main_pd || barrier_may_run) setup_pd(main, pd_main);
@@ -199,19 +201,19 @@ struct Solver::Impl {
     };
   }
 
-  /// Runs the primal-dual method on one engine, reporting each iterate.
-  Status primal_dual(detail::Engine& E, detail::PrimalDual& pd, bool ph1) {
+  /// Runs the primal-dual method on one instance, reporting each iterate.
+  Status primal_dual(Instance& I, detail::PrimalDual& pd, bool ph1) {
     result.info.method = Method::primal_dual;
     result.info.linear_solver = pd.linear_solver();
     const int before = result.info.iterations;
-    const Status o = pd.solve(E, settings, result.info.iterations, result.info.phase_times);
+    const Status o = pd.solve(I.form, settings, result.info.iterations, result.info.phase_times);
     if (ph1) result.info.phase1_iterations += result.info.iterations - before;
     return o;
   }
 
-  void copy_duals(const detail::Engine& E, const detail::PrimalDual& pd, std::vector<VecX>& s, VecX& y_eq) {
+  void copy_duals(const Instance& I, const detail::PrimalDual& pd, std::vector<VecX>& s, VecX& y_eq) {
     for (size_t j = 0; j < s.size(); ++j) {
-      const auto& bw = E.blocks()[j];
+      const auto& bw = I.form.blocks()[j];
       s[j] = pd.z().segment(bw.flat, bw.dim);
     }
     if (eq_map.cols() > 0) {
@@ -264,7 +266,7 @@ struct Solver::Impl {
     y.resize(p);
     y1.resize(p + 1);
     ycb.resize(p);
-    eq_tmp.resize(main.A().rows());
+    eq_tmp.resize(main.form.A().rows());
     barrier_method.setup(p + 1);
     barrier_method.observe = [this](int it, bool ph1, const VecX& yy, double obj, double gap, double mu) {
       notify(it, ph1, yy, ph1 ? yy[p] : 0.0, obj, gap, mu);
@@ -280,12 +282,12 @@ struct Solver::Impl {
   /// A Phase I dual bound above this proves infeasibility.
   double infeasibility_tolerance(double t) const { return detail::phase1_infeasibility_tolerance(settings.abstol, t); }
 
-  /// The barrier method on one engine from an interior point (yy updated);
-  /// its gap and primal objective in gap_out and primal_out.
-  detail::BarrierMethod::Outcome barrier(detail::Engine& E, VecX& yy, bool ph1, bool stop_at_interior,
+  /// The barrier method on one instance from an interior point (yy
+  /// updated); its gap and primal objective in gap_out and primal_out.
+  detail::BarrierMethod::Outcome barrier(Instance& I, VecX& yy, bool ph1, bool stop_at_interior,
                                          bool stop_at_infeasible, double& gap_out, double& primal_out) {
     const detail::BarrierMethod::Task task{ph1, stop_at_interior, stop_at_infeasible};
-    const auto o = barrier_method.run(E, yy, task, settings, result.info.iterations, result.info.phase1_iterations,
+    const auto o = barrier_method.run(I.newton, yy, task, settings, result.info.iterations, result.info.phase1_iterations,
                                       result.info.phase_times);
     gap_out = barrier_method.gap();
     primal_out = barrier_method.primal();
@@ -304,30 +306,30 @@ struct Solver::Impl {
   /// from being strictly feasible. Leaves y unchanged and returns false if
   /// the ray or the point fails.
   bool certify_unbounded_margin(const VecX& r_in, VecX& y_out) {
-    const MatX& Ar = main.A();
+    const MatX& Ar = main.form.A();
     VecX r = r_in;
     if (Ar.rows() > 0) r.noalias() -= Ar.transpose() * (Ar * r);
-    const double lin = main.margin_at(r, false);
-    const double size = main.coefficient_size() * r.cwiseAbs().maxCoeff();
+    const double lin = main.form.margin_at(r, false);
+    const double size = main.form.coefficient_size() * r.cwiseAbs().maxCoeff();
     if (!(lin > 1e-8 * size)) return false;
-    VecX y0 = Ar.rows() > 0 ? VecX(Ar.transpose() * main.b()) : VecX(VecX::Zero(p));
-    const double m0 = main.margin_at(y0);
+    VecX y0 = Ar.rows() > 0 ? VecX(Ar.transpose() * main.form.b()) : VecX(VecX::Zero(p));
+    const double m0 = main.form.margin_at(y0);
     if (!std::isfinite(m0)) return false;
     if (m0 > 0) return y_out = y0, true;
     const double target = std::max(1.0, -m0);
     double a = (target - m0) / lin;
     for (int tries = 0; tries < 60 && std::isfinite(a); ++tries, a *= 2) {
       VecX y = y0 + a * r;
-      const double m = main.margin_at(y);
+      const double m = main.form.margin_at(y);
       if (m > 0 && std::isfinite(m)) return y_out = y, true;
     }
     return false;
   }
 
-  void copy_duals(detail::Engine& E, std::vector<VecX>& s, VecX& y_eq) {
-    for (size_t j = 0; j < s.size(); ++j) s[j] = E.block(static_cast<int>(j)).s;
+  void copy_duals(const Instance& I, std::vector<VecX>& s, VecX& y_eq) {
+    for (size_t j = 0; j < s.size(); ++j) s[j] = I.newton.dual(static_cast<int>(j));
     if (eq_map.cols() > 0) {
-      y_eq.noalias() = eq_map * E.y_eq();
+      y_eq.noalias() = eq_map * I.newton.y_eq();
     } else {
       y_eq.setZero();
     }
@@ -351,7 +353,7 @@ struct Solver::Impl {
   }
 
   /// What a primal-dual run reports: the point, objectives, gap, duals.
-  Status take_primal_dual(const detail::Engine& E, const detail::PrimalDual& pd, Status o) {
+  Status take_primal_dual(const Instance& I, const detail::PrimalDual& pd, Status o) {
     Info& info = result.info;
     result.y = pd.x().head(p);
     info.primal_objective = pd.primal_objective();
@@ -359,7 +361,7 @@ struct Solver::Impl {
     info.gap = pd.gap();
     info.primal_residual = pd.primal_residual();
     info.dual_residual = pd.dual_residual();
-    copy_duals(E, pd, result.s, result.y_eq);
+    copy_duals(I, pd, result.s, result.y_eq);
     if (o == Status::optimal || o == Status::optimal_inaccurate || o == Status::max_iterations) return o;
     return Status::numerical_error;
   }
@@ -419,13 +421,15 @@ struct Solver::Impl {
   /// The barrier method (section IV.D): Phase I from the start projected
   /// onto A y = b, or from its least-norm solution, then the main problem.
   Status run_barrier(const VecX* start) {
+    if (!main.eliminated || !phase1.eliminated)
+      throw std::logic_error("Solver: the barrier method run without its block elimination");
     Info& info = result.info;
     info.method = Method::barrier;
     info.linear_solver = LinearSolver::block_elimination;
     // The barrier method: from the start projected onto A y = b, or the
     // least-norm solution of A y = b.
-    const MatX& Ar = main.A();
-    const VecX& br = main.b();
+    const MatX& Ar = main.form.A();
+    const VecX& br = main.form.b();
     if (start) {
       y = *start;
       eq_tmp = br;
@@ -434,7 +438,7 @@ struct Solver::Impl {
     } else {
       y.noalias() = Ar.transpose() * br;
     }
-    double margin = main.evaluate(y);
+    double margin = main.newton.evaluate(y);
     double gap = kInf, primal = 0;
 
     if (!(margin > 0) || settings.margin_only) {
@@ -539,7 +543,7 @@ struct Solver::Impl {
   /// Whether A y = b leaves no freedom: y is A's one solution, and an
   /// interior-point method has nothing to move (its embedding, with no
   /// interior where y sits on a cone's boundary, breaks down).
-  bool determined() { return p > 0 && !has_log_det && !problem.blocks.empty() && main.A().rows() == p; }
+  bool determined() { return p > 0 && !has_log_det && !problem.blocks.empty() && main.form.A().rows() == p; }
 
   /// The determined problem answered from its one point y0: optimal where
   /// y0 is in every cone (s = 0 and A' y_eq = c make the dual, with a gap
@@ -548,8 +552,8 @@ struct Solver::Impl {
   Status solve_determined() {
     Info& info = result.info;
     info.method = Method::automatic;  // (no method ran: the answer is the data's)
-    const MatX& Ar = main.A();  // orthonormal rows: square, so orthogonal
-    result.y.noalias() = Ar.transpose() * main.b();
+    const MatX& Ar = main.form.A();  // orthonormal rows: square, so orthogonal
+    result.y.noalias() = Ar.transpose() * main.form.b();
     double margin = kInf, scale = 1;
     int worst = -1;
     for (size_t j = 0; j < problem.blocks.size(); ++j) {
@@ -623,8 +627,8 @@ struct Solver::Impl {
       // always has an interior, tries from scratch. Only this rare path
       // builds the block elimination after setup.
       return better_of(*pd, [&] {
-        if (!main.elimination_ready()) main.prepare_elimination();
-        if (!phase1.elimination_ready()) phase1.prepare_elimination();
+        if (!main.eliminated) main.prepare_elimination();
+        if (!phase1.eliminated) phase1.prepare_elimination();
         info.phase1_iterations = 0;
         return run_barrier(nullptr);
       });
@@ -723,7 +727,7 @@ void Solver::update_linear_cost(const Eigen::Ref<const VecX>& c) {
     impl_->scaled->update_linear_cost(impl_->scaled_problem.c);
     return;
   }
-  impl_->main.c() = c;
+  impl_->main.form.c() = c;
   impl_->pd_main.data_changed();
 }
 
@@ -754,10 +758,10 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
     impl_->scaled->update_block(j, scaled.coef, scaled.offset);
     return;
   }
-  impl_->main.block(j).coef = coef;
-  impl_->main.block(j).offset = offset;
-  impl_->phase1.block(j).coef.leftCols(coef.cols()) = coef;
-  impl_->phase1.block(j).offset = offset;
+  impl_->main.form.block(j).coef = coef;
+  impl_->main.form.block(j).offset = offset;
+  impl_->phase1.form.block(j).coef.leftCols(coef.cols()) = coef;
+  impl_->phase1.form.block(j).offset = offset;
   impl_->pd_main.data_changed();
   impl_->pd_phase1.data_changed();
 }
@@ -777,10 +781,10 @@ void Solver::update_settings(const Settings& settings) {
   const bool rebuild = settings.linear_solver != old.linear_solver || settings.method != old.method ||
                        settings.margin_only != old.margin_only;
   impl_->settings = settings;
-  if (rebuild) {  // (sizes what the new settings run; the engines' data stand)
-    const MatX Ar = impl_->main.A();
-    const VecX br = impl_->main.b();
-    impl_->build_engines(Ar, br);
+  if (rebuild) {  // (sizes what the new settings run; the forms' data stand)
+    const MatX Ar = impl_->main.form.A();
+    const VecX br = impl_->main.form.b();
+    impl_->build_instances(Ar, br);
   }
 }
 

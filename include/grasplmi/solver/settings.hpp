@@ -85,7 +85,7 @@ struct Settings {
   /// of a contact whose cone is active near the end, and refinement
   /// stalled. Where a factorization still fails, shifts 100 times larger
   /// are tried, up to 1e-4 (dense and grouped back ends; the block
-  /// elimination's groups keep the barrier engine's own shifts).
+  /// elimination's groups keep their own shifts).
   double kkt_proximal = 1e-16;
   /// Primal-dual method: a KKT solve is refined while its residual exceeds
   /// this, relative to its right side, and while each pass at least halves

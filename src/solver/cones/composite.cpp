@@ -31,47 +31,50 @@ void CompositeCone::setup(const std::vector<ConeBlockSpec>& blocks, int n) {
   }
   nonnegative_.setup(scalars);
   second_order_.setup(n);
+  has_nonnegative_ = scalars > 0;
+  has_second_order_ = arrows > 0;
+  has_semidefinite_ = semidefinite_.count() > 0;
   lambda_.setZero(n);
 }
 
 double CompositeCone::margin(const double* v) {
-  return std::min({nonnegative_.margin(v), second_order_.margin(v), semidefinite_.margin(v)});
+  double m = std::numeric_limits<double>::infinity();
+  if (has_nonnegative_) m = std::min(m, nonnegative_.margin(v));
+  if (has_second_order_) m = std::min(m, second_order_.margin(v));
+  if (has_semidefinite_) m = std::min(m, semidefinite_.margin(v));
+  return m;
 }
 
 void CompositeCone::shift(double* v, double t) const {
-  nonnegative_.shift(v, t);
-  second_order_.shift(v, t);
-  semidefinite_.shift(v, t);
+  if (has_nonnegative_) nonnegative_.shift(v, t);
+  if (has_second_order_) second_order_.shift(v, t);
+  if (has_semidefinite_) semidefinite_.shift(v, t);
 }
 
-bool CompositeCone::update_scaling(const VecX& s, const VecX& z) {
+bool CompositeCone::update_scaling(const VecX& s, const VecX& z, const double* a, double* out_a, const double* b,
+                                   double* out_b) {
   double* lambda = lambda_.data();
-  return nonnegative_.update_scaling(s.data(), z.data(), lambda) &&
-         second_order_.update_scaling(s.data(), z.data(), lambda) &&
-         semidefinite_.update_scaling(s.data(), z.data(), lambda);
-}
-
-void CompositeCone::mul_w_inv_t(const double* a, double* out_a, const double* b, double* out_b) {
-  nonnegative_.mul_w_inv_pair(a, out_a, b, out_b);
-  second_order_.mul_w_inv_pair(a, out_a, b, out_b);
-  semidefinite_.mul_w_inv_t(a, out_a);
-  semidefinite_.mul_w_inv_t(b, out_b);
-}
-
-void CompositeCone::scale_direction(const double* ds, double* dst, const double* dzt, double* dz) {
-  nonnegative_.mul_w_inv_pair(ds, dst, dzt, dz);
-  second_order_.mul_w_inv_pair(ds, dst, dzt, dz);  // (W symmetric: W^-T = W^-1)
-  semidefinite_.mul_w_inv_t(ds, dst);
-  semidefinite_.mul_w_inv(dzt, dz);
+  if (has_nonnegative_ && !nonnegative_.update_scaling(s.data(), z.data(), lambda, a, out_a, b, out_b)) return false;
+  if (has_second_order_) {
+    if (!second_order_.update_scaling(s.data(), z.data(), lambda)) return false;
+    second_order_.mul_w_inv_pair(a, out_a, b, out_b);
+  }
+  if (has_semidefinite_) {
+    if (!semidefinite_.update_scaling(s.data(), z.data(), lambda)) return false;
+    semidefinite_.mul_w_inv_t(a, out_a);
+    semidefinite_.mul_w_inv_t(b, out_b);
+  }
+  return true;
 }
 
 void CompositeCone::mul_w_inv_t_columns(const double* V, int p, double* out) {
   const Eigen::Index n = n_;
-  for (int c = 0; c < p; ++c) nonnegative_.mul_w_inv(V + c * n, out + c * n);
-  second_order_.mul_w_inv_columns(V, n_, p, out);
-  for (int c = 0; c < p; ++c) semidefinite_.mul_w_inv_t(V + c * n, out + c * n);
+  if (has_nonnegative_)
+    for (int c = 0; c < p; ++c) nonnegative_.mul_w_inv(V + c * n, out + c * n);
+  if (has_second_order_) second_order_.mul_w_inv_columns(V, n_, p, out);
+  if (has_semidefinite_)
+    for (int c = 0; c < p; ++c) semidefinite_.mul_w_inv_t(V + c * n, out + c * n);
 }
-
 void CompositeCone::mul_w_inv_t_block(ConeRef c, const double* v, double* out) {
   switch (c.family) {
     case ConeRef::nonnegative: *out = *v * nonnegative_.w_inv(c.index); return;
@@ -92,31 +95,44 @@ void CompositeCone::nt_hessian_block(ConeRef c, double* H, int ld) const {
   }
 }
 
-double CompositeCone::step_length(const VecX& ds, const VecX& dz) {
-  const double* l = lambda_.data();
-  const double inverse = std::max({nonnegative_.inverse_step(ds.data(), dz.data()),
-                                   second_order_.inverse_step(l, ds.data(), dz.data()),
-                                   semidefinite_.inverse_step(l, ds.data(), dz.data())});
+namespace {
+/// The larger of two inverse steps, NaN where either is.
+double larger(double a, double b) { return std::isnan(a) || b < a ? a : b; }
+/// The step length from the largest inverse step (NaN: no step).
+double from_inverse(double inverse) {
   if (std::isnan(inverse)) return 0;
   return inverse > 0 ? 1.0 / inverse : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
+double CompositeCone::step_length(const VecX& ds, const VecX& dzt, VecX& dst, VecX& dz) {
+  const double* l = lambda_.data();
+  double inverse = 0;
+  if (has_nonnegative_)
+    inverse = larger(inverse, nonnegative_.scaled_inverse_step(ds.data(), dzt.data(), dst.data(), dz.data()));
+  if (has_second_order_)
+    inverse = larger(inverse, second_order_.scaled_inverse_step(l, ds.data(), dzt.data(), dst.data(), dz.data()));
+  if (has_semidefinite_)
+    inverse = larger(inverse, semidefinite_.scaled_inverse_step(l, ds.data(), dzt.data(), dst.data(), dz.data()));
+  return from_inverse(inverse);
 }
 
 double CompositeCone::affine_step_length(const VecX& dz, VecX& ds) {
   const double* l = lambda_.data();
   const int n1 = nonnegative_.size();
   for (int i = n1; i < n_; ++i) ds[i] = -l[i] - dz[i];
-  const double inverse = std::max({nonnegative_.affine_inverse_step(l, dz.data(), ds.data()),
-                                   second_order_.inverse_step(l, ds.data(), dz.data()),
-                                   semidefinite_.inverse_step(l, ds.data(), dz.data())});
-  if (std::isnan(inverse)) return 0;
-  return inverse > 0 ? 1.0 / inverse : std::numeric_limits<double>::infinity();
+  double inverse = 0;
+  if (has_nonnegative_) inverse = larger(inverse, nonnegative_.affine_inverse_step(l, dz.data(), ds.data()));
+  if (has_second_order_) inverse = larger(inverse, second_order_.inverse_step(l, ds.data(), dz.data()));
+  if (has_semidefinite_) inverse = larger(inverse, semidefinite_.inverse_step(l, ds.data(), dz.data()));
+  return from_inverse(inverse);
 }
 
 void CompositeCone::combined_shift(const VecX& ds, const VecX& dz, double target, VecX& xi) {
   const double* l = lambda_.data();
-  nonnegative_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
-  second_order_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
-  semidefinite_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
+  if (has_nonnegative_) nonnegative_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
+  if (has_second_order_) second_order_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
+  if (has_semidefinite_) semidefinite_.combined_shift(l, ds.data(), dz.data(), target, xi.data());
 }
 
 }  // namespace grasplmi::solver::detail

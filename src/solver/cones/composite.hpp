@@ -39,26 +39,25 @@ class CompositeCone {
   double margin(const double* v);
   /// v + t e.
   void shift(double* v, double t) const;
-  /// The NT scalings at interior s and z, and lambda; false where either
+  /// The NT scalings at interior s and z, lambda, and out_a = W^-T a and
+  /// out_b = W^-T b at the new scaling (the method's h~ and r3~), in one
+  /// walk over the blocks (the scalars' in one pass); false where either
   /// point is not interior.
-  bool update_scaling(const VecX& s, const VecX& z);
+  bool update_scaling(const VecX& s, const VecX& z, const double* a, double* out_a, const double* b, double* out_b);
   const VecX& lambda() const { return lambda_; }
-  /// out_a = W^-T a and out_b = W^-T b, in one walk over the blocks.
-  void mul_w_inv_t(const double* a, double* out_a, const double* b, double* out_b);
-  /// A direction in both scalings: ds~ = W^-T ds and dz = W^-1 dz~, in one
-  /// walk over the blocks.
-  void scale_direction(const double* ds, double* dst, const double* dzt, double* dz);
   /// W^-T of each of the p columns of the column-major n x p V into OUT.
   void mul_w_inv_t_columns(const double* V, int p, double* out);
   /// W^-T of one block on its own entries, and its (W'W)^-1 (d x d, column-major, leading dimension ld).
   void mul_w_inv_t_block(ConeRef c, const double* v, double* out);
   void nt_hessian_block(ConeRef c, double* H, int ld) const;
-  /// The largest alpha keeping lambda + alpha ds~ and lambda + alpha dz~ in
-  /// every cone (+inf where every alpha does).
-  double step_length(const VecX& ds, const VecX& dz);
+  /// The step (ds, dz) in both scalings, ds~ = W^-T ds and dz = W^-1 dz~,
+  /// and the largest alpha keeping s + alpha ds and z + alpha dz in every
+  /// cone, that is lambda + alpha ds~ and lambda + alpha dz~ (+inf where
+  /// every alpha does), in one walk over the blocks.
+  double step_length(const VecX& ds, const VecX& dzt, VecX& dst, VecX& dz);
   /// The affine step's ds~ = -lambda - dz~ (complementarity linearized:
-  /// lambda o (ds~ + dz~) = -lambda o lambda) into ds, and step_length(ds,
-  /// dz), sharing the passes.
+  /// lambda o (ds~ + dz~) = -lambda o lambda) into ds, and the largest
+  /// alpha for (ds~, dz~) as step_length measures it, sharing the passes.
   double affine_step_length(const VecX& dz, VecX& ds);
   /// Mehrotra's corrected complementarity target, divided by lambda:
   /// xi = lambda \ (target e - lambda o lambda - ds~_a o dz~_a).
@@ -66,6 +65,9 @@ class CompositeCone {
 
  private:
   int n_ = 0;
+  // Which families have blocks: one with none is not called (its call
+  // costs more than a small problem's pass).
+  bool has_nonnegative_ = false, has_second_order_ = false, has_semidefinite_ = false;
   NonnegativeCone nonnegative_;
   SecondOrderCones second_order_;
   SemidefiniteCones semidefinite_;

@@ -6,12 +6,15 @@
 //
 //   margin(v)              smallest eigenvalue of any of its blocks at v
 //   shift(v, t)            v + t e (e: each block's identity)
-//   update_scaling(s, z)   W with W z = W^-T s = lambda, and lambda
+//   update_scaling(s, z)   W with W z = W^-T s = lambda, and lambda (the
+//                          composite also scales h and r3 in the same walk)
 //   mul_w_inv_t(v, out)    W^-T v (the primal side: ds~, h~, r3~, U~)
 //   mul_w_inv(v, out)      W^-1 v (the dual side: dz from dz~)
 //   inverse_step(ds~, dz~) 1 / (the largest alpha keeping lambda + alpha ds~
 //                          and lambda + alpha dz~ in the cone), <= 0 where
 //                          every alpha does
+//   scaled_inverse_step(ds, dz~)  ds~ = W^-T ds and dz = W^-1 dz~, then
+//                          inverse_step(ds~, dz~), in one walk
 //   combined_shift(...)    xi = lambda \ (sigma mu e - lambda o lambda
 //                          - ds~_a o dz~_a), Mehrotra's corrected target
 //

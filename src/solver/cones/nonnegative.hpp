@@ -18,12 +18,13 @@ class NonnegativeCone {
 
   double margin(const double* v) const;
   void shift(double* v, double t) const;
-  bool update_scaling(const double* s, const double* z, double* lambda);
+  /// The scaling and lambda, and out_a = W^-1 a, out_b = W^-1 b, in one pass.
+  bool update_scaling(const double* s, const double* z, double* lambda, const double* a, double* out_a,
+                      const double* b, double* out_b);
   /// W^-T = W^-1 (diagonal): one function for both sides.
   void mul_w_inv(const double* v, double* out) const;
-  /// The same on two vectors, in one pass.
-  void mul_w_inv_pair(const double* a, double* out_a, const double* b, double* out_b) const;
   double inverse_step(const double* ds, const double* dz) const;
+  double scaled_inverse_step(const double* ds, const double* dzt, double* dst, double* dz) const;
   /// ds = -lambda - dz (the affine step's ds~, from its dz~ alone), then
   /// inverse_step(ds, dz), in one pass.
   double affine_inverse_step(const double* lambda, const double* dz, double* ds) const;

@@ -105,19 +105,44 @@ double SecondOrderCones::inverse_step(const double* lambda, const double* ds, co
   return inverse;
 }
 
+double SecondOrderCones::scaled_inverse_step(const double* lambda, const double* ds, const double* dzt, double* dst,
+                                             double* dz) const {
+  const double* wbar = wbar_.data();
+  double inverse = 0;
+  each([&](auto D, const Arrow& c) {
+    constexpr int k = decltype(D)::value;
+    const int f = c.f;
+    soc::scale<k>(wbar + f, c.d, c.inv_eta, -1.0, c.r, ds + f, dst + f);  // (W symmetric: W^-T = W^-1)
+    soc::scale<k>(wbar + f, c.d, c.inv_eta, -1.0, c.r, dzt + f, dz + f);
+    inverse = std::max({inverse, soc::inverse_step<k>(lambda + f, c.d, c.lam_k, c.lam_c, dst + f),
+                        soc::inverse_step<k>(lambda + f, c.d, c.lam_k, c.lam_c, dzt + f)});
+  });
+  return inverse;
+}
+
 void SecondOrderCones::combined_shift(const double* lambda, const double* ds, const double* dz, double target,
                                       double* xi) {
   double* dc = jordan_.data();
   each([&](auto D, const Arrow& c) {
     constexpr int k = decltype(D)::value;
-    const int f = c.f, d = c.d;
-    double g[k > 0 ? k : 1];
-    double* second = k > 0 ? g : xi + f;  // (the general length: xi's entries as scratch)
-    soc::jordan_product<k>(lambda + f, lambda + f, d, dc + f);
-    soc::jordan_product<k>(ds + f, dz + f, d, second);
-    for (int i = 0; i < d; ++i) dc[f + i] = -dc[f + i] - second[i];
-    dc[f] += target;
-    soc::divide<k>(lambda + f, d, dc + f, xi + f);
+    const int f = c.f, d = k > 0 ? k : c.d;
+    if constexpr (k > 0) {
+      // (The known length: both products and their difference in
+      // registers, no scratch written and read back.)
+      double a[k], g[k];
+      soc::jordan_product<k>(lambda + f, lambda + f, k, a);
+      soc::jordan_product<k>(ds + f, dz + f, k, g);
+      for (int i = 0; i < k; ++i) a[i] = -a[i] - g[i];
+      a[0] += target;
+      soc::divide<k>(lambda + f, k, a, xi + f);
+    } else {
+      double* second = xi + f;  // (the general length: xi's entries as scratch)
+      soc::jordan_product<k>(lambda + f, lambda + f, d, dc + f);
+      soc::jordan_product<k>(ds + f, dz + f, d, second);
+      for (int i = 0; i < d; ++i) dc[f + i] = -dc[f + i] - second[i];
+      dc[f] += target;
+      soc::divide<k>(lambda + f, d, dc + f, xi + f);
+    }
   });
 }
 

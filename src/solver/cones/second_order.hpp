@@ -33,6 +33,7 @@ class SecondOrderCones {
   /// (W'W)^-1 of cone k into the d x d column-major H of leading dimension ld.
   void nt_hessian_block(int k, double* H, int ld) const;
   double inverse_step(const double* lambda, const double* ds, const double* dz) const;
+  double scaled_inverse_step(const double* lambda, const double* ds, const double* dzt, double* dst, double* dz) const;
   void combined_shift(const double* lambda, const double* ds, const double* dz, double target, double* xi);
 
  private:

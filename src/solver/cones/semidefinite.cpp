@@ -65,6 +65,13 @@ double SemidefiniteCones::inverse_step(const double* lambda, const double* ds, c
   return inverse;
 }
 
+double SemidefiniteCones::scaled_inverse_step(const double* lambda, const double* ds, const double* dzt, double* dst,
+                                              double* dz) {
+  mul_w_inv_t(ds, dst);
+  mul_w_inv(dzt, dz);
+  return inverse_step(lambda, dst, dzt);
+}
+
 void SemidefiniteCones::combined_shift(const double* lambda, const double* ds, const double* dz, double target,
                                        double* xi) {
   for (Lmi& b : blocks_) {

@@ -27,6 +27,7 @@ class SemidefiniteCones {
   void mul_w_inv_t_block(int k, const double* v, double* out);
   void nt_hessian_block(int k, double* H, int ld) const;
   double inverse_step(const double* lambda, const double* ds, const double* dz);
+  double scaled_inverse_step(const double* lambda, const double* ds, const double* dzt, double* dst, double* dz);
   void combined_shift(const double* lambda, const double* ds, const double* dz, double target, double* xi);
 
  private:

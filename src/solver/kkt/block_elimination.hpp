@@ -1,18 +1,20 @@
 #pragma once
 // The general back end: U by blocks (spans.hpp), each block's K_j =
-// U~_j'U~_j handed to the barrier engine's block elimination (groups,
-// globals and auxiliary rows for wide blocks, which take their NT Hessian
-// instead), for any structure. Private to the solver.
+// U~_j'U~_j handed to the block elimination (schur.hpp: groups, globals and
+// auxiliary rows for wide blocks, which take their NT Hessian instead), for
+// any structure. Private to the solver.
 
 #include "kkt.hpp"
+#include "schur.hpp"
 #include "spans.hpp"
 
 namespace grasplmi::solver::detail {
 
 class BlockEliminationKkt final : public KktSystem {
  public:
-  /// The engine's elimination must be prepared.
-  void setup(const ConicModel& model, const CompositeCone& cones, Engine& E, const KktSettings& settings);
+  /// The elimination must be set up on the model's standard form.
+  void setup(const ConicModel& model, const CompositeCone& cones, SchurElimination& elimination,
+             const KktSettings& settings);
   LinearSolver kind() const override { return LinearSolver::block_elimination; }
   void load(const ConicModel& model) override;
   void map(const VecX& x, VecX& out) const override { spans_.map(x, out); }
@@ -27,7 +29,7 @@ class BlockEliminationKkt final : public KktSystem {
 
  private:
   BlockSpans spans_;
-  Engine* engine_ = nullptr;
+  SchurElimination* elimination_ = nullptr;
 };
 
 }  // namespace grasplmi::solver::detail

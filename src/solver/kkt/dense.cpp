@@ -17,6 +17,14 @@ using lanes::store;
 // with P <= 6 fixed at compile time (P = 0: any width, plain column loops),
 // its sums in registers.
 
+/// Row i of U x (rows i and i + 1 for Lanes), x's P entries in xc.
+template <int P, typename T>
+T row_times(const double* __restrict U, int n, int i, const double* xc) {
+  T v = load<T>(U + i) * xc[0];
+  for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+  return v;
+}
+
 /// o = U x.
 template <int P>
 void map_p(const double* __restrict U, int n, int p, const double* x, double* __restrict o) {
@@ -30,11 +38,24 @@ void map_p(const double* __restrict U, int n, int p, const double* x, double* __
   } else {
     double xc[P];
     for (int c = 0; c < P; ++c) xc[c] = x[c];
+    lanes::rows(0, n, [&](auto tag, int i) { store(o + i, row_times<P, decltype(tag)>(U, n, i, xc)); });
+  }
+}
+
+/// o = U x + a h + b r.
+template <int P>
+void map_shifted_p(const double* __restrict U, int n, int p, const double* x, double a, const double* __restrict h,
+                   double b, const double* __restrict r, double* __restrict o) {
+  if constexpr (P == 0) {
+    map_p<0>(U, n, p, x, o);
+    for (int i = 0; i < n; ++i) o[i] += a * h[i] + b * r[i];
+  } else {
+    double xc[P];
+    for (int c = 0; c < P; ++c) xc[c] = x[c];
     lanes::rows(0, n, [&](auto tag, int i) {
       using T = decltype(tag);
-      T v = load<T>(U + i) * xc[0];
-      for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
-      store(o + i, v);
+      const T v = row_times<P, T>(U, n, i, xc);
+      store(o + i, v + (a * load<T>(h + i) + b * load<T>(r + i)));
     });
   }
 }
@@ -42,32 +63,6 @@ void map_p(const double* __restrict U, int n, int p, const double* x, double* __
 /// o = U'v: a dot product down each contiguous column.
 void map_transpose_columns(const double* U, int n, int p, const double* v, double* o) {
   for (int c = 0; c < p; ++c) o[c] = dot(U + static_cast<Eigen::Index>(c) * n, v, n);
-}
-
-/// M = U'U (both triangles).
-template <int P>
-void gram_p(const double* __restrict U, int n, int p, double* __restrict M) {
-  if constexpr (P == 0) {
-    for (int c = 0; c < p; ++c) {
-      const double* uc = U + static_cast<Eigen::Index>(c) * n;
-      for (int r = c; r < p; ++r) M[c * p + r] = M[r * p + c] = dot(U + static_cast<Eigen::Index>(r) * n, uc, n);
-    }
-  } else {
-    constexpr int G = P * (P + 1) / 2;
-    RowSums<G> row_sums;  // the lower triangle, column by column
-    lanes::rows(0, n, [&](auto tag, int i) {
-      using T = decltype(tag);
-      T* acc = row_sums.of(tag);
-      T ui[P];
-      for (int c = 0; c < P; ++c) ui[c] = load<T>(U + c * n + i);
-      int k = 0;
-      for (int c = 0; c < P; ++c)
-        for (int r = c; r < P; ++r) acc[k++] += ui[r] * ui[c];
-    });
-    int k = 0;
-    for (int c = 0; c < P; ++c)
-      for (int r = c; r < P; ++r, ++k) M[c * P + r] = M[r * P + c] = row_sums.sum(k);
-  }
 }
 
 /// ux = U x and utz = U'z, one pass.
@@ -98,10 +93,37 @@ void map_pair_p(const double* __restrict U, int n, int p, const double* x, const
   }
 }
 
-/// o = -(U x + z) (z given) or o -= U x (z null), then t = U'o, one pass.
+/// M = U'U (both triangles).
+template <int P>
+void gram_p(const double* __restrict U, int n, int p, double* __restrict M) {
+  if constexpr (P == 0) {
+    for (int c = 0; c < p; ++c) {
+      const double* uc = U + static_cast<Eigen::Index>(c) * n;
+      for (int r = c; r < p; ++r) M[c * p + r] = M[r * p + c] = dot(U + static_cast<Eigen::Index>(r) * n, uc, n);
+    }
+  } else {
+    constexpr int G = P * (P + 1) / 2;
+    RowSums<G> row_sums;  // the lower triangle, column by column
+    lanes::rows(0, n, [&](auto tag, int i) {
+      using T = decltype(tag);
+      T* acc = row_sums.of(tag);
+      T ui[P];
+      for (int c = 0; c < P; ++c) ui[c] = load<T>(U + c * n + i);
+      int k = 0;
+      for (int c = 0; c < P; ++c)
+        for (int r = c; r < P; ++r) acc[k++] += ui[r] * ui[c];
+    });
+    int k = 0;
+    for (int c = 0; c < P; ++c)
+      for (int r = c; r < P; ++r, ++k) M[c * P + r] = M[r * P + c] = row_sums.sum(k);
+  }
+}
+
+/// o = -(U x + z) (z given) or o -= U x (z null), then t = U'o and, where
+/// h is given, h_o = h'o, one pass.
 template <int P>
 void step_p(const double* __restrict U, int n, int p, const double* x, const double* __restrict z,
-            double* __restrict o, double* t) {
+            double* __restrict o, double* t, const double* __restrict h, double* h_o) {
   if constexpr (P == 0) {
     for (int i = 0; i < n; ++i) o[i] = z ? -z[i] : o[i];
     for (int c = 0; c < p; ++c) {
@@ -110,19 +132,26 @@ void step_p(const double* __restrict U, int n, int p, const double* x, const dou
       for (int i = 0; i < n; ++i) o[i] -= xc * uc[i];
     }
     map_transpose_columns(U, n, p, o, t);
+    if (h) *h_o = dot(h, o, n);
   } else {
     double xc[P];
     for (int c = 0; c < P; ++c) xc[c] = x[c];
-    RowSums<P> row_sums;  // U'o
-    lanes::rows(0, n, [&](auto tag, int i) {
+    RowSums<P + 1> row_sums;  // U'o, h'o
+    auto row = [&](auto tag, int i, bool with_h) {
       using T = decltype(tag);
       T* acc = row_sums.of(tag);
-      T v = load<T>(U + i) * xc[0];
-      for (int c = 1; c < P; ++c) v += load<T>(U + c * n + i) * xc[c];
+      const T v = row_times<P, T>(U, n, i, xc);
       const T oi = z ? T(-(v + load<T>(z + i))) : T(load<T>(o + i) - v);
       store(o + i, oi);
       for (int c = 0; c < P; ++c) acc[c] += load<T>(U + c * n + i) * oi;
-    });
+      if (with_h) acc[P] += load<T>(h + i) * oi;
+    };
+    if (h) {
+      lanes::rows(0, n, [&](auto tag, int i) { row(tag, i, true); });
+      *h_o = row_sums.sum(P);
+    } else {
+      lanes::rows(0, n, [&](auto tag, int i) { row(tag, i, false); });
+    }
     for (int c = 0; c < P; ++c) t[c] = row_sums.sum(c);
   }
 }
@@ -167,19 +196,20 @@ void project_p(const double* __restrict U, int n, int p, const double* __restric
   }
 }
 
-/// oa = -(U xa + za), ta = U'oa, and the same for b, one pass.
+/// oa = -(U xa + za), ta = U'oa, and the same for b, one pass; where h is
+/// given, also ha = h'oa and hb = h'ob.
 template <int P>
 void step_pair_p(const double* __restrict U, int n, int p, const double* xa, const double* __restrict za,
                  double* __restrict oa, double* ta, const double* xb, const double* __restrict zb,
-                 double* __restrict ob, double* tb) {
+                 double* __restrict ob, double* tb, const double* __restrict h, double* ha, double* hb) {
   if constexpr (P == 0) {
-    step_p<0>(U, n, p, xa, za, oa, ta);
-    step_p<0>(U, n, p, xb, zb, ob, tb);
+    step_p<0>(U, n, p, xa, za, oa, ta, h, ha);
+    step_p<0>(U, n, p, xb, zb, ob, tb, h, hb);
   } else {
     double ca[P], cb[P];
     for (int c = 0; c < P; ++c) ca[c] = xa[c], cb[c] = xb[c];
-    RowSums<2 * P> row_sums;
-    lanes::rows(0, n, [&](auto tag, int i) {
+    RowSums<2 * P + 2> row_sums;  // U'oa, U'ob, h'oa, h'ob
+    auto row = [&](auto tag, int i, bool with_h) {
       using T = decltype(tag);
       T* acc = row_sums.of(tag);
       const T u0 = load<T>(U + i);
@@ -197,7 +227,19 @@ void step_pair_p(const double* __restrict U, int n, int p, const double* xa, con
         acc[c] += uc * a;
         acc[P + c] += uc * b;
       }
-    });
+      if (with_h) {
+        const T hi = load<T>(h + i);
+        acc[2 * P] += hi * a;
+        acc[2 * P + 1] += hi * b;
+      }
+    };
+    if (h) {
+      lanes::rows(0, n, [&](auto tag, int i) { row(tag, i, true); });
+      *ha = row_sums.sum(2 * P);
+      *hb = row_sums.sum(2 * P + 1);
+    } else {
+      lanes::rows(0, n, [&](auto tag, int i) { row(tag, i, false); });
+    }
     for (int c = 0; c < P; ++c) {
       ta[c] = row_sums.sum(c);
       tb[c] = row_sums.sum(P + c);
@@ -250,6 +292,12 @@ void DenseKkt::map(const VecX& x, VecX& out) const {
   with_width(p_, [&](auto P) { map_p<decltype(P)::value>(U_->data(), n_, p_, x.data(), out.data()); });
 }
 
+void DenseKkt::map_shifted(const VecX& x, double a, const VecX& h, double b, const VecX& r, VecX& out) const {
+  with_width(p_, [&](auto P) {
+    map_shifted_p<decltype(P)::value>(U_->data(), n_, p_, x.data(), a, h.data(), b, r.data(), out.data());
+  });
+}
+
 void DenseKkt::map_transpose(const VecX& z, VecX& out) const {
   map_transpose_columns(U_->data(), n_, p_, z.data(), out.data());
 }
@@ -268,9 +316,10 @@ double DenseKkt::project(const VecX& rz, VecX& t) const {
   return norms[0];
 }
 
-void DenseKkt::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const {
+void DenseKkt::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t, double* h_o) const {
+  const double* h = h_o ? tau_row_->data() : nullptr;
   with_width(p_, [&](auto P) {
-    step_p<decltype(P)::value>(Ut_.data(), n_, p_, x.data(), z ? z->data() : nullptr, o.data(), t.data());
+    step_p<decltype(P)::value>(Ut_.data(), n_, p_, x.data(), z ? z->data() : nullptr, o.data(), t.data(), h, h_o);
   });
 }
 
@@ -294,10 +343,17 @@ bool DenseKkt::solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktSt
   }
   solve_reduced(rv_, a.r2, out_a.dx, out_a.dy);
   solve_reduced(rv2_, b.r2, out_b.dx, out_b.dy);
+  // (Both products h'dz~, or neither: the method asks for both.)
+  const bool with_h = out_a.h_dzt && out_b.h_dzt;
+  double ha = 0, hb = 0;
   with_width(p_, [&](auto P) {
     step_pair_p<decltype(P)::value>(Ut, n_, p_, out_a.dx.data(), a.rz.data(), out_a.dzt.data(), t_.data(),
-                                    out_b.dx.data(), b.rz.data(), out_b.dzt.data(), t2_.data());
+                                    out_b.dx.data(), b.rz.data(), out_b.dzt.data(), t2_.data(),
+                                    with_h ? tau_row_->data() : nullptr, &ha, &hb);
   });
+  if (out_a.h_dzt && !with_h) *out_a.h_dzt = dot(tau_row_->data(), out_a.dzt.data(), n_);
+  if (out_b.h_dzt && !with_h) *out_b.h_dzt = dot(tau_row_->data(), out_b.dzt.data(), n_);
+  if (with_h) *out_a.h_dzt = ha, *out_b.h_dzt = hb;
   return refine_step(a, out_a, t_, target, norms[0]) && refine_step(b, out_b, t2_, target, norms[1]);
 }
 

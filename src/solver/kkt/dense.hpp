@@ -21,6 +21,7 @@ class DenseKkt final : public KktSystem {
   void map(const VecX& x, VecX& out) const override;
   void map_transpose(const VecX& z, VecX& out) const override;
   void map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) const override;
+  void map_shifted(const VecX& x, double a, const VecX& h, double b, const VecX& r, VecX& out) const override;
   void update(CompositeCone* cones) override;
   bool factor() override;
   /// The tau column and the affine direction: both projections U~'rz in
@@ -31,7 +32,7 @@ class DenseKkt final : public KktSystem {
   void solve_reduced(const VecX& r, const VecX& q, VecX& dx, VecX& dy) override;
   void scaled_map(const VecX& x, VecX& out) const override;
   void scaled_map_transpose(const VecX& v, VecX& out) const override;
-  void scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const override;
+  void scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t, double* h_o) const override;
   double project(const VecX& rz, VecX& t) const override;
 
  private:

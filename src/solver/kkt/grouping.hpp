@@ -1,6 +1,6 @@
 #pragma once
 // The one grouping routine of both eliminations (the grouped back end's,
-// grouped_elimination.cpp, and the barrier engine's, engine.cpp): the
+// grouped_elimination.cpp, and the block elimination's, schur.cpp): the
 // variables that blocks tie together, found by union-find, with the
 // variables that many blocks share (a margin t, a common bound) left out to
 // be eliminated densely. Private to the solver.

@@ -44,7 +44,12 @@ void KktSystem::map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) cons
   map_transpose(z, utz);
 }
 
-void KktSystem::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const {
+void KktSystem::map_shifted(const VecX& x, double a, const VecX& h, double b, const VecX& r, VecX& out) const {
+  map(x, out);
+  out += a * h + b * r;
+}
+
+void KktSystem::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t, double* h_o) const {
   if (z) {
     scaled_map(x, o);
     o = -(o + *z);
@@ -53,6 +58,7 @@ void KktSystem::scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) cons
     o -= scratch_;
   }
   scaled_map_transpose(o, t);
+  if (h_o) *h_o = dot(tau_row_->data(), o.data(), n_);
 }
 
 bool KktSystem::solve(const KktRhs& rhs, KktStep out, double target) {
@@ -62,7 +68,7 @@ bool KktSystem::solve(const KktRhs& rhs, KktStep out, double target) {
   const double rz_norm = project(rhs.rz, t_);
   for (int i = 0; i < p_; ++i) rv_[i] = rhs.r1[i] - t_[i];
   solve_reduced(rv_, rhs.r2, out.dx, out.dy);
-  scaled_step(out.dx, &rhs.rz, out.dzt, t_);
+  scaled_step(out.dx, &rhs.rz, out.dzt, t_, out.h_dzt);
   return refine_step(rhs, out, t_, target, rz_norm);
 }
 
@@ -96,18 +102,18 @@ bool KktSystem::refine_step(const KktRhs& rhs, KktStep out, VecX& t, double targ
         solve_reduced(e1_, e2_, ex_, ey_);
         for (int i = 0; i < p_; ++i) out.dx[i] += ex_[i];
         for (int k = 0; k < me_; ++k) out.dy[k] += ey_[k];
-        scaled_step(ex_, nullptr, out.dzt, t);
+        scaled_step(ex_, nullptr, out.dzt, t, out.h_dzt);
       });
   return std::isfinite(detail::dot(out.dx.data(), out.dx.data(), p_) + detail::dot(out.dy.data(), out.dy.data(), me_));
 }
 
-bool runs_reduced(LinearSolver asked, const Engine& E) {
-  const int p = E.num_variables(), me = E.num_equalities();
+bool runs_reduced(LinearSolver asked, const StandardForm& form) {
+  const int p = form.num_variables(), me = form.num_equalities();
   return me > 0 && (asked == LinearSolver::automatic || asked == LinearSolver::dense) && p - me <= kReducedVariables;
 }
 
-std::unique_ptr<KktSystem> make_kkt(LinearSolver asked, ConicModel& model, const CompositeCone& cones, Engine& E,
-                                    const KktSettings& settings) {
+std::unique_ptr<KktSystem> make_kkt(LinearSolver asked, ConicModel& model, const CompositeCone& cones,
+                                    SchurElimination* elimination, const KktSettings& settings) {
   using LS = LinearSolver;
   const int p = model.p;
   auto dense = [&] {
@@ -128,10 +134,10 @@ std::unique_ptr<KktSystem> make_kkt(LinearSolver asked, ConicModel& model, const
   // 256 variables is both cheaper and more accurate than the block
   // elimination's nested Schur complements.
   if (asked == LS::automatic && p <= kDenseMax) return dense();
-  if (!E.elimination_ready()) return nullptr;
-  auto elimination = std::make_unique<BlockEliminationKkt>();
-  elimination->setup(model, cones, E, settings);
-  return elimination;
+  if (!elimination) return nullptr;
+  auto kkt = std::make_unique<BlockEliminationKkt>();
+  kkt->setup(model, cones, *elimination, settings);
+  return kkt;
 }
 
 }  // namespace grasplmi::solver::detail

@@ -16,8 +16,8 @@
 //   complement of A, kernels compiled for 1-6 variables;
 // - grouped (kkt/grouped.hpp): each group of variables that blocks tie
 //   together (a contact's forces) eliminated onto the shared variables;
-// - block elimination (kkt/block_elimination.hpp): the barrier engine's,
-//   for any structure.
+// - block elimination (kkt/block_elimination.hpp): the barrier method's
+//   (kkt/schur.hpp), for any structure.
 // Knows cones only through CompositeCone's W^-T (and, for the block
 // elimination's wide blocks, their NT Hessians). Private to the solver.
 
@@ -25,8 +25,10 @@
 #include <memory>
 
 #include "../cones/composite.hpp"
+#include "grasplmi/solver/settings.hpp"
 #include "../model.hpp"
 #include "refinement.hpp"
+#include "schur.hpp"
 
 namespace grasplmi::solver::detail {
 
@@ -40,6 +42,10 @@ struct KktStep {
   VecX& dx;
   VecX& dy;
   VecX& dzt;
+  /// Where given, the solve also returns h'dz~ here, for the h that
+  /// set_tau_row() named (the embedding's tau row needs it of every solve;
+  /// a back end forms it in its pass down dz~, off the step's critical path).
+  double* h_dzt = nullptr;
 };
 
 struct KktSettings {
@@ -59,6 +65,9 @@ class KktSystem {
   /// ux = U x and utz = U'z (the residuals' two maps; a back end may take
   /// both in one pass).
   virtual void map_pair(const VecX& x, const VecX& z, VecX& ux, VecX& utz) const;
+  /// out = U x + a h + b r (the primal row's ds; a back end may take it in
+  /// one pass).
+  virtual void map_shifted(const VecX& x, double a, const VecX& h, double b, const VecX& r, VecX& out) const;
   /// U~ = W^-T U at the cones' current scaling (null: W = I, the start's
   /// system) and M = U~'U~.
   virtual void update(CompositeCone* cones) = 0;
@@ -76,6 +85,9 @@ class KktSystem {
   /// passes.
   virtual bool solve_pair(const KktRhs& a, KktStep out_a, const KktRhs& b, KktStep out_b, double target);
   void set_settings(const KktSettings& settings) { settings_ = settings; }
+  /// The vector h of KktStep::h_dzt (read at each solve; it must outlive
+  /// the solves).
+  void set_tau_row(const VecX* h) { tau_row_ = h; }
 
  protected:
   /// Sizes the shared scratch for the model's p, me and n (with
@@ -87,9 +99,9 @@ class KktSystem {
   virtual void scaled_map(const VecX& x, VecX& out) const = 0;
   virtual void scaled_map_transpose(const VecX& v, VecX& out) const = 0;
   /// o = -(U~ x + z) where z is given, else o -= U~ x; then t = U~'o (dz~
-  /// and the projection refinement needs; a back end may take both in one
-  /// pass).
-  virtual void scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t) const;
+  /// and the projection refinement needs), and h'o into h_o where given (h:
+  /// set_tau_row's); a back end may take them in one pass.
+  virtual void scaled_step(const VecX& x, const VecX* z, VecX& o, VecX& t, double* h_o = nullptr) const;
   /// t = U~'rz, returning |rz|_inf (the refinement's scale; a back end may
   /// take both in one pass).
   virtual double project(const VecX& rz, VecX& t) const;
@@ -99,6 +111,7 @@ class KktSystem {
 
   int p_ = 0, me_ = 0, n_ = 0;
   const MatX* A_ = nullptr;
+  const VecX* tau_row_ = nullptr;
   KktSettings settings_{};
   VecX t_, rv_;  // U~'dz~ (U~'rz first) and the reduced right side
 
@@ -109,12 +122,12 @@ class KktSystem {
 
 /// Whether the method runs on x~ (the equality rows eliminated: few free
 /// directions left, and the dense back end allowed).
-bool runs_reduced(LinearSolver asked, const Engine& E);
+bool runs_reduced(LinearSolver asked, const StandardForm& form);
 /// The back end for the model's structure: `asked` where it allows it, else
 /// the next general one (LinearSolver's documentation). A dense one has
-/// the model keep its dense U. The engine's block elimination must be
-/// prepared where that is asked for.
-std::unique_ptr<KktSystem> make_kkt(LinearSolver asked, ConicModel& model, const CompositeCone& cones, Engine& E,
-                                    const KktSettings& settings);
+/// the model keep its dense U. The block elimination (set up on the model's
+/// form; null where it is not) is for the block-elimination back end.
+std::unique_ptr<KktSystem> make_kkt(LinearSolver asked, ConicModel& model, const CompositeCone& cones,
+                                    SchurElimination* elimination, const KktSettings& settings);
 
 }  // namespace grasplmi::solver::detail

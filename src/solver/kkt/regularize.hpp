@@ -1,7 +1,7 @@
 #pragma once
 // The regularized factorization of the dense and grouped back ends (the
-// barrier engine's block elimination keeps its own shift loop on Eigen's
-// LLT, and its global variables get the proximal term once). A proximal term,
+// block elimination, schur.cpp, keeps its own shift loop on Eigen's LLT,
+// and its global variables get the proximal term once). A proximal term,
 // `proximal (1 + max_i |H_ii|)` on the diagonal, keeps variables that no
 // block determines solvable; near the boundary a matrix can also lose
 // definiteness to rounding, and a shift 100 times larger is tried then, up

@@ -73,7 +73,7 @@ void BlockSpans::setup(const ConicModel& model, const CompositeCone& cones) {
       ++singles_;
       single_flat_.push_back(bm.flat);
     }
-    spans_.push_back({j, bm.flat, bm.dim, nv, static_cast<int>(vars_.size()), len, cones.ref(j), bm.wide});
+    spans_.push_back({j, bm.flat, bm.dim, nv, static_cast<int>(vars_.size()), len, cones.ref(j)});
     vars_.insert(vars_.end(), bm.vars->begin(), bm.vars->end());
     len += bm.dim * nv;
     widest_ = std::max(widest_, nv);

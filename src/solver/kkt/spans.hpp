@@ -19,7 +19,6 @@ class BlockSpans {
   struct Span {
     int block, flat, dim, nv, var, coef;  // var, coef: offsets into vars() and the packed arrays
     ConeRef cone;
-    bool wide;
   };
   void setup(const ConicModel& model, const CompositeCone& cones);
   /// Copies the model's coefficients.

@@ -25,29 +25,30 @@ void BarrierMethod::setup(int n) {
   for (VecX* v : {&best_y_, &last_y_, &y_begin_, &ray_}) v->setZero(n);
 }
 
-BarrierMethod::Outcome BarrierMethod::run(Engine& E, VecX& yy, const Task& task, const Settings& st, int& iterations,
+BarrierMethod::Outcome BarrierMethod::run(BarrierNewton& N, VecX& yy, const Task& task, const Settings& st, int& iterations,
                                           int& phase1_iterations, PhaseTimes& times) {
-  E_ = &E;
+  newton_ = &N;
   y_ = &yy;
   settings_ = &st;
   task_ = task;
   const int n = static_cast<int>(yy.size());
   t_ = n - 1;
   mu_ = 0;
-  if (!(E.evaluate(yy) > 0)) return end(Status::numerical_error);
-  P_ = E.objective(yy);
-  if (E.has_barrier_blocks()) {
+  if (!(N.evaluate(yy) > 0)) return end(Status::numerical_error);
+  P_ = N.objective(yy);
+  if (N.form().has_barrier_blocks()) {
     // The objective's size at the start, in the data's units.
-    const double scale = std::abs(P_) + E.c().cwiseAbs().maxCoeff() * (1.0 + yy.cwiseAbs().maxCoeff());
-    mu_ = std::max(1e-300, 0.1 * scale / E.barrier_parameter());
+    const double scale = std::abs(P_) + N.form().c().cwiseAbs().maxCoeff() * (1.0 + yy.cwiseAbs().maxCoeff());
+    mu_ = std::max(1e-300, 0.1 * scale / N.form().barrier_parameter());
   }
   if (st.verbose)
     std::fprintf(stderr, "barrier, %s: %d variables\n%4s %16s %9s %9s\n",
-                 task.phase1 ? "phase I (minimize t)" : "main problem", E.num_variables(), "iter", "objective", "gap",
+                 task.phase1 ? "phase I (minimize t)" : "main problem", N.form().num_variables(), "iter", "objective", "gap",
                  "mu");
   gap_ = kInf;
   primal_ = P_;
   y_begin_.head(n) = yy;
+  far_ = 1e6 * (1.0 + yy.cwiseAbs().maxCoeff());
   best_gap_ = kInf;
   best_mu_ = mu_;
   polished_ = false;
@@ -86,15 +87,15 @@ BarrierMethod::Outcome BarrierMethod::run(Engine& E, VecX& yy, const Task& task,
   }
 }
 
-bool BarrierMethod::newton() { return E_->newton(*y_, mu_); }
+bool BarrierMethod::newton() { return newton_->newton(*y_, mu_); }
 
 BarrierMethod::Next BarrierMethod::certify(int iteration) {
-  Engine& E = *E_;
+  BarrierNewton& N = *newton_;
   VecX& yy = *y_;
   const Settings& s = *settings_;
   const int n = static_cast<int>(yy.size());
-  const double gap = E.certificate(mu_);
-  P_ = E.objective(yy);
+  const double gap = N.certificate(mu_);
+  P_ = N.objective(yy);
   if (gap < gap_) gap_ = gap;
   if (gap < best_gap_) {
     best_gap_ = gap;
@@ -121,9 +122,9 @@ BarrierMethod::Next BarrierMethod::certify(int iteration) {
   const bool within = std::isfinite(gap) && (gap <= s.abstol || gap <= s.reltol * std::abs(P_));
   if (polished_ && !within) {  // the polishing step did not certify: keep the certified point
     yy = last_y_.head(n);
-    E.evaluate(yy);
+    N.evaluate(yy);
     gap_ = polished_gap_;
-    primal_ = E.objective(yy);
+    primal_ = N.objective(yy);
     return stop(end(Status::optimal));
   }
   if (!within) return Next::step;
@@ -132,13 +133,13 @@ BarrierMethod::Next BarrierMethod::certify(int iteration) {
   // step costs one system and makes the point itself accurate.
   if (mu_ > 0 || polished_) return stop(end(Status::optimal));
   polished_ = true;
-  if (!(E.max_step() > 1.0)) return stop(end(Status::optimal));
+  if (!(N.max_step() > 1.0)) return stop(end(Status::optimal));
   last_y_.head(n) = yy;
   polished_gap_ = gap;
-  yy.noalias() += E.dy();
-  if (!(E.evaluate(yy) > 0)) {
+  yy.noalias() += N.dy();
+  if (!(N.evaluate(yy) > 0)) {
     yy = last_y_.head(n);
-    E.evaluate(yy);
+    N.evaluate(yy);
     return stop(end(Status::optimal));
   }
   return Next::again;
@@ -146,7 +147,7 @@ BarrierMethod::Next BarrierMethod::certify(int iteration) {
 
 bool BarrierMethod::center() {
   // Centered when the decrement of F_mu / mu (self-concordant) is small.
-  if (!(mu_ > 0 && E_->decrement() < settings_->centering * mu_)) return false;
+  if (!(mu_ > 0 && newton_->decrement() < settings_->centering * mu_)) return false;
   mu_ /= settings_->mu_factor;
   stalls_ = 0;
   last_lambda_ = kInf;
@@ -154,17 +155,17 @@ bool BarrierMethod::center() {
 }
 
 BarrierMethod::Next BarrierMethod::step_length(double& alpha) {
-  Engine& E = *E_;
+  BarrierNewton& N = *newton_;
   VecX& yy = *y_;
   const Settings& s = *settings_;
-  const double amax = E.max_step();
+  const double amax = N.max_step();
   if (!std::isfinite(amax)) {
     // The whole ray y + a dy stays feasible: if it also lowers the
     // objective without bound, it proves unboundedness.
-    const double slope = E.c().dot(E.dy());
-    const bool descends = slope < -1e-12 * (1 + E.dy().norm()) * (1 + E.c().norm());
+    const double slope = N.form().c().dot(N.dy());
+    const bool descends = slope < -1e-12 * (1 + N.dy().norm()) * (1 + N.form().c().norm());
     if (descends && !(task_.phase1 && task_.stop_at_interior)) {
-      ray_.head(yy.size()) = E.dy() / E.dy().norm();
+      ray_.head(yy.size()) = N.dy() / N.dy().norm();
       outcome_ = end(Status::unbounded);
       return Next::stop;
     }
@@ -174,7 +175,7 @@ BarrierMethod::Next BarrierMethod::step_length(double& alpha) {
   // few steps; when the decrement stops shrinking they have jammed along
   // the boundary, and damped Newton (Nesterov's 1 / (1 + lambda)), which
   // guarantees a fixed decrease, takes over until the next mu.
-  const double lam = std::sqrt(E.decrement() / (mu_ > 0 ? mu_ : 1.0));
+  const double lam = std::sqrt(N.decrement() / (mu_ > 0 ? mu_ : 1.0));
   if (lam > 0.5 && lam >= 0.95 * last_lambda_) ++stalls_;
   last_lambda_ = lam;
   if (stalls_ >= 3 && lam > 0.5) alpha = std::min(alpha, 1.0 / (1.0 + lam));
@@ -188,16 +189,16 @@ BarrierMethod::Next BarrierMethod::step_length(double& alpha) {
     last_lambda_ = kInf;
     return Next::again;
   }
-  if (task_.phase1 && task_.stop_at_interior && E.dy()[t_] < 0) {
+  if (task_.phase1 && task_.stop_at_interior && N.dy()[t_] < 0) {
     // Phase I only needs t < 0: do not run far along a long step.
     const double target = -0.5 * std::abs(yy[t_]) - 1e-3;
-    alpha = std::min(alpha, (yy[t_] - target) / -E.dy()[t_]);
+    alpha = std::min(alpha, (yy[t_] - target) / -N.dy()[t_]);
   }
   // Backtracking on F_mu (Armijo, a quarter of the decrement).
-  const double f0 = E.merit(0.0, mu_);
-  const double dec = E.decrement();
+  const double f0 = N.merit(0.0, mu_);
+  const double dec = N.decrement();
   int tries = 0;
-  while (!(E.merit(alpha, mu_) <= f0 - 0.25 * alpha * dec) && tries < 60) {
+  while (!(N.merit(alpha, mu_) <= f0 - 0.25 * alpha * dec) && tries < 60) {
     alpha *= 0.5;
     ++tries;
   }
@@ -207,46 +208,44 @@ BarrierMethod::Next BarrierMethod::step_length(double& alpha) {
 }
 
 BarrierMethod::Next BarrierMethod::update(double alpha) {
-  Engine& E = *E_;
+  BarrierNewton& N = *newton_;
   VecX& yy = *y_;
-  const int n = static_cast<int>(yy.size());
-  yy.noalias() += alpha * E.dy();
-  double margin = E.evaluate(yy);
+  yy.noalias() += alpha * N.dy();
+  double margin = N.evaluate(yy);
   // The largest step is computed, the margins evaluated, each with
   // rounding in proportion to the forces: where these are large the step
   // to 0.99 of the boundary may land just outside. Shorter steps.
   for (int shorter = 0; !(margin > 0) && shorter < 30; ++shorter) {
     alpha *= 0.5;
-    yy.noalias() -= alpha * E.dy();
-    margin = E.evaluate(yy);
+    yy.noalias() -= alpha * N.dy();
+    margin = N.evaluate(yy);
   }
   auto stop = [&](Outcome o) {
     outcome_ = o;
     return Next::stop;
   };
   if (!(margin > 0)) return stop(along_ray() ? end(Status::unbounded) : stalled(Status::numerical_error));
-  const double far = 1e6 * (1.0 + y_begin_.head(n).cwiseAbs().maxCoeff());
-  if (yy.cwiseAbs().maxCoeff() > far && along_ray()) return stop(end(Status::unbounded));
+  if (yy.cwiseAbs().maxCoeff() > far_ && along_ray()) return stop(end(Status::unbounded));
   // Phase I's t falling far below where it began: try the ray early, the
   // margin may be unbounded (a grasp without limits).
   if (task_.phase1 && -yy[t_] > 1e2 * (1.0 + std::abs(y_begin_[t_])) && along_ray())
     return stop(end(Status::unbounded));
-  if (!(yy.cwiseAbs().maxCoeff() < 1e15 * far)) return stop(stalled(Status::numerical_error));
+  if (!(yy.cwiseAbs().maxCoeff() < 1e15 * far_)) return stop(stalled(Status::numerical_error));
   return Next::step;
 }
 
 BarrierMethod::Outcome BarrierMethod::stalled(Status reason) {
   if (!std::isfinite(best_gap_)) return end(reason);
-  Engine& E = *E_;
+  BarrierNewton& N = *newton_;
   VecX& yy = *y_;
   const Settings& s = *settings_;
   yy = best_y_.head(yy.size());
-  E.evaluate(yy);
-  if (!E.newton(yy, best_mu_)) return end(reason);
-  const double g = E.certificate(best_mu_);
+  N.evaluate(yy);
+  if (!N.newton(yy, best_mu_)) return end(reason);
+  const double g = N.certificate(best_mu_);
   if (!std::isfinite(g)) return end(reason);
   gap_ = g;
-  primal_ = E.objective(yy);
+  primal_ = N.objective(yy);
   if (g <= s.abstol || g <= s.reltol * std::abs(primal_)) return end(Status::optimal);
   return end(g <= s.reduced_tol * std::max(1.0, std::abs(primal_)) ? Status::optimal_inaccurate : reason);
 }
@@ -254,13 +253,13 @@ BarrierMethod::Outcome BarrierMethod::stalled(Status reason) {
 bool BarrierMethod::along_ray() {
   // Candidates: the last Newton direction (offsets cancel out of it) and the
   // whole displacement.
-  Engine& E = *E_;
+  BarrierNewton& N = *newton_;
   const VecX& yy = *y_;
   const int n = static_cast<int>(yy.size());
-  ray_.head(n) = E.dy();
-  if (E.is_ray(ray_.head(n))) return ray_.head(n) /= ray_.head(n).norm(), true;
+  ray_.head(n) = N.dy();
+  if (N.form().is_ray(ray_.head(n))) return ray_.head(n) /= ray_.head(n).norm(), true;
   ray_.head(n) = yy - y_begin_.head(n);
-  return E.is_ray(ray_.head(n)) ? (ray_.head(n) /= ray_.head(n).norm(), true) : false;
+  return N.form().is_ray(ray_.head(n)) ? (ray_.head(n) /= ray_.head(n).norm(), true) : false;
 }
 
 }  // namespace grasplmi::solver::detail

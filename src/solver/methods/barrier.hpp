@@ -1,10 +1,10 @@
 #pragma once
 // The primal barrier method (section IV.D of the paper): path-following on
 // F_mu(y) = c'y + sum_L w_j phi_j(B_j(y)) + mu sum_j phi_j(B_j(y)) subject
-// to A y = b, from a strictly feasible point, with the engine's Newton steps
-// (engine.hpp: the barrier's gradient and Hessian, the block-eliminated KKT
-// solve, the certificate). Phase I runs it on the problem augmented by t
-// (the Solver builds that engine). run() is the loop of named phases, as
+// to A y = b, from a strictly feasible point, with the Newton steps of
+// barrier_newton.hpp (the barrier's gradient and Hessian, the
+// block-eliminated KKT solve, the certificate). Phase I runs it on the
+// problem augmented by t (the Solver builds that standard form). run() is the loop of named phases, as
 // the primal-dual method's:
 //
 //   newton        the Newton step at y for F_mu           (kkt_factor)
@@ -18,7 +18,9 @@
 
 #include <functional>
 
-#include "../engine.hpp"
+#include "barrier_newton.hpp"
+#include "grasplmi/solver/result.hpp"
+#include "grasplmi/solver/settings.hpp"
 
 namespace grasplmi::solver::detail {
 
@@ -48,7 +50,7 @@ class BarrierMethod {
   /// Runs from the strictly feasible yy (updated in place). `iterations`
   /// (and, in Phase I, `phase1_iterations`) count up; the phases' times add
   /// to `times`.
-  Outcome run(Engine& E, VecX& yy, const Task& task, const Settings& settings, int& iterations,
+  Outcome run(BarrierNewton& newton, VecX& yy, const Task& task, const Settings& settings, int& iterations,
               int& phase1_iterations, PhaseTimes& times);
   /// After run(): the certified gap and the primal objective at yy; for an
   /// unbounded run, a unit ray (of yy's length) in ray().
@@ -72,12 +74,13 @@ class BarrierMethod {
   bool along_ray();
   Outcome end(Status s, bool interior = false) const { return {s, interior}; }
 
-  Engine* E_ = nullptr;
+  BarrierNewton* newton_ = nullptr;
   VecX* y_ = nullptr;
   const Settings* settings_ = nullptr;
   Task task_;
   int t_ = 0;  // Phase I: the index of t
   double mu_ = 0, P_ = 0, gap_ = 0, primal_ = 0;
+  double far_ = 0;  // a point this far from the start (1e6 times its size) tries the rays
   // The best certified point so far (returned where rounding stops
   // progress near the boundary, mu ~ 1e-10), and the polishing step's.
   double best_gap_ = 0, best_mu_ = 0, polished_gap_ = 0;

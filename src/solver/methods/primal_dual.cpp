@@ -158,11 +158,11 @@ Measures::Verdict Measures::check_termination(const Settings& st, const Residual
 
 // --- setup --------------------------------------------------------------------
 
-void PrimalDual::setup(Engine& E, const Settings& settings) {
-  model_.setup(E, runs_reduced(settings.linear_solver, E));
+void PrimalDual::setup(const StandardForm& form, SchurElimination* elimination, const Settings& settings) {
+  model_.setup(form, runs_reduced(settings.linear_solver, form));
   std::vector<ConeBlockSpec> specs;
-  specs.reserve(E.blocks().size());
-  for (const BlockWork& bw : E.blocks()) {
+  specs.reserve(form.blocks().size());
+  for (const FormBlock& bw : form.blocks()) {
     const ConeRef::Family family = bw.dim == 1                                   ? ConeRef::nonnegative
                                    : bw.cone.kind() == ConeKind::semidefinite ? ConeRef::semidefinite
                                                                               : ConeRef::second_order;
@@ -171,7 +171,7 @@ void PrimalDual::setup(Engine& E, const Settings& settings) {
   cones_.setup(specs, model_.n);
   degree_ = cones_.degree();
   const KktSettings kkt{settings.kkt_proximal, {settings.kkt_refine_tolerance, settings.kkt_refine_passes}};
-  kkt_ = make_kkt(settings.linear_solver, model_, cones_, E, kkt);
+  kkt_ = make_kkt(settings.linear_solver, model_, cones_, elimination, kkt);
   const int p = model_.p, me = model_.me, n = model_.n;
   for (Variables& b : iterates_) b.resize(p, me, n);
   v_ = &iterates_[0];
@@ -189,16 +189,17 @@ void PrimalDual::setup(Engine& E, const Settings& settings) {
 
 // --- the method -----------------------------------------------------------------
 
-Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, PhaseTimes& times) {
+Status PrimalDual::solve(const StandardForm& form, const Settings& st, int& iterations, PhaseTimes& times) {
   settings_ = &st;
   if (!loaded_) {
-    model_.load(E);
+    model_.load(form);
     kkt_->load(model_);
     minus_c_ = -model_.c;
     loaded_ = true;
   }
   // (Settings::update_settings may have changed them since setup.)
   kkt_->set_settings({st.kkt_proximal, {st.kkt_refine_tolerance, st.kkt_refine_passes}});
+  kkt_->set_tau_row(&ht_);  // (a pointer into this object: set at each solve)
   if (st.verbose) print_header();
   // What a run that fails before its first iterate reports.
   xo_.setZero();
@@ -262,7 +263,7 @@ Status PrimalDual::solve(const Engine& E, const Settings& st, int& iterations, P
     const double sigma = centering(alpha_affine);
     clock.lap(&PhaseTimes::centering);
 
-    combined_direction(sigma);
+    if (!combined_direction(sigma)) return stop_short(Status::numerical_error);
     clock.lap(&PhaseTimes::combined);
 
     step = step_length(sigma);
@@ -305,9 +306,7 @@ bool PrimalDual::start() {
 
 bool PrimalDual::scale() {
   // W at (s, z), lambda = W z, and the data in the scaled space.
-  if (!cones_.update_scaling(v_->s, v_->z)) return false;
-  cones_.mul_w_inv_t(model_.h.data(), ht_.data(), r_.r3.data(), r3t_.data());
-  return true;
+  return cones_.update_scaling(v_->s, v_->z, model_.h.data(), ht_.data(), r_.r3.data(), r3t_.data());
 }
 
 bool PrimalDual::tau_pivot() {
@@ -317,20 +316,19 @@ bool PrimalDual::tau_pivot() {
   // to rounding; it equals -(|dz~1|^2 + kappa / tau) in exact arithmetic,
   // the form used where rounding gives the other the wrong sign.
   const double kt = v_->kappa / v_->tau;
-  denom_ = dot(model_.c, x1_) + dot(model_.b, y1_) + dot(ht_, z1t_) - kt;
+  denom_ = dot(model_.c, x1_) + dot(model_.b, y1_) + h_z1t_ - kt;
   if (!(denom_ < 0)) denom_ = -(z1t_.squaredNorm() + kt);
   return std::isfinite(denom_) && denom_ < 0;
 }
 
 bool PrimalDual::add_tau_column(double keep, double dk) {
   const double tau = v_->tau, kappa = v_->kappa;
-  d_.dtau = (-keep * r_.r4 - dk / tau - (dot(model_.c, d_.dx) + dot(model_.b, d_.dy) + dot(ht_, d_.dzt))) / denom_;
+  d_.dtau = (-keep * r_.r4 - dk / tau - (dot(model_.c, d_.dx) + dot(model_.b, d_.dy) + h_dzt_)) / denom_;
   d_.dkappa = (dk - kappa * d_.dtau) / tau;
   if (!std::isfinite(d_.dtau) || !std::isfinite(d_.dkappa)) return false;
-  const double t = d_.dtau;
-  for (int i = 0; i < model_.p; ++i) d_.dx[i] += t * x1_[i];
-  for (int k = 0; k < model_.me; ++k) d_.dy[k] += t * y1_[k];
-  for (int i = 0; i < model_.n; ++i) d_.dzt[i] += t * z1t_[i];
+  axpy(d_.dtau, x1_.data(), d_.dx.data(), model_.p);
+  axpy(d_.dtau, y1_.data(), d_.dy.data(), model_.me);
+  axpy(d_.dtau, z1t_.data(), d_.dzt.data(), model_.n);
   return true;
 }
 
@@ -351,8 +349,8 @@ double PrimalDual::affine_direction() {
   rx_ = -r_.r1;
   ry_ = -r_.r2;
   rz_ = lambda - r3t_;
-  if (!kkt_->solve_pair({minus_c_, model_.b, ht_}, {x1_, y1_, z1t_}, {rx_, ry_, rz_}, {d_.dx, d_.dy, d_.dzt},
-                        kkt_target_))
+  if (!kkt_->solve_pair({minus_c_, model_.b, ht_}, {x1_, y1_, z1t_, &h_z1t_}, {rx_, ry_, rz_},
+                        {d_.dx, d_.dy, d_.dzt, &h_dzt_}, kkt_target_))
     return 0;
   if (!tau_pivot() || !add_tau_column(1.0, -v_->tau * v_->kappa)) return 0;
   return std::min(1.0, tau_kappa_limit(cones_.affine_step_length(d_.dzt, d_.dst)));
@@ -368,7 +366,7 @@ double PrimalDual::centering(double alpha_affine) const {
   return miss * miss;
 }
 
-void PrimalDual::combined_direction(double sigma) {
+bool PrimalDual::combined_direction(double sigma) {
   // d_c = sigma mu e - lambda o lambda - ds~_a o dz~_a (Mehrotra's second-
   // order term from the affine step just taken), xi = lambda \ d_c, and the
   // right side [-(1 - sigma) r1; -(1 - sigma) r2; -(1 - sigma) r3~ - xi].
@@ -378,18 +376,15 @@ void PrimalDual::combined_direction(double sigma) {
   rx_ = -keep * r_.r1;
   ry_ = -keep * r_.r2;
   rz_ = -keep * r3t_ - rz_;
-  solved_ = kkt_->solve({rx_, ry_, rz_}, {d_.dx, d_.dy, d_.dzt}, kkt_target_) && add_tau_column(keep, dk);
+  return kkt_->solve({rx_, ry_, rz_}, {d_.dx, d_.dy, d_.dzt, &h_dzt_}, kkt_target_) && add_tau_column(keep, dk);
 }
 
 double PrimalDual::step_length(double sigma) {
   // ds from the primal row, ds = U dx + dtau h - (1 - sigma) r3 (rather
   // than W'(xi - dz~): the linear row keeps the primal residual shrinking
   // by exactly (1 - alpha)); dz = W^-1 dz~.
-  if (!solved_) return 0;
-  kkt_->map(d_.dx, d_.ds);
-  d_.ds += d_.dtau * model_.h - (1.0 - sigma) * r_.r3;
-  cones_.scale_direction(d_.ds.data(), d_.dst.data(), d_.dzt.data(), d_.dz.data());
-  const double alpha = tau_kappa_limit(cones_.step_length(d_.dst, d_.dzt));
+  kkt_->map_shifted(d_.dx, d_.dtau, model_.h, -(1.0 - sigma), r_.r3, d_.ds);
+  const double alpha = tau_kappa_limit(cones_.step_length(d_.ds, d_.dzt, d_.dst, d_.dz));
   return std::min(1.0, kStepFraction * alpha);
 }
 
@@ -398,13 +393,15 @@ void PrimalDual::take_step(double alpha) {
   // buffer (whose best it superseded), so that the best stays uncopied.
   Variables* next = v_ != best_v_ ? v_ : v_ == &iterates_[0] ? &iterates_[1] : &iterates_[0];
   const Variables& v = *v_;
-  const int p = model_.p, me = model_.me, n = model_.n;
-  for (int i = 0; i < p; ++i) next->x[i] = v.x[i] + alpha * d_.dx[i];
-  for (int k = 0; k < me; ++k) next->y[k] = v.y[k] + alpha * d_.dy[k];
-  for (int i = 0; i < n; ++i) {
-    next->s[i] = v.s[i] + alpha * d_.ds[i];
-    next->z[i] = v.z[i] + alpha * d_.dz[i];
-  }
+  axpy_into(v.x.data(), alpha, d_.dx.data(), next->x.data(), model_.p);
+  axpy_into(v.y.data(), alpha, d_.dy.data(), next->y.data(), model_.me);
+  const double *s = v.s.data(), *z = v.z.data(), *ds = d_.ds.data(), *dz = d_.dz.data();
+  double *s_next = next->s.data(), *z_next = next->z.data();
+  lanes::rows(0, model_.n, [&](auto tag, int i) {  // (s and z in one pass)
+    using T = decltype(tag);
+    store(s_next + i, load<T>(s + i) + alpha * load<T>(ds + i));
+    store(z_next + i, load<T>(z + i) + alpha * load<T>(dz + i));
+  });
   next->tau = v.tau + alpha * d_.dtau;
   next->kappa = v.kappa + alpha * d_.dkappa;
   v_ = next;

@@ -25,6 +25,8 @@
 #include "../cones/composite.hpp"
 #include "../kkt/kkt.hpp"
 #include "../model.hpp"
+#include "grasplmi/solver/result.hpp"
+#include "grasplmi/solver/settings.hpp"
 
 namespace grasplmi::solver::detail {
 
@@ -39,7 +41,10 @@ struct Variables {
 /// The embedding's residuals, all zero at its solutions:
 ///   r1 = A'y - U'z + tau c,  r2 = A x - tau b,  r3 = s - U x - tau h,
 ///   r4 = kappa + c'x + b'y + h'z,
-/// with U x, U'z and the sums and maxima the measures read.
+/// with U x, U'z and the sums and maxima the measures read. (U x is mapped
+/// afresh rather than carried with the step: carried, r3 shrinks by exactly
+/// (1 - alpha (1 - sigma)) and falls below what s - U x - tau h can reach,
+/// which changes verdicts on unbounded problems.)
 struct Residuals {
   VecX r1, r2, r3, ux, utz;
   double r4 = 0, cx = 0, by = 0, hz = 0, sz = 0;
@@ -85,19 +90,21 @@ class PrimalDual {
   /// Called after each iteration with (x / tau, objective, gap, mu).
   using Observer = std::function<void(const VecX& x, double objective, double gap, double mu)>;
 
-  /// Sizes everything for the engine's problem (its block structure), with
-  /// the linear solver asked for where the structure allows it.
-  void setup(Engine& E, const Settings& settings);
+  /// Sizes everything for the form's problem (its block structure), with
+  /// the linear solver asked for where the structure allows it; the block
+  /// elimination (set up on the form, or null) is for the back end of that
+  /// name.
+  void setup(const StandardForm& form, SchurElimination* elimination, const Settings& settings);
   /// The KKT back end setup chose (block_elimination where none could be
-  /// set up yet: the engine's elimination is to be prepared first).
+  /// set up without the elimination: it is to be set up first).
   LinearSolver linear_solver() const { return kkt_ ? kkt_->kind() : LinearSolver::block_elimination; }
-  /// To be called when the engine's c, A, b or blocks' data change: the
-  /// next solve reads them again.
+  /// To be called when the form's c, A, b or blocks' data change: the next
+  /// solve reads them again.
   void data_changed() { loaded_ = false; }
-  /// Solves the engine's problem from the embedding's standard start.
+  /// Solves the form's problem from the embedding's standard start.
   /// `iterations` counts up (shared with other phases) and stops the run
   /// at `settings.max_iterations`; the phases' times add to `times`.
-  Status solve(const Engine& E, const Settings& settings, int& iterations, PhaseTimes& times);
+  Status solve(const StandardForm& form, const Settings& settings, int& iterations, PhaseTimes& times);
   /// Called after each step (set once: calls must not allocate).
   Observer observe;
 
@@ -122,7 +129,7 @@ class PrimalDual {
   double affine_direction();
   bool tau_pivot();
   double centering(double alpha_affine) const;
-  void combined_direction(double sigma);
+  bool combined_direction(double sigma);
   double step_length(double sigma);
   void take_step(double alpha);
 
@@ -156,13 +163,14 @@ class PrimalDual {
   Measures m_, best_;
   Direction d_;
   // The scaled data h~ = W^-T h and r3~ = W^-T r3; the tau column (the
-  // solve for [-c; b; h~]) and its pivot; right sides (rz_ holds xi first).
+  // solve for [-c; b; h~]) and its pivot; right sides (rz_ holds xi first);
+  // h~'dz~ of the tau column and of the last direction solved (from the
+  // solves: KktStep::h_dzt).
   VecX ht_, r3t_, x1_, y1_, z1t_, rx_, ry_, rz_, minus_c_;
-  double denom_ = 0;
+  double denom_ = 0, h_z1t_ = 0, h_dzt_ = 0;
   // How small this iteration's KKT solves must make rows 1 and 2's residual
   // (solve()).
   double kkt_target_ = 0;
-  bool solved_ = false;  // the combined direction's solve succeeded
   VecX xo_, yo_, zo_;
   double pcost_ = 0, dcost_ = 0, gap_ = 0;
   const Settings* settings_ = nullptr;
