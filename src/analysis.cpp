@@ -32,6 +32,7 @@ struct Formulation {
   VecX x0;
   MatX V;
   MatX G;
+  GraspMapAnalysis grasp;  // G's rank and singular vectors
   int extra = -1;  // min_max_force bound variable
   solver::Problem problem;
   std::vector<BlockTag> tags;
@@ -101,6 +102,7 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
   f.m = p.wrench_size();
   f.offsets = wrench_offsets(p.contacts);
   f.G = grasp_map(p.contacts);
+  f.grasp = analyze_grasp_map(f.G);
   const int k = static_cast<int>(p.contacts.size());
 
   VecX ones_n = VecX::Zero(f.m);  // picks the normal components
@@ -111,7 +113,7 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
   if (p.internal_basis) {
     f.identity = false;
     f.V = *p.internal_basis;
-    f.x0 = mode == Mode::closure ? VecX::Zero(f.m) : VecX(pseudo_inverse(f.G) * p.wrench);
+    f.x0 = mode == Mode::closure ? VecX::Zero(f.m) : f.grasp.least_norm_force(p.wrench);
     f.r = static_cast<int>(f.V.cols());
     if (mode == Mode::closure) {
       A = ones_n.transpose() * f.V;
@@ -192,23 +194,24 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
   }
   if (mode == Mode::constraints) {
     f.slacks = p.slacks();
-    for (int row = 0; row < f.slacks.size(); ++row) {
-      const LinearSlacks::Row& sr = f.slacks.rows[row];
+    const LinearSlacks& sl = f.slacks;
+    for (int row = 0; row < sl.size(); ++row) {
+      const int begin = sl.start[row], count = sl.start[row + 1] - begin;
       solver::Block blk;
       blk.kind = solver::ConeKind::nonnegative;
       blk.size = 1;
       blk.in_log_det = limits_in_L;
       if (f.identity) {
-        blk.vars = sr.idx;
-        blk.coef = Eigen::Map<const Eigen::RowVectorXd>(sr.val.data(), static_cast<Eigen::Index>(sr.val.size()));
-        blk.offset = VecX::Constant(1, sr.b);
+        blk.vars.assign(sl.idx.begin() + begin, sl.idx.begin() + begin + count);
+        blk.coef = Eigen::Map<const Eigen::RowVectorXd>(sl.val.data() + begin, count);
+        blk.offset = VecX::Constant(1, sl.b[row]);
       } else {
         for (int v = 0; v < f.r; ++v) blk.vars.push_back(v);
         blk.coef = MatX::Zero(1, f.r);
-        double off = sr.b;
-        for (size_t q = 0; q < sr.idx.size(); ++q) {
-          blk.coef.row(0) += sr.val[q] * f.V.row(sr.idx[q]);
-          off += sr.val[q] * f.x0[sr.idx[q]];
+        double off = sl.b[row];
+        for (int q = begin; q < begin + count; ++q) {
+          blk.coef.row(0) += sl.val[q] * f.V.row(sl.idx[q]);
+          off += sl.val[q] * f.x0[sl.idx[q]];
         }
         blk.offset = VecX::Constant(1, off);
       }
@@ -424,6 +427,7 @@ solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, co
                                  bool margin_only, GraspResult& r, const VecX* start = nullptr) {
   solver::Settings s = settings_for(p, o);
   s.margin_only = margin_only;
+  s.warm_start = start != nullptr;
   solver::Solver sv;
   sv.setup(f.problem, s);
   attach_trace(sv, f, o);
@@ -538,7 +542,7 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
   Formulation f = formulate(p, Mode::closure, std::nullopt);
   GraspResult r;
   r.analysis = Analysis::closure;
-  const GraspMapAnalysis ga = analyze_grasp_map(f.G);
+  const GraspMapAnalysis& ga = f.grasp;
   r.rank = ga.rank;
   const solver::Result sr = solve_formulation(p, f, o, true, r);
   const VecX zero = VecX::Zero(6);  // internal forces: F = 0
@@ -627,7 +631,7 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
   Formulation f = formulate(p, Mode::constraints, std::nullopt);
   GraspResult r;
   r.analysis = Analysis::feasibility;
-  r.rank = analyze_grasp_map(f.G).rank;
+  r.rank = f.grasp.rank;
   const solver::Result sr = solve_formulation(p, f, o, true, r);
   const double tol = feasibility_tolerance(p);
   const VecX x = f.force(sr.y);
@@ -726,7 +730,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   GraspResult r;
   r.analysis = Analysis::optimize;
   r.objective_type = obj.type;
-  r.rank = analyze_grasp_map(f.G).rank;
+  r.rank = f.grasp.rank;
   const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
   std::optional<VecX> start;
   int feasibility_iterations = 0;
@@ -1016,7 +1020,7 @@ const GraspResult& GraspSequence::solve(const GraspProblem& p) {
   r = GraspResult{};
   r.analysis = Analysis::optimize;
   r.objective_type = s.objective.type;
-  r.rank = analyze_grasp_map(s.f.G).rank;
+  r.rank = s.f.grasp.rank;
   fill_stats(r, *sr);
   const VecX x = s.f.force(sr->y);
   if (solved(sr->info.status)) {

@@ -246,12 +246,11 @@ void Checker::check_farkas_certificate() {
     if (!is_number(jlam[row])) return fault("certificate: limit_duals should be numbers");
     const double lam = jlam[row].get<double>();
     if (lam < -1e-9 * (1 + std::abs(lam))) return fault("certificate: a limit dual is negative");
-    const LinearSlacks::Row& rw = slacks_.rows[row];
-    for (size_t k = 0; k < rw.idx.size(); ++k) {
-      total[rw.idx[k]] += lam * rw.val[k];
-      scale = std::max(scale, std::abs(rw.val[k] * lam));
+    for (int k = slacks_.start[row]; k < slacks_.start[row + 1]; ++k) {
+      total[slacks_.idx[k]] += lam * slacks_.val[k];
+      scale = std::max(scale, std::abs(slacks_.val[k] * lam));
     }
-    value -= rw.b * lam;
+    value -= slacks_.b[row] * lam;
   }
   if (p_.admissible_basis) total = p_.admissible_basis->transpose() * total;
   const double miss = total.size() ? total.cwiseAbs().maxCoeff() : 0.0;

@@ -49,12 +49,37 @@ MatX null_space_of(const MatX& A, int rank) {
 
 GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space) {
   GraspMapAnalysis a;
-  Eigen::JacobiSVD<MatX> svd(G, Eigen::ComputeFullU);
-  a.singular_values = svd.singularValues();
-  a.rank = numerical_rank(a.singular_values);
+  const Eigen::Index rows = G.rows(), m = G.cols();
+  MatX U, W;  // G = U diag(sv) W', W's columns in R^m
+  if (m > rows) {
+    // G' = Q R (R rows x rows): G = R' Q', so G's singular values and left
+    // vectors are R''s, and its right ones are Q times R''s.
+    const Eigen::HouseholderQR<MatX> qr(G.transpose());
+    const MatX Rt = qr.matrixQR().topRows(rows).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+    const Eigen::JacobiSVD<MatX> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    a.singular_values = svd.singularValues();
+    a.rank = numerical_rank(a.singular_values);
+    U = svd.matrixU();
+    W = MatX::Zero(m, a.rank);
+    W.topRows(rows) = svd.matrixV().leftCols(a.rank);
+    W.applyOnTheLeft(qr.householderQ());
+  } else {
+    const Eigen::JacobiSVD<MatX> svd(G, Eigen::ComputeFullU | Eigen::ComputeThinV);
+    a.singular_values = svd.singularValues();
+    a.rank = numerical_rank(a.singular_values);
+    U = svd.matrixU();
+    W = svd.matrixV().leftCols(a.rank);
+  }
+  a.range = U.leftCols(a.rank);
+  a.range_complement = U.rightCols(rows - a.rank);
+  a.row_space = std::move(W);
   if (with_null_space) a.null_space = null_space_of(G, a.rank);
-  a.range_complement = svd.matrixU().rightCols(G.rows() - a.rank);
   return a;
+}
+
+VecX GraspMapAnalysis::least_norm_force(const Eigen::Ref<const VecX>& F) const {
+  const VecX coordinates = (range.transpose() * F).cwiseQuotient(singular_values.head(rank));
+  return row_space * coordinates;
 }
 
 MatX pseudo_inverse(const MatX& A) {
@@ -67,27 +92,31 @@ MatX pseudo_inverse(const MatX& A) {
 
 LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds) {
   LinearSlacks s;
+  const int joints = hand ? hand->joints() : 0;
+  s.b.reserve(2 * (joints + m));
+  s.start.reserve(2 * (joints + m) + 1);
+  s.idx.reserve(2 * m + (hand ? 2 * hand->jacobian.size() : 0));
+  s.val.reserve(s.idx.capacity());
   auto joint_row = [&](int j, double sign, double b) {
-    LinearSlacks::Row row;
     for (int l = 0; l < m; ++l)
-      if (hand->jacobian(l, j) != 0) {
-        row.idx.push_back(l);
-        row.val.push_back(sign * hand->jacobian(l, j));
-      }
-    row.b = b;
-    s.rows.push_back(std::move(row));
+      if (hand->jacobian(l, j) != 0) s.add_entry(l, sign * hand->jacobian(l, j));
+    s.end_row(b);
   };
-  if (hand) {
-    for (int j = 0; j < hand->joints(); ++j)
-      if (std::isfinite(hand->tau_min[j])) joint_row(j, 1.0, hand->tau_ext[j] - hand->tau_min[j]);
-    for (int j = 0; j < hand->joints(); ++j)
-      if (std::isfinite(hand->tau_max[j])) joint_row(j, -1.0, hand->tau_max[j] - hand->tau_ext[j]);
-  }
+  for (int j = 0; j < joints; ++j)
+    if (std::isfinite(hand->tau_min[j])) joint_row(j, 1.0, hand->tau_ext[j] - hand->tau_min[j]);
+  for (int j = 0; j < joints; ++j)
+    if (std::isfinite(hand->tau_max[j])) joint_row(j, -1.0, hand->tau_max[j] - hand->tau_ext[j]);
   if (bounds) {
     for (int l = 0; l < m; ++l)
-      if (std::isfinite(bounds->lower[l])) s.rows.push_back({{l}, {1.0}, -bounds->lower[l]});
+      if (std::isfinite(bounds->lower[l])) {
+        s.add_entry(l, 1.0);
+        s.end_row(-bounds->lower[l]);
+      }
     for (int l = 0; l < m; ++l)
-      if (std::isfinite(bounds->upper[l])) s.rows.push_back({{l}, {-1.0}, bounds->upper[l]});
+      if (std::isfinite(bounds->upper[l])) {
+        s.add_entry(l, -1.0);
+        s.end_row(bounds->upper[l]);
+      }
   }
   return s;
 }

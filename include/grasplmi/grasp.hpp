@@ -37,7 +37,18 @@ struct GraspMapAnalysis {
   MatX null_space;
   /// Orthonormal basis of the orthogonal complement of Range(G), 6 x (6 - rank).
   MatX range_complement;
+  /// The singular vectors of the rank nonzero singular values:
+  /// G = range * diag(singular_values.head(rank)) * row_space'
+  /// (range 6 x rank, row_space m x rank, both orthonormal).
+  MatX range;
+  MatX row_space;
+  /// The least-norm x with G x = F where F lies in Range(G) (else the
+  /// least-norm least-squares one): G# F, linear in m.
+  VecX least_norm_force(const Eigen::Ref<const VecX>& F) const;
 };
+/// Rank, singular values and vectors of the grasp map at O(m) cost: a QR of
+/// G' (m x 6) and the SVD of its 6 x 6 triangle, never an m x m factor
+/// (unless the null space is asked for).
 GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space = false);
 
 /// The hand: `tau_h = J_h' x + tau_ext` must lie in `[tau_min, tau_max]`.
@@ -64,21 +75,32 @@ struct ForceBounds {
 /// finite limit: effort lower limits, effort upper limits, then force lower
 /// bounds, then force upper bounds.
 struct LinearSlacks {
-  /// One row `slack = sum_k val[k] x[idx[k]] + b`, kept sparse: a force
-  /// bound touches one component, an effort limit the contacts its joint moves.
-  struct Row {
-    std::vector<int> idx;
-    std::vector<double> val;
-    double b = 0;
-  };
-  std::vector<Row> rows;
-  int size() const { return static_cast<int>(rows.size()); }
+  /// Row r is `slack_r = sum_k val[k] x[idx[k]] + b[r]` over k in
+  /// [start[r], start[r + 1]): compressed rows, since a force bound touches
+  /// one component and an effort limit the contacts its joint moves.
+  std::vector<int> start{0};
+  std::vector<int> idx;
+  std::vector<double> val;
+  std::vector<double> b;
+  int size() const { return static_cast<int>(b.size()); }
+  /// Appends a row `slack = sum_k coef[k] x[var[k]] + offset` entry by entry:
+  /// `add_entry` for each term, then `end_row` with the offset.
+  void add_entry(int var, double coef) {
+    idx.push_back(var);
+    val.push_back(coef);
+  }
+  void end_row(double offset) {
+    b.push_back(offset);
+    start.push_back(static_cast<int>(idx.size()));
+  }
+  double row_value(int r, const Eigen::Ref<const VecX>& x) const {
+    double s = b[r];
+    for (int k = start[r]; k < start[r + 1]; ++k) s += val[k] * x[idx[k]];
+    return s;
+  }
   VecX evaluate(const Eigen::Ref<const VecX>& x) const {
     VecX s(size());
-    for (int r = 0; r < size(); ++r) {
-      s[r] = rows[r].b;
-      for (size_t k = 0; k < rows[r].idx.size(); ++k) s[r] += rows[r].val[k] * x[rows[r].idx[k]];
-    }
+    for (int r = 0; r < size(); ++r) s[r] = row_value(r, x);
     return s;
   }
 };

@@ -107,6 +107,7 @@ struct Solver::Impl {
   Result result;
   Callback callback;
   Instance main, phase1;
+  bool phase1_formed = false;  // Phase I's form follows the main one's data
   detail::PrimalDual pd_main, pd_phase1;
   bool has_log_det = false;
   // Equality rows reduced to an orthonormal basis of A's row space:
@@ -153,11 +154,27 @@ struct Solver::Impl {
     if (main.form.num_variables() == p && main.form.A().rows() == Ar.rows()) {
       main.form.A() = Ar;
       main.form.b() = br;
-      phase1.form.A().leftCols(p) = Ar;
-      phase1.form.b() = br;
+      if (phase1_formed) {
+        phase1.form.A().leftCols(p) = Ar;
+        phase1.form.b() = br;
+      }
     } else {
       build_instances(Ar, br);
     }
+  }
+
+  void form_phase1() {
+    phase1.form.setup_phase1(main.form);
+    phase1_formed = true;
+  }
+
+  /// Everything the barrier method runs on: at setup where the settings
+  /// let it run from there, else on the rare path where a primal-dual solve
+  /// falls back to it.
+  void prepare_barrier() {
+    if (!phase1_formed) form_phase1();
+    if (!main.eliminated) main.prepare_elimination();
+    if (!phase1.eliminated) phase1.prepare_elimination();
   }
 
   void build_instances(const MatX& Ar, const VecX& br) {
@@ -166,20 +183,22 @@ struct Solver::Impl {
     // What these settings can run (run() below): the barrier method needs
     // both instances whole; otherwise only one instance's primal-dual
     // method runs (Phase I's for a margin, even from a warm start; the main
-    // one's under Method::primal_dual), and the other keeps its form only.
-    // The block elimination is then built only where that method's linear
-    // solver is the block elimination: its groups' rank checks cost more
-    // than a small grasp's whole solve.
+    // one's otherwise), and Phase I's form waits until a method needs it.
+    // The block elimination is built only where a method will use it: its
+    // groups' rank checks cost more than a small grasp's whole solve. A
+    // warm start under `automatic` runs the barrier method, so it is built
+    // for one unless Settings::warm_start says none will come.
+    const bool warm_barrier = settings.method == Method::automatic && settings.warm_start;
     const bool barrier_may_run = settings.method == Method::barrier ||
-                                 (!settings.margin_only && (has_log_det || settings.method == Method::automatic));
+                                 (!settings.margin_only && (has_log_det || warm_barrier));
     const bool main_pd = !settings.margin_only && !has_log_det && settings.method != Method::barrier;
     const bool phase1_pd = settings.margin_only && settings.method != Method::barrier;
     main.form.setup(p, problem.c, Ar, br, problem.blocks);
-    phase1.form.setup_phase1(main.form);
-    main.eliminated = phase1.eliminated = false;
+    phase1_formed = main.eliminated = phase1.eliminated = false;
     if (barrier_may_run) {
-      main.prepare_elimination();
-      phase1.prepare_elimination();
+      prepare_barrier();
+    } else if (phase1_pd) {
+      form_phase1();
     }
     pd_main = detail::PrimalDual{};
     pd_phase1 = detail::PrimalDual{};
@@ -190,8 +209,8 @@ struct Solver::Impl {
         pd.setup(I.form, &I.elimination, settings);
       }
     };
-    if (main_pd || barrier_may_run) setup_pd(main, pd_main);
-    if (phase1_pd || barrier_may_run) setup_pd(phase1, pd_phase1);
+    if (main_pd) setup_pd(main, pd_main);
+    if (phase1_pd) setup_pd(phase1, pd_phase1);
     // (Impl lives behind a pointer that moves of Solver swap: this stays valid.)
     pd_main.observe = [this](const VecX& x, double obj, double gap, double mu) {
       notify(result.info.iterations, false, x, 0.0, obj, gap, mu);
@@ -627,8 +646,7 @@ struct Solver::Impl {
       // always has an interior, tries from scratch. Only this rare path
       // builds the block elimination after setup.
       return better_of(*pd, [&] {
-        if (!main.eliminated) main.prepare_elimination();
-        if (!phase1.eliminated) phase1.prepare_elimination();
+        prepare_barrier();
         info.phase1_iterations = 0;
         return run_barrier(nullptr);
       });
@@ -760,8 +778,10 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
   }
   impl_->main.form.block(j).coef = coef;
   impl_->main.form.block(j).offset = offset;
-  impl_->phase1.form.block(j).coef.leftCols(coef.cols()) = coef;
-  impl_->phase1.form.block(j).offset = offset;
+  if (impl_->phase1_formed) {
+    impl_->phase1.form.block(j).coef.leftCols(coef.cols()) = coef;
+    impl_->phase1.form.block(j).offset = offset;
+  }
   impl_->pd_main.data_changed();
   impl_->pd_phase1.data_changed();
 }
@@ -791,6 +811,8 @@ void Solver::update_settings(const Settings& settings) {
 const Result& Solver::solve() { return impl_->run(nullptr); }
 const Result& Solver::solve(const Eigen::Ref<const VecX>& y_start) {
   if (y_start.size() != impl_->p) throw std::invalid_argument("solve: warm start has the wrong size");
+  if (impl_->settings.method == Method::automatic && !impl_->settings.warm_start)
+    throw std::invalid_argument("solve: a warm start after setup with Settings::warm_start = false");
   impl_->ycb = y_start;  // preallocated: no allocation
   return impl_->run(&impl_->ycb);
 }
@@ -799,8 +821,10 @@ const Result& Solver::result() const { return impl_->result; }
 const Problem& Solver::problem() const { return impl_->problem; }
 
 Result solve(const Problem& problem, const Settings& settings) {
+  Settings cold = settings;
+  cold.warm_start = false;  // (nothing here starts warm)
   Solver s;
-  s.setup(problem, settings);
+  s.setup(problem, cold);
   return s.solve();
 }
 

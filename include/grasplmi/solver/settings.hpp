@@ -102,6 +102,14 @@ struct Settings {
   /// default: a clock reading costs some 25 ns, and at ten an iteration a
   /// third of a paper-sized solve's time.
   bool time_phases = false;
+  /// Setup prepares for warm starts: under Method::automatic, solve(y_start)
+  /// runs the barrier method, whose block elimination and Phase I problem
+  /// setup then builds, so that a warm solve allocates nothing. False leaves
+  /// them out (they cost more than a small grasp's solve: a one-shot solve
+  /// from scratch wants it false, and solver::solve() sets it so), and
+  /// solve(y_start) then throws std::invalid_argument. A solve that falls
+  /// back to the barrier method still builds them, on that rare path.
+  bool warm_start = true;
   void validate() const;
 };
 

@@ -78,7 +78,8 @@ class Solver {
   Impl* impl_;
 };
 
-/// One-shot convenience.
+/// One-shot convenience: setup (with Settings::warm_start off) and one
+/// solve from scratch.
 Result solve(const Problem& problem, const Settings& settings = {});
 
 }  // namespace grasplmi::solver
