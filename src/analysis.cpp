@@ -422,16 +422,17 @@ double certified_gap(const solver::Info& info) {
   return std::max(info.gap, 0.0) + 8 * eps * size;
 }
 
-/// Sets up and runs the solver on a formulation.
-solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
-                                 bool margin_only, GraspResult& r, const VecX* start = nullptr) {
+/// Sets up and runs the solver `sv` on a formulation; the result is sv's
+/// (no copy).
+const solver::Result& solve_formulation(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
+                                        bool margin_only, GraspResult& r, solver::Solver& sv,
+                                        const VecX* start = nullptr) {
   solver::Settings s = settings_for(p, o);
   s.margin_only = margin_only;
   s.warm_start = start != nullptr;
-  solver::Solver sv;
   sv.setup(f.problem, s);
   attach_trace(sv, f, o);
-  solver::Result sr = start ? sv.solve(*start) : sv.solve();
+  const solver::Result& sr = start ? sv.solve(*start) : sv.solve();
   fill_stats(r, sr);
   return sr;
 }
@@ -442,21 +443,22 @@ solver::Result solve_formulation(const GraspProblem& p, const Formulation& f, co
 /// mu = 1 / (d |x|), and Newton from Phase I's point would take that many
 /// damped steps. So the weights are raised to d in steps of 10 from where
 /// d |x| is 1e2, each solve warm-started at the last one's optimum (the
-/// barrier method's own homotopy, applied to the log-det terms).
-solver::Result solve_maxdet(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
-                            const Objective& obj, GraspResult& r) {
+/// barrier method's own homotopy, applied to the log-det terms). The result
+/// is sv's, or the homotopy's last one in `kept` with every step's
+/// iterations and time.
+const solver::Result& solve_maxdet(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
+                                   const Objective& obj, GraspResult& r, solver::Solver& sv, solver::Result& kept) {
   double d = 0;
   for (double w : obj.weights) d = std::max(d, w);
   const double load = p.wrench.head(3).cwiseAbs().maxCoeff();
   double theta = d * load > 1e3 ? 1e2 / (d * load) : 1.0;
-  if (theta == 1.0) return solve_formulation(p, f, o, false, r);
+  if (theta == 1.0) return solve_formulation(p, f, o, false, r, sv);
   solver::Settings s = settings_for(p, o);
-  solver::Solver sv;
   sv.setup(f.problem, s);
   attach_trace(sv, f, o);
   int iterations = 0;
   double time = 0;
-  solver::Result sr;
+  solver::Result& sr = kept;
   for (bool first = true;; first = false) {
     theta = std::min(1.0, theta);
     sv.update_linear_cost(f.problem.c * theta);
@@ -544,7 +546,8 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
   r.analysis = Analysis::closure;
   const GraspMapAnalysis& ga = f.grasp;
   r.rank = ga.rank;
-  const solver::Result sr = solve_formulation(p, f, o, true, r);
+  solver::Solver sv;
+  const solver::Result& sr = solve_formulation(p, f, o, true, r, sv);
   const VecX zero = VecX::Zero(6);  // internal forces: F = 0
   const VecX x = f.force(sr.y);
   bool internal_exists = false;
@@ -632,7 +635,8 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
   GraspResult r;
   r.analysis = Analysis::feasibility;
   r.rank = f.grasp.rank;
-  const solver::Result sr = solve_formulation(p, f, o, true, r);
+  solver::Solver sv;
+  const solver::Result& sr = solve_formulation(p, f, o, true, r, sv);
   const double tol = feasibility_tolerance(p);
   const VecX x = f.force(sr.y);
   switch (sr.info.status) {
@@ -761,7 +765,10 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   // objectives are >= 0 on the cones), with no method to run.
   if (p.wrench.isZero(0) && settled_by_zero_bound(r, p, f, obj, VecX::Zero(f.G.cols()), o)) return r;
   const bool margin_only = obj.type == ObjectiveType::max_margin;
-  const solver::Result sr = maxdet ? solve_maxdet(p, f, o, obj, r) : solve_formulation(p, f, o, margin_only, r, start ? &*start : nullptr);
+  solver::Solver sv;
+  solver::Result kept;
+  const solver::Result& sr = maxdet ? solve_maxdet(p, f, o, obj, r, sv, kept)
+                                    : solve_formulation(p, f, o, margin_only, r, sv, start ? &*start : nullptr);
   r.iterations += feasibility_iterations;  // both phases, as the trace shows them
   r.solve_time_us += feasibility_time;
   const double tol = feasibility_tolerance(p);

@@ -51,12 +51,14 @@ GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space) {
   GraspMapAnalysis a;
   const Eigen::Index rows = G.rows(), m = G.cols();
   MatX U, W;  // G = U diag(sv) W', W's columns in R^m
-  if (m > rows) {
+  if (m > rows && rows <= 6) {
     // G' = Q R (R rows x rows): G = R' Q', so G's singular values and left
-    // vectors are R''s, and its right ones are Q times R''s.
+    // vectors are R''s, and its right ones are Q times R''s. (R' is at most
+    // 6 x 6 and lives on the stack; Jacobi needs no QR of its own on it.)
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
     const Eigen::HouseholderQR<MatX> qr(G.transpose());
-    const MatX Rt = qr.matrixQR().topRows(rows).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
-    const Eigen::JacobiSVD<MatX> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Small Rt = qr.matrixQR().topRows(rows).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+    const Eigen::JacobiSVD<Small, Eigen::NoQRPreconditioner> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);
     a.singular_values = svd.singularValues();
     a.rank = numerical_rank(a.singular_values);
     U = svd.matrixU();

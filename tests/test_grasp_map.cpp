@@ -94,6 +94,33 @@ TEST(GraspMap, AntipodalPointContactsMissTorsionAboutTheirAxis) {
   EXPECT_EQ(analyze_grasp_map(Gs).rank, 6);
 }
 
+TEST(GraspMap, SingularVectorsRebuildTheMapAndGiveTheLeastNormForce) {
+  // Rank 5 (antipodal point contacts), 6 (three contacts) and fewer
+  // components than rows (one contact): both of the analysis' routes.
+  const std::vector<std::vector<Contact>> grasps = {
+      {contact(ContactModel::point_friction, Vec3(1, 0, 0), Vec3(-1, 0, 0)),
+       contact(ContactModel::point_friction, Vec3(-1, 0, 0), Vec3(1, 0, 0))},
+      paper_ball(),
+      {contact(ContactModel::soft_elliptic, Vec3(0, 1, 0), Vec3(0, -1, 0))}};
+  for (const auto& contacts : grasps) {
+    const MatX G = grasp_map(contacts);
+    const GraspMapAnalysis a = analyze_grasp_map(G);
+    const Eigen::JacobiSVD<MatX> svd(G);
+    ASSERT_EQ(a.singular_values.size(), svd.singularValues().size());
+    EXPECT_LT((a.singular_values - svd.singularValues()).norm(), 1e-12);
+    ASSERT_EQ(a.range.cols(), a.rank);
+    ASSERT_EQ(a.row_space.cols(), a.rank);
+    EXPECT_LT((a.range * a.singular_values.head(a.rank).asDiagonal() * a.row_space.transpose() - G).norm(), 1e-12);
+    EXPECT_LT((a.row_space.transpose() * a.row_space - MatX::Identity(a.rank, a.rank)).norm(), 1e-12);
+    MatX basis(6, 6);
+    basis << a.range, a.range_complement;
+    EXPECT_LT((basis.transpose() * basis - MatX::Identity(6, 6)).norm(), 1e-12);
+    Vec6 F;
+    F << 0.3, -1, 2, 0.1, 0.4, -0.2;
+    EXPECT_LT((a.least_norm_force(F) - pseudo_inverse(G) * F).norm(), 1e-12);
+  }
+}
+
 TEST(GraspMap, PaperExampleRankAndPrintedNullSpace) {
   const MatX G = grasp_map(paper_ball());
   ASSERT_EQ(G.cols(), 9);

@@ -126,6 +126,27 @@ TEST(NoAllocation, GraspFormsEveryObjective) {
   EXPECT_EQ(solver::solve(z_form.problem).info.linear_solver, solver::LinearSolver::dense);
 }
 
+TEST(NoAllocation, ColdSolvesSetUpWithoutWarmStarts) {
+  // Setup without the barrier method's parts still sizes all a cold solve
+  // of the automatic method needs.
+  const GraspProblem p = paper();
+  for (auto t : {ObjectiveType::min_normal, ObjectiveType::min_max_force, ObjectiveType::max_margin}) {
+    const ConicForm form = conic_form(p, Analysis::optimize, Objective{t, std::vector<double>(4, 0.6)});
+    solver::Settings s;
+    s.margin_only = form.margin_only;
+    s.warm_start = false;
+    solver::Solver solver;
+    solver.setup(form.problem, s);
+    solver.solve();
+    g_allocations = 0;
+    g_counting = true;
+    const solver::Status st = solver.solve().info.status;
+    g_counting = false;
+    EXPECT_EQ(st, solver::Status::optimal) << to_string(t);
+    EXPECT_EQ(g_allocations.load(), 0) << to_string(t);
+  }
+}
+
 TEST(NoAllocation, SemidefiniteBlock) {
   solver::Problem P;
   P.num_variables = 2;

@@ -549,6 +549,34 @@ TEST(Solver, WarmStartAndCallback) {
   EXPECT_LT((warm.y - cold).norm(), 1e-4);
 }
 
+TEST(Solver, WithoutWarmStartsSetupLeavesTheBarrierMethodForItsFallback) {
+  std::mt19937 rng(3);
+  const Problem P = random_problem(rng, 4, 2, 2, 1);
+  Settings cold;
+  cold.warm_start = false;
+  Solver with, without;
+  with.setup(P);
+  without.setup(P, cold);
+  // What setup leaves out changes no answer of a cold solve.
+  const Result a = with.solve(), b = without.solve();
+  ASSERT_EQ(a.info.status, Status::optimal);
+  EXPECT_EQ(b.info.status, a.info.status);
+  EXPECT_EQ(b.y, a.y);
+  EXPECT_EQ(b.info.iterations, a.info.iterations);
+  // A start has no method to run.
+  EXPECT_THROW(without.solve(a.y), std::invalid_argument);
+  // A primal-dual run stopped short falls back to the barrier method,
+  // which is built then.
+  Settings short_run = cold;
+  short_run.max_iterations = 2;
+  short_run.equilibrate = false;
+  Solver s;
+  s.setup(P, short_run);
+  const Result& r = s.solve();
+  EXPECT_EQ(r.info.method, Method::barrier);
+  EXPECT_EQ(r.info.status, Status::max_iterations);
+}
+
 TEST(ConeScaling, NesterovToddIdentities) {
   // At random interior s, z of every cone: W z = W^-T s = lambda, the
   // products with W, W^T and their inverses undo each other, the Hessian is

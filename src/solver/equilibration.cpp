@@ -27,9 +27,15 @@ void Equilibration::compute(const Problem& problem, bool margin_only, int passes
   bool has_log_det = false;
   for (const Block& b : problem.blocks) has_log_det = has_log_det || b.in_log_det;
 
-  // Largest entry of every variable's column of each block, fixed data.
-  std::vector<VecX> column_max(nb);
-  for (int j = 0; j < nb; ++j) column_max[j] = problem.blocks[j].coef.cwiseAbs().colwise().maxCoeff().transpose();
+  // Largest entry of every variable's column of each block, fixed data:
+  // block j's from column_max[first[j]] on.
+  std::vector<int> first(nb + 1, 0);
+  for (int j = 0; j < nb; ++j) first[j + 1] = first[j] + static_cast<int>(problem.blocks[j].vars.size());
+  std::vector<double> column_max(first[nb]);
+  for (int j = 0; j < nb; ++j) {
+    const MatX& coef = problem.blocks[j].coef;
+    for (Eigen::Index a = 0; a < coef.cols(); ++a) column_max[first[j] + a] = coef.col(a).cwiseAbs().maxCoeff();
+  }
   const VecX equality_max =
       problem.A.rows() ? VecX(problem.A.cwiseAbs().colwise().maxCoeff().transpose()) : VecX::Zero(p);
 
@@ -42,7 +48,7 @@ void Equilibration::compute(const Problem& problem, bool margin_only, int passes
       const Block& b = problem.blocks[j];
       block_norm[j] = 0;
       for (size_t a = 0; a < b.vars.size(); ++a) {
-        const double entry = E_[j] * D_[b.vars[a]] * column_max[j][a];
+        const double entry = E_[j] * D_[b.vars[a]] * column_max[first[j] + a];
         column_norm[b.vars[a]] = std::max(column_norm[b.vars[a]], entry);
         block_norm[j] = std::max(block_norm[j], entry);
       }

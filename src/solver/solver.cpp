@@ -254,17 +254,19 @@ struct Solver::Impl {
                                   std::to_string(P.A.cols()));
     for (size_t j = 0; j < P.blocks.size(); ++j) {
       const Block& b = P.blocks[j];
-      const std::string f = "problem.blocks[" + std::to_string(j) + "]";
-      if (b.size < 1) throw std::invalid_argument(f + ".size: must be >= 1");
-      if (b.kind == ConeKind::nonnegative && b.size != 1) throw std::invalid_argument(f + ".size: must be 1 for nonnegative");
+      const auto bad = [j](const std::string& what) {  // (the name is built on this path only)
+        throw std::invalid_argument("problem.blocks[" + std::to_string(j) + "]" + what);
+      };
+      if (b.size < 1) bad(".size: must be >= 1");
+      if (b.kind == ConeKind::nonnegative && b.size != 1) bad(".size: must be 1 for nonnegative");
       const int dim = cone_dim(b.kind, b.size);
       if (b.coef.rows() != dim || b.coef.cols() != static_cast<Eigen::Index>(b.vars.size()))
-        throw std::invalid_argument(f + ".coef: expected " + std::to_string(dim) + " x " + std::to_string(b.vars.size()));
-      if (b.offset.size() != dim) throw std::invalid_argument(f + ".offset: expected " + std::to_string(dim) + " entries");
+        bad(".coef: expected " + std::to_string(dim) + " x " + std::to_string(b.vars.size()));
+      if (b.offset.size() != dim) bad(".offset: expected " + std::to_string(dim) + " entries");
       for (int v : b.vars)
-        if (v < 0 || v >= P.num_variables) throw std::invalid_argument(f + ".vars: index out of range");
-      if (b.in_log_det && !(b.weight > 0)) throw std::invalid_argument(f + ".weight: must be > 0");
-      if (!b.coef.allFinite() || !b.offset.allFinite()) throw std::invalid_argument(f + ": data must be finite");
+        if (v < 0 || v >= P.num_variables) bad(".vars: index out of range");
+      if (b.in_log_det && !(b.weight > 0)) bad(".weight: must be > 0");
+      if (!b.coef.allFinite() || !b.offset.allFinite()) bad(": data must be finite");
     }
     if (!P.c.allFinite() || !P.A.allFinite() || !P.b.allFinite())
       throw std::invalid_argument("problem: c, A and b must be finite");
