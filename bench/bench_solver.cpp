@@ -63,6 +63,16 @@ void run_grasplmi(benchmark::State& state, const ConicForm& form,
   state.counters["solver_iterations"] = iterations;
 }
 
+/// The whole library call a planner pays for each grasp: formulation, rank
+/// analysis, setup, solve and the answer's checks.
+void run_whole_call(benchmark::State& state, const GraspProblem& p, Analysis analysis) {
+  for (auto _ : state) {
+    const GraspResult r = analysis == Analysis::feasibility ? force_feasibility(p) : force_optimization(p);
+    benchmark::DoNotOptimize(r.iterations);
+    if (!r.feasible) state.SkipWithError("no answer");
+  }
+}
+
 void run_csdp(benchmark::State& state, const ConicForm& form) {
   for (auto _ : state) {
     const auto a = csdp_reference::solve(form.problem);
@@ -141,11 +151,28 @@ void register_paper() {
     const Objective o = paper.objective_or_default();
     for (auto _ : s) benchmark::DoNotOptimize(run_trajectory(paper, o, TrajectorySetup{}).total_iterations);
   });
+  // Whole calls on the paper's example (its min_normal and the margin).
+  static GraspProblem paper_min_normal = paper;
+  paper_min_normal.objective = Objective{ObjectiveType::min_normal, std::vector<double>(4, 0.6)};
+  benchmark::RegisterBenchmark("grasplmi_whole/paper/min_normal", [](benchmark::State& s) {
+    run_whole_call(s, paper_min_normal, Analysis::optimize);
+  });
+  benchmark::RegisterBenchmark("grasplmi_whole/paper/feasibility_margin", [](benchmark::State& s) {
+    run_whole_call(s, paper_min_normal, Analysis::feasibility);
+  });
+  static std::vector<std::pair<int, GraspProblem>> problems;
   static std::vector<std::pair<int, ConicForm>> grasps;
-  for (int k : {4, 16, 64, 256, 1000}) grasps.emplace_back(k, conic_form(random_grasp(k, 7), Analysis::optimize));
+  for (int k : {4, 16, 64, 256, 1000, 4000}) {
+    problems.emplace_back(k, random_grasp(k, 7));
+    grasps.emplace_back(k, conic_form(problems.back().second, Analysis::optimize));
+  }
+  for (auto& [k, p] : problems)
+    benchmark::RegisterBenchmark(("grasplmi_whole/random_min_normal/contacts:" + std::to_string(k)).c_str(),
+                                 [&p = p](benchmark::State& s) { run_whole_call(s, p, Analysis::optimize); });
   for (auto& [k, form] : grasps) {
     benchmark::RegisterBenchmark(("grasplmi/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                  [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+    if (k > 1000) continue;  // (the peers below at the sizes they manage)
     if (k <= 16)
       benchmark::RegisterBenchmark(("grasplmi_barrier/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                    [&form = form](benchmark::State& s) { run_grasplmi(s, form, solver::Method::barrier); });

@@ -208,6 +208,24 @@ def main():
         w(f"| {k} | {cell(med, errors, g)} | {cell(med, errors, c)} | {cell(med, errors, d)} | {ratio(med, c, g)} | "
           f"{ratio(med, d, g)} |")
 
+    w("")
+    w("The whole library call (`force_optimization` or `force_feasibility` on the grasp: formulation, rank "
+      "analysis, setup, solve and the answer's checks; no JSON) against its solve alone on a Solver set up "
+      "once, min_normal on the random grasps above:")
+    w("")
+    w("| problem | whole call (us) | solve alone (us) | whole / solve | whole call per contact (us) | "
+      "per contact / at 16 |")
+    w("|---|---:|---:|---:|---:|---:|")
+    for name in ("min_normal", "feasibility_margin"):
+        wc, g = f"grasplmi_whole/paper/{name}", f"grasplmi/paper/{name}"
+        w(f"| paper, {name} | {cell(med, errors, wc)} | {cell(med, errors, g)} | {ratio(med, wc, g)} | - | - |")
+    base = med.get("grasplmi_whole/random_min_normal/contacts:16")
+    for k in (4, 16, 64, 256, 1000, 4000):
+        wc, g = f"grasplmi_whole/random_min_normal/contacts:{k}", f"grasplmi/random_min_normal/contacts:{k}"
+        per = f"{med[wc] / k:.1f}" if wc in med else "-"
+        rel = f"{(med[wc] / k) / (base / 16):.2f}" if wc in med and base else "-"
+        w(f"| k = {k} | {cell(med, errors, wc)} | {cell(med, errors, g)} | {ratio(med, wc, g)} | {per} | {rel} |")
+
     exe = os.path.join(build, "grasplmi")
     lines = random_closure_lines(20000)
     one, _, n = run_batch(exe, lines, 1)
