@@ -454,6 +454,7 @@ const solver::Result& solve_maxdet(const GraspProblem& p, const Formulation& f, 
   double theta = d * load > 1e3 ? 1e2 / (d * load) : 1.0;
   if (theta == 1.0) return solve_formulation(p, f, o, false, r, sv);
   solver::Settings s = settings_for(p, o);
+  s.warm_start = true;  // (each step starts from the last)
   sv.setup(f.problem, s);
   attach_trace(sv, f, o);
   int iterations = 0;
@@ -995,6 +996,7 @@ GraspSequence::GraspSequence(const GraspProblem& first, const Objective& objecti
   impl_->f = formulate(first, Mode::constraints, objective);
   solver::Settings s = settings_for(first, options);
   s.margin_only = objective.type == ObjectiveType::max_margin;
+  s.warm_start = true;  // (each step starts from the last answer)
   impl_->solver.setup(impl_->f.problem, s);
   attach_trace(impl_->solver, impl_->f, impl_->options);
 }

@@ -54,7 +54,7 @@ GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space) {
   if (m > rows && rows <= 6) {
     // G' = Q R (R rows x rows): G = R' Q', so G's singular values and left
     // vectors are R''s, and its right ones are Q times R''s. (R' is at most
-    // 6 x 6 and lives on the stack; Jacobi needs no QR of its own on it.)
+    // 6 x 6, its SVD's storage fixed; Jacobi needs no QR of its own on it.)
     using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
     const Eigen::HouseholderQR<MatX> qr(G.transpose());
     const Small Rt = qr.matrixQR().topRows(rows).triangularView<Eigen::Upper>().toDenseMatrix().transpose();

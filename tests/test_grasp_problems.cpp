@@ -312,6 +312,26 @@ TEST(GraspProblems, SequenceWarmStartsMatchColdSolves) {
   }
 }
 
+TEST(GraspProblems, SequenceStartsWarmWhateverTheSettingsSay) {
+  // Settings of the user's that leave out warm-start parts: a sequence
+  // still starts each step from the last, under the automatic method.
+  GraspProblem p = load("paper_ball.json");
+  p.internal_basis.reset();
+  AnalysisOptions o;
+  o.settings = solver::Settings{};
+  o.settings->warm_start = false;
+  const Objective obj = objective(ObjectiveType::min_normal, 1.0);
+  GraspSequence seq(p, obj, o);
+  for (int step = 0; step < 3; ++step) {
+    GraspProblem q = p;
+    q.wrench[0] += 0.02 * step;
+    const GraspResult warm = seq.solve(q);
+    const GraspResult cold = force_optimization(q, obj, o);
+    ASSERT_EQ(warm.status, solver::Status::optimal) << step;
+    EXPECT_NEAR(warm.objective.value(), cold.objective.value(), 1e-7 * (1 + std::abs(cold.objective.value())));
+  }
+}
+
 TEST(GraspProblems, TraceSeesEveryIterate) {
   const GraspProblem p = load("paper_ball.json");
   int rows = 0, phase1 = 0;

@@ -565,6 +565,11 @@ TEST(Solver, WithoutWarmStartsSetupLeavesTheBarrierMethodForItsFallback) {
   EXPECT_EQ(b.info.iterations, a.info.iterations);
   // A start has no method to run.
   EXPECT_THROW(without.solve(a.y), std::invalid_argument);
+  // Settings updated to take one rebuild what it runs on.
+  without.update_settings(Settings{});
+  const Result& warm = without.solve(a.y);
+  EXPECT_EQ(warm.info.status, Status::optimal);
+  EXPECT_EQ(warm.info.method, Method::barrier);
   // A primal-dual run stopped short falls back to the barrier method,
   // which is built then.
   Settings short_run = cold;

@@ -116,6 +116,7 @@ struct Solver::Impl {
   VecX eq_residual; // component of b outside Range(A)
   bool eq_consistent = true;
   VecX y, y1, ycb, eq_tmp;
+  VecX y_start;  // solve(y_start)'s start (apart from ycb, which the callback overwrites)
   detail::BarrierMethod barrier_method;
   // Badly scaled data is solved in equilibrated units by a solver of its
   // own (`equilibrated_first`, decided at setup; updates pass through the
@@ -287,6 +288,7 @@ struct Solver::Impl {
     y.resize(p);
     y1.resize(p + 1);
     ycb.resize(p);
+    y_start.resize(p);
     eq_tmp.resize(main.form.A().rows());
     barrier_method.setup(p + 1);
     barrier_method.observe = [this](int it, bool ph1, const VecX& yy, double obj, double gap, double mu) {
@@ -801,7 +803,7 @@ void Solver::update_settings(const Settings& settings) {
     return;
   }
   const bool rebuild = settings.linear_solver != old.linear_solver || settings.method != old.method ||
-                       settings.margin_only != old.margin_only;
+                       settings.margin_only != old.margin_only || settings.warm_start != old.warm_start;
   impl_->settings = settings;
   if (rebuild) {  // (sizes what the new settings run; the forms' data stand)
     const MatX Ar = impl_->main.form.A();
@@ -815,8 +817,8 @@ const Result& Solver::solve(const Eigen::Ref<const VecX>& y_start) {
   if (y_start.size() != impl_->p) throw std::invalid_argument("solve: warm start has the wrong size");
   if (impl_->settings.method == Method::automatic && !impl_->settings.warm_start)
     throw std::invalid_argument("solve: a warm start after setup with Settings::warm_start = false");
-  impl_->ycb = y_start;  // preallocated: no allocation
-  return impl_->run(&impl_->ycb);
+  impl_->y_start = y_start;  // preallocated: no allocation
+  return impl_->run(&impl_->y_start);
 }
 void Solver::set_callback(Callback cb) { impl_->callback = std::move(cb); }
 const Result& Solver::result() const { return impl_->result; }
