@@ -3,9 +3,11 @@
 // difference, which setup, loading and the first call's page faults leave
 // out): the paper's example under three objectives and random grasps of 16
 // and 1000 point contacts under min_normal. With `solve`, the conic problem
-// is formed and the Solver set up once, and only its solve is repeated.
+// is formed and the Solver set up once, and only its solve is repeated;
+// with `reuse`, the whole call goes through one GraspSolver (set up on the
+// first call, updated in place on the others).
 //
-//   bench_instructions PROBLEM CALLS [solve]     PROBLEM: paper_min_normal |
+//   bench_instructions PROBLEM CALLS [solve | reuse]     PROBLEM: paper_min_normal |
 //     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal
 #include <cmath>
 #include <cstdio>
@@ -45,11 +47,12 @@ GraspProblem sphere_grasp(int k) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3 && !(argc == 4 && std::string(argv[3]) == "solve")) {
-    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS [solve]\n");
+  const std::string mode = argc == 4 ? argv[3] : "";
+  if ((argc != 3 && argc != 4) || (argc == 4 && mode != "solve" && mode != "reuse")) {
+    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS [solve | reuse]\n");
     return 2;
   }
-  const bool solve_only = argc == 4;
+  const bool solve_only = mode == "solve";
   const std::string name = argv[1];
   const int calls = std::atoi(argv[2]);
   GraspProblem p;
@@ -77,6 +80,9 @@ int main(int argc, char** argv) {
     solver::Solver solver;
     solver.setup(form.problem, settings);
     for (int i = 0; i < calls; ++i) solved += solver.solve().info.status == solver::Status::optimal;
+  } else if (mode == "reuse") {
+    GraspSolver grasp_solver(Analysis::optimize, objective);
+    for (int i = 0; i < calls; ++i) solved += grasp_solver.solve(p).status == solver::Status::optimal;
   } else {
     for (int i = 0; i < calls; ++i) solved += force_optimization(p, objective).status == solver::Status::optimal;
   }

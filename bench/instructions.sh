@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Instructions per whole library call (force_optimization: formulation,
-# setup, solve, checks), and per solve alone on a Solver set up once,
+# setup, solve, checks), per solve alone on a Solver set up once, and per
+# whole call through one GraspSolver (its solver updated in place),
 # counted by callgrind as the difference between N and 2N calls: stable on
 # noisy machines, where times are not. Run from the repository root after
 # scripts/setup.sh (needs valgrind).
@@ -20,13 +21,13 @@ count() {  # instructions of one run of PROBLEM with CALLS calls (MODE: "" or so
   awk '/Collected :/ {print $NF}' "$tmp/log"
 }
 
-echo "| problem | instructions per whole call | per solve alone |"
-echo "|---|---:|---:|"
+echo "| problem | instructions per whole call | per solve alone | per whole call through one GraspSolver |"
+echo "|---|---:|---:|---:|"
 for problem in paper_min_normal paper_min_max_force paper_maxdet_all k16_min_normal k1000_min_normal; do
   calls=$n
   [ "$problem" = k1000_min_normal ] && calls=2  # (each call is ~10^8 instructions already)
   row="| $problem |"
-  for mode in "" solve; do
+  for mode in "" solve reuse; do
     one=$(count "$problem" "$calls" "$mode")
     two=$(count "$problem" $((2 * calls)) "$mode")
     row="$row $(( (two - one) / calls )) |"

@@ -422,15 +422,58 @@ double certified_gap(const solver::Info& info) {
   return std::max(info.gap, 0.0) + 8 * eps * size;
 }
 
-/// Sets up and runs the solver `sv` on a formulation; the result is sv's
-/// (no copy).
+/// The solver of an analysis' main solve, kept across the problems a
+/// GraspSolver is given: set up on the first, then updated in place for
+/// each later one of the same structure under the same settings.
+struct SolverWorkspace {
+  solver::Solver sv;
+  solver::Settings settings;  // sv's, where ready
+  bool ready = false;
+  int setups = 0;
+};
+
+/// Whether two problems differ in their data only (sizes, blocks' kinds,
+/// sizes, variables and log-det weights alike), so that one's solver takes
+/// the other's data through its updates.
+bool same_structure(const solver::Problem& a, const solver::Problem& b) {
+  if (a.num_variables != b.num_variables || a.A.rows() != b.A.rows() || a.blocks.size() != b.blocks.size())
+    return false;
+  for (size_t j = 0; j < a.blocks.size(); ++j) {
+    const solver::Block &x = a.blocks[j], &y = b.blocks[j];
+    if (x.kind != y.kind || x.size != y.size || x.vars != y.vars || x.in_log_det != y.in_log_det ||
+        (x.in_log_det && x.weight != y.weight))
+      return false;
+  }
+  return true;
+}
+
+/// Readies ws.sv for problem P under settings s: its data updated in place
+/// where ws was set up for a problem of P's structure under s, else set up.
+void prepare_solver(SolverWorkspace& ws, const solver::Problem& P, const solver::Settings& s) {
+  if (ws.ready && ws.settings == s && same_structure(ws.sv.problem(), P)) {
+    ws.sv.update_linear_cost(P.c);
+    ws.sv.update_equality(P.A, P.b);
+    for (size_t j = 0; j < P.blocks.size(); ++j)
+      ws.sv.update_block(static_cast<int>(j), P.blocks[j].coef, P.blocks[j].offset);
+    return;
+  }
+  ws.ready = false;  // (until a setup succeeds)
+  ws.sv.setup(P, s);
+  ws.settings = s;
+  ws.ready = true;
+  ++ws.setups;
+}
+
+/// Readies the workspace's solver for a formulation and runs it; the
+/// result is the solver's (no copy).
 const solver::Result& solve_formulation(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
-                                        bool margin_only, GraspResult& r, solver::Solver& sv,
+                                        bool margin_only, GraspResult& r, SolverWorkspace& ws,
                                         const VecX* start = nullptr) {
   solver::Settings s = settings_for(p, o);
   s.margin_only = margin_only;
   s.warm_start = start != nullptr;
-  sv.setup(f.problem, s);
+  prepare_solver(ws, f.problem, s);
+  solver::Solver& sv = ws.sv;
   attach_trace(sv, f, o);
   const solver::Result& sr = start ? sv.solve(*start) : sv.solve();
   fill_stats(r, sr);
@@ -447,15 +490,16 @@ const solver::Result& solve_formulation(const GraspProblem& p, const Formulation
 /// is sv's, or the homotopy's last one in `kept` with every step's
 /// iterations and time.
 const solver::Result& solve_maxdet(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
-                                   const Objective& obj, GraspResult& r, solver::Solver& sv, solver::Result& kept) {
+                                   const Objective& obj, GraspResult& r, SolverWorkspace& ws, solver::Result& kept) {
   double d = 0;
   for (double w : obj.weights) d = std::max(d, w);
   const double load = p.wrench.head(3).cwiseAbs().maxCoeff();
   double theta = d * load > 1e3 ? 1e2 / (d * load) : 1.0;
-  if (theta == 1.0) return solve_formulation(p, f, o, false, r, sv);
+  if (theta == 1.0) return solve_formulation(p, f, o, false, r, ws);
   solver::Settings s = settings_for(p, o);
   s.warm_start = true;  // (each step starts from the last)
-  sv.setup(f.problem, s);
+  prepare_solver(ws, f.problem, s);
+  solver::Solver& sv = ws.sv;
   attach_trace(sv, f, o);
   int iterations = 0;
   double time = 0;
@@ -541,14 +585,17 @@ std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, c
   return out;
 }
 
-static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o) {
+/// The analyses on the problem as given (no force units, no second
+/// method), each of whose main solve runs in `ws` where given (a
+/// GraspSolver's), else in a workspace of its own.
+static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
   Formulation f = formulate(p, Mode::closure, std::nullopt);
   GraspResult r;
   r.analysis = Analysis::closure;
   const GraspMapAnalysis& ga = f.grasp;
   r.rank = ga.rank;
-  solver::Solver sv;
-  const solver::Result& sr = solve_formulation(p, f, o, true, r, sv);
+  SolverWorkspace own;
+  const solver::Result& sr = solve_formulation(p, f, o, true, r, ws ? *ws : own);
   const VecX zero = VecX::Zero(6);  // internal forces: F = 0
   const VecX x = f.force(sr.y);
   bool internal_exists = false;
@@ -631,13 +678,13 @@ static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, c
   return a;
 }
 
-static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOptions& o) {
+static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
   Formulation f = formulate(p, Mode::constraints, std::nullopt);
   GraspResult r;
   r.analysis = Analysis::feasibility;
   r.rank = f.grasp.rank;
-  solver::Solver sv;
-  const solver::Result& sr = solve_formulation(p, f, o, true, r, sv);
+  SolverWorkspace own;
+  const solver::Result& sr = solve_formulation(p, f, o, true, r, ws ? *ws : own);
   const double tol = feasibility_tolerance(p);
   const VecX x = f.force(sr.y);
   switch (sr.info.status) {
@@ -710,7 +757,7 @@ static bool settled_by_zero_bound(GraspResult& r, const GraspProblem& p, const F
 /// whether a non-strict point exists. False where that is not settled.
 static bool settled_without_interior(GraspResult& r, const GraspProblem& p, const Formulation& f,
                                      const AnalysisOptions& o) {
-  const GraspResult feas = feasibility_as_given(p, o);
+  const GraspResult feas = feasibility_as_given(p, o, nullptr);
   r.iterations += feas.iterations;
   r.solve_time_us += feas.solve_time_us;
   const bool decided = solved(feas.status) || feas.status == solver::Status::infeasible;
@@ -726,7 +773,7 @@ static bool settled_without_interior(GraspResult& r, const GraspProblem& p, cons
 }
 
 static GraspResult optimization_as_given(const GraspProblem& p, const std::optional<Objective>& objective_in,
-                                  const AnalysisOptions& o) {
+                                         const AnalysisOptions& o, SolverWorkspace* ws) {
   const Objective obj = objective_in ? *objective_in : p.objective_or_default();
   if (obj.weights.size() != p.contacts.size())
     throw ProblemError("objective.weights", "expected " + std::to_string(p.contacts.size()) + " weights, got " +
@@ -745,7 +792,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     // problem would chase s upward; the feasibility problem (Remark 4)
     // decides feasibility and gives the strictly feasible start instead.
     // (The primal-dual method needs no start: it solves the problem as is.)
-    GraspResult feas = feasibility_as_given(p, o);
+    GraspResult feas = feasibility_as_given(p, o, nullptr);
     if (feas.feasible != true || (feas.margin && !(*feas.margin > 0))) {
       feas.analysis = Analysis::optimize;
       feas.objective_type = obj.type;
@@ -766,10 +813,11 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   // objectives are >= 0 on the cones), with no method to run.
   if (p.wrench.isZero(0) && settled_by_zero_bound(r, p, f, obj, VecX::Zero(f.G.cols()), o)) return r;
   const bool margin_only = obj.type == ObjectiveType::max_margin;
-  solver::Solver sv;
+  SolverWorkspace own;
+  SolverWorkspace& w = ws ? *ws : own;
   solver::Result kept;
-  const solver::Result& sr = maxdet ? solve_maxdet(p, f, o, obj, r, sv, kept)
-                                    : solve_formulation(p, f, o, margin_only, r, sv, start ? &*start : nullptr);
+  const solver::Result& sr = maxdet ? solve_maxdet(p, f, o, obj, r, w, kept)
+                                    : solve_formulation(p, f, o, margin_only, r, w, start ? &*start : nullptr);
   r.iterations += feasibility_iterations;  // both phases, as the trace shows them
   r.solve_time_us += feasibility_time;
   const double tol = feasibility_tolerance(p);
@@ -843,15 +891,16 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
 /// (the analysis withdrew it: numerical_error) is tried again by the barrier
 /// method; the better of the two stands, with both runs' iterations.
 template <typename Analyse>
-GraspResult checked_by_second_method(const GraspProblem& p, const AnalysisOptions& o, Analyse analyse) {
-  GraspResult r = analyse(p, o);
+GraspResult checked_by_second_method(const GraspProblem& p, const AnalysisOptions& o, Analyse analyse,
+                                     SolverWorkspace* ws) {
+  GraspResult r = analyse(p, o, ws);
   const solver::Settings s = settings_for(p, o);
   const bool failed = r.status == solver::Status::numerical_error || r.status == solver::Status::max_iterations;
   if (!failed || r.method != solver::Method::primal_dual || s.method != solver::Method::automatic) return r;
   AnalysisOptions by_barrier = o;
   by_barrier.settings = s;
   by_barrier.settings->method = solver::Method::barrier;
-  GraspResult b = analyse(p, by_barrier);
+  GraspResult b = analyse(p, by_barrier, nullptr);
   b.iterations += r.iterations;
   b.solve_time_us += r.solve_time_us;
   const bool b_failed = b.status == solver::Status::numerical_error || b.status == solver::Status::max_iterations;
@@ -928,20 +977,22 @@ static AnalysisOptions traced_in_units(const AnalysisOptions& o, double s, bool 
   return scaled;
 }
 
-GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
+static GraspResult feasibility_in(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
   const double s = force_scale(p);
-  if (s == 1.0) return checked_by_second_method(p, o, feasibility_as_given);
-  return from_force_units(checked_by_second_method(in_force_units(p, s), traced_in_units(o, s, false, 0), feasibility_as_given),
-                          p, s, false, 0);
+  if (s == 1.0) return checked_by_second_method(p, o, feasibility_as_given, ws);
+  return from_force_units(
+      checked_by_second_method(in_force_units(p, s), traced_in_units(o, s, false, 0), feasibility_as_given, ws), p, s,
+      false, 0);
 }
 
-GraspResult force_optimization(const GraspProblem& p, const std::optional<Objective>& objective_in,
-                               const AnalysisOptions& o) {
-  const auto optimize_as_given = [&objective_in](const GraspProblem& q, const AnalysisOptions& oq) {
-    return optimization_as_given(q, objective_in, oq);
+static GraspResult optimization_in(const GraspProblem& p, const std::optional<Objective>& objective_in,
+                                   const AnalysisOptions& o, SolverWorkspace* ws) {
+  const auto optimize_as_given = [&objective_in](const GraspProblem& q, const AnalysisOptions& oq,
+                                                 SolverWorkspace* wq) {
+    return optimization_as_given(q, objective_in, oq, wq);
   };
   const double s = force_scale(p);
-  if (s == 1.0) return checked_by_second_method(p, o, optimize_as_given);
+  if (s == 1.0) return checked_by_second_method(p, o, optimize_as_given, ws);
   Objective obj = objective_in ? *objective_in : p.objective_or_default();
   const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
   double log_det_size = 0;
@@ -951,16 +1002,58 @@ GraspResult force_optimization(const GraspProblem& p, const std::optional<Object
       log_det_size += p.linearize > 0 ? static_cast<double>(linearized_cone(c, p.linearize).rows()) : lmi_block_size(c.model);
     if (obj.type == ObjectiveType::maxdet_all) log_det_size += p.slacks().size();
   }
-  GraspResult r = checked_by_second_method(in_force_units(p, s), traced_in_units(o, s, maxdet, log_det_size),
-                                           [&obj](const GraspProblem& q, const AnalysisOptions& oq) {
-                                             return optimization_as_given(q, obj, oq);
-                                           });
+  GraspResult r = checked_by_second_method(
+      in_force_units(p, s), traced_in_units(o, s, maxdet, log_det_size),
+      [&obj](const GraspProblem& q, const AnalysisOptions& oq, SolverWorkspace* wq) {
+        return optimization_as_given(q, obj, oq, wq);
+      },
+      ws);
   return from_force_units(std::move(r), p, s, maxdet, log_det_size);
 }
 
-GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
-  return checked_by_second_method(p, o, closure_as_given);
+static GraspResult closure_in(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
+  return checked_by_second_method(p, o, closure_as_given, ws);
 }
+
+GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) { return feasibility_in(p, o, nullptr); }
+
+GraspResult force_optimization(const GraspProblem& p, const std::optional<Objective>& objective_in,
+                               const AnalysisOptions& o) {
+  return optimization_in(p, objective_in, o, nullptr);
+}
+
+GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) { return closure_in(p, o, nullptr); }
+
+// ---------------------------------------------------------------------------
+struct GraspSolver::Impl {
+  Analysis analysis;
+  std::optional<Objective> objective;
+  AnalysisOptions options;
+  SolverWorkspace workspace;
+  GraspResult result;
+};
+
+GraspSolver::GraspSolver(Analysis analysis, std::optional<Objective> objective, AnalysisOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->analysis = analysis;
+  impl_->objective = std::move(objective);
+  impl_->options = std::move(options);
+}
+GraspSolver::~GraspSolver() = default;
+GraspSolver::GraspSolver(GraspSolver&&) noexcept = default;
+GraspSolver& GraspSolver::operator=(GraspSolver&&) noexcept = default;
+
+const GraspResult& GraspSolver::solve(const GraspProblem& problem) {
+  Impl& s = *impl_;
+  switch (s.analysis) {
+    case Analysis::closure: s.result = closure_in(problem, s.options, &s.workspace); break;
+    case Analysis::feasibility: s.result = feasibility_in(problem, s.options, &s.workspace); break;
+    case Analysis::optimize: s.result = optimization_in(problem, s.objective, s.options, &s.workspace); break;
+  }
+  return s.result;
+}
+
+int GraspSolver::setups() const { return impl_->workspace.setups; }
 
 ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::optional<Objective>& objective) {
   const std::optional<Objective> obj =

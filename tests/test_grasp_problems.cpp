@@ -332,6 +332,71 @@ TEST(GraspProblems, SequenceStartsWarmWhateverTheSettingsSay) {
   }
 }
 
+/// A grasp of mixed contacts on spheres of random radius: the same
+/// structure for every seed (models, bounds), its data random.
+GraspProblem mixed_grasp(std::mt19937& rng, bool bounds) {
+  std::uniform_real_distribution<double> U(0, 1);
+  std::normal_distribution<double> N;
+  const ContactModel models[] = {ContactModel::frictionless, ContactModel::point_friction,
+                                 ContactModel::soft_elliptic, ContactModel::soft_linear};
+  GraspProblem p;
+  for (ContactModel model : models) {
+    Contact c;
+    c.model = model;
+    const SpherePoint sp = sphere_contact(0.5 + 1.5 * U(rng), 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
+    c.position = sp.position;
+    c.frame = sp.frame;
+    c.mu = 0.1 + 1.1 * U(rng);
+    c.mu_torsion = 0.05 + 0.95 * U(rng);
+    p.contacts.push_back(c);
+  }
+  for (int j = 0; j < 6; ++j) p.wrench[j] = N(rng);
+  const int m = p.wrench_size();
+  if (bounds) p.force_bounds = ForceBounds{VecX::Constant(m, -10), VecX::Constant(m, 10)};
+  return p;
+}
+
+TEST(GraspProblems, GraspSolverAnswersAsTheOneShotCallsAndSetsUpOnce) {
+  // Feasible and infeasible grasps alike: one solver set up once per
+  // analysis, its answers those of the one-shot calls.
+  const Objective min_normal{ObjectiveType::min_normal, std::vector<double>(4, 1.0)};
+  const Objective min_max{ObjectiveType::min_max_force, std::vector<double>(4, 1.0)};
+  GraspSolver closure(Analysis::closure), feasibility(Analysis::feasibility),
+      optimize(Analysis::optimize, min_normal), optimize_max(Analysis::optimize, min_max);
+  const auto same = [](const GraspResult& a, const GraspResult& b, const char* what, int trial) {
+    EXPECT_EQ(a.status, b.status) << what << " " << trial;
+    EXPECT_EQ(a.feasible, b.feasible) << what << " " << trial;
+    EXPECT_EQ(a.force_closure, b.force_closure) << what << " " << trial;
+    EXPECT_EQ(a.margin.has_value(), b.margin.has_value()) << what << " " << trial;
+    if (a.margin && b.margin) EXPECT_NEAR(*a.margin, *b.margin, 1e-8 * (1 + std::abs(*b.margin))) << what << " " << trial;
+    EXPECT_EQ(a.objective.has_value(), b.objective.has_value()) << what << " " << trial;
+    if (a.objective && b.objective)
+      EXPECT_NEAR(*a.objective, *b.objective, 1e-8 * (1 + std::abs(*b.objective))) << what << " " << trial;
+    EXPECT_EQ(a.certificate.has_value(), b.certificate.has_value()) << what << " " << trial;
+  };
+  std::mt19937 rng(7);
+  int feasible = 0, infeasible = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const GraspProblem p = mixed_grasp(rng, true);
+    same(closure.solve(p), force_closure(p), "closure", trial);
+    same(feasibility.solve(p), force_feasibility(p), "feasibility", trial);
+    const GraspResult& o = optimize.solve(p);
+    same(o, force_optimization(p, min_normal), "min_normal", trial);
+    same(optimize_max.solve(p), force_optimization(p, min_max), "min_max_force", trial);
+    (o.feasible == true ? feasible : infeasible) += 1;
+  }
+  EXPECT_GT(feasible, 3);
+  EXPECT_GT(infeasible, 3);
+  EXPECT_EQ(closure.setups(), 1);
+  EXPECT_EQ(feasibility.setups(), 1);
+  EXPECT_EQ(optimize.setups(), 1);
+  EXPECT_EQ(optimize_max.setups(), 1);
+  // Another structure (no bounds) is set up anew, and answered as well.
+  const GraspProblem unbounded = mixed_grasp(rng, false);
+  same(optimize.solve(unbounded), force_optimization(unbounded, min_normal), "no bounds", -1);
+  EXPECT_EQ(optimize.setups(), 2);
+}
+
 TEST(GraspProblems, TraceSeesEveryIterate) {
   const GraspProblem p = load("paper_ball.json");
   int rows = 0, phase1 = 0;

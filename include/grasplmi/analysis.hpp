@@ -6,6 +6,7 @@
 /// the format. Results carry everything the format's output table lists.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -120,6 +121,33 @@ struct ConicForm {
 };
 ConicForm conic_form(const GraspProblem& problem, Analysis analysis,
                      const std::optional<Objective>& objective = std::nullopt);
+
+/// One analysis (with one objective and options) for many problems of one
+/// shape: a planner's candidate grasps, a batch's lines. The solver is set
+/// up on the first problem; each later one whose conic problem has the same
+/// structure (contact models, bases' sizes, which bounds and limits are
+/// finite) updates its data in place, as OSQP's and proxsuite's `update`
+/// do, rather than building it again. Answers are those of force_closure,
+/// force_feasibility and force_optimization; a problem of another structure
+/// is simply set up anew. Not thread-safe: one per thread.
+class GraspSolver {
+ public:
+  explicit GraspSolver(Analysis analysis, std::optional<Objective> objective = std::nullopt,
+                       AnalysisOptions options = {});
+  ~GraspSolver();
+  GraspSolver(GraspSolver&&) noexcept;
+  GraspSolver& operator=(GraspSolver&&) noexcept;
+  /// The analysis of `problem` (the objective given at construction, else
+  /// the problem's own); valid until the next call.
+  const GraspResult& solve(const GraspProblem& problem);
+  /// How many times the solver has been set up (1 where every problem so
+  /// far had the first's structure).
+  int setups() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// A stateful optimizer for sequences of nearby problems (contacts or wrench
 /// change a little each step): the formulation is built once, then each step

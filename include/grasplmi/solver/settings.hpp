@@ -111,6 +111,7 @@ struct Settings {
   /// back to the barrier method still builds them, on that rare path.
   bool warm_start = true;
   void validate() const;
+  bool operator==(const Settings&) const = default;
 };
 
 }  // namespace grasplmi::solver
