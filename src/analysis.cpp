@@ -429,39 +429,21 @@ struct SolverWorkspace {
   solver::Solver sv;
   solver::Settings settings;  // sv's, where ready
   bool ready = false;
-  int setups = 0;
 };
 
-/// Whether two problems differ in their data only (sizes, blocks' kinds,
-/// sizes, variables and log-det weights alike), so that one's solver takes
-/// the other's data through its updates.
-bool same_structure(const solver::Problem& a, const solver::Problem& b) {
-  if (a.num_variables != b.num_variables || a.A.rows() != b.A.rows() || a.blocks.size() != b.blocks.size())
-    return false;
-  for (size_t j = 0; j < a.blocks.size(); ++j) {
-    const solver::Block &x = a.blocks[j], &y = b.blocks[j];
-    if (x.kind != y.kind || x.size != y.size || x.vars != y.vars || x.in_log_det != y.in_log_det ||
-        (x.in_log_det && x.weight != y.weight))
-      return false;
-  }
-  return true;
-}
-
-/// Readies ws.sv for problem P under settings s: its data updated in place
-/// where ws was set up for a problem of P's structure under s, else set up.
+/// Readies ws.sv for problem P under settings s: updated in place where ws
+/// was set up under s (Solver::update leaves it as a setup on P would, and
+/// sets up anew where P's structure differs), else set up.
 void prepare_solver(SolverWorkspace& ws, const solver::Problem& P, const solver::Settings& s) {
-  if (ws.ready && ws.settings == s && same_structure(ws.sv.problem(), P)) {
-    ws.sv.update_linear_cost(P.c);
-    ws.sv.update_equality(P.A, P.b);
-    for (size_t j = 0; j < P.blocks.size(); ++j)
-      ws.sv.update_block(static_cast<int>(j), P.blocks[j].coef, P.blocks[j].offset);
-    return;
+  const bool reuse = ws.ready && ws.settings == s;
+  ws.ready = false;  // (until the setup or update succeeds)
+  if (reuse) {
+    ws.sv.update(P);
+  } else {
+    ws.sv.setup(P, s);
+    ws.settings = s;
   }
-  ws.ready = false;  // (until a setup succeeds)
-  ws.sv.setup(P, s);
-  ws.settings = s;
   ws.ready = true;
-  ++ws.setups;
 }
 
 /// Readies the workspace's solver for a formulation and runs it; the
@@ -1053,7 +1035,7 @@ const GraspResult& GraspSolver::solve(const GraspProblem& problem) {
   return s.result;
 }
 
-int GraspSolver::setups() const { return impl_->workspace.setups; }
+int GraspSolver::setups() const { return impl_->workspace.sv.setups(); }
 
 ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::optional<Objective>& objective) {
   const std::optional<Objective> obj =

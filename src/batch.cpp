@@ -60,22 +60,27 @@ bool read_line(std::istream& in, std::string& line) {
 }
 
 
-/// Runs `work(i)` for i in [0, n) on `threads` workers.
+/// Runs `work(i, w)` for i in [0, n) on `threads` workers, w the worker's
+/// number (in [0, workers)), so that each can keep state of its own.
 template <class Work>
-void parallel_for(size_t n, int threads, const Work& work) {
-  const int workers = static_cast<int>(std::min<size_t>(n, static_cast<size_t>(threads > 0 ? threads : default_threads())));
+void parallel_for(size_t n, int workers, const Work& work) {
   if (workers <= 1) {
-    for (size_t i = 0; i < n; ++i) work(i);
+    for (size_t i = 0; i < n; ++i) work(i, 0);
     return;
   }
   std::atomic<size_t> next{0};
   std::vector<std::thread> pool;
   for (int w = 0; w < workers; ++w)
-    pool.emplace_back([&] {
-      for (size_t i = next++; i < n; i = next++) work(i);
+    pool.emplace_back([&, w] {
+      for (size_t i = next++; i < n; i = next++) work(i, w);
     });
   for (auto& t : pool) t.join();
 }
+
+/// What one worker solves with: a GraspSolver for the batch's analysis
+/// (each problem's own objective), whose solver is set up once for all the
+/// worker's problems of one structure and updated in place for each.
+GraspSolver worker_solver(Analysis analysis) { return GraspSolver(analysis); }
 
 std::string error_line(size_t line, const std::string& what) {
   return nlohmann::json{{"line", line}, {"error", what}}.dump();
@@ -85,7 +90,11 @@ std::string error_line(size_t line, const std::string& what) {
 
 std::vector<GraspResult> analyze_all(const std::vector<GraspProblem>& problems, Analysis analysis, int threads) {
   std::vector<GraspResult> out(problems.size());
-  parallel_for(problems.size(), threads, [&](size_t i) { out[i] = analyze(problems[i], analysis); });
+  const int workers =
+      static_cast<int>(std::min<size_t>(problems.size(), static_cast<size_t>(threads > 0 ? threads : default_threads())));
+  std::vector<GraspSolver> solvers;
+  for (int w = 0; w < std::max(workers, 1); ++w) solvers.push_back(worker_solver(analysis));
+  parallel_for(problems.size(), workers, [&](size_t i, int w) { out[i] = solvers[w].solve(problems[i]); });
   return out;
 }
 
@@ -128,7 +137,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
     result_ready.notify_all();
   });
 
-  const auto solve_line = [&](const std::string& text, size_t number, std::string& result) {
+  const auto solve_line = [&](GraspSolver& solver, const std::string& text, size_t number, std::string& result) {
     if (text.size() > limits::kFileBytes) {
       result = error_line(number, "line is over 256 MiB, the accepted size of a problem");
       return true;
@@ -140,7 +149,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
     try {
       GraspProblem p = parse_problem(text, nullptr, o.base_dir);
       if (o.linearize > 0) p.linearize = o.linearize;
-      result = result_json(analyze(p, o.analysis), -1);
+      result = result_json(solver.solve(p), -1);
       return false;
     } catch (const ProblemError& e) {
       result = error_line(number, e.what());
@@ -153,6 +162,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
   std::vector<std::thread> pool;
   for (int w = 0; w < workers; ++w)
     pool.emplace_back([&] {
+      GraspSolver solver = worker_solver(o.analysis);
       std::unique_lock<std::mutex> lock(mu);
       while (true) {
         work_ready.wait(lock, [&] { return next_claim < first + slots.size() || eof; });
@@ -161,7 +171,7 @@ BatchSummary run_batch(std::istream& in, std::ostream& out, const BatchOptions& 
         const std::string text = std::move(slots[index - first].text);
         lock.unlock();
         std::string result;
-        const bool bad = solve_line(text, index + 1, result);
+        const bool bad = solve_line(solver, text, index + 1, result);
         lock.lock();
         Slot& s2 = slots[index - first];
         s2.result = std::move(result);

@@ -47,24 +47,37 @@ MatX null_space_of(const MatX& A, int rank) {
 }
 }  // namespace
 
+namespace {
+/// G' = Q R (R rows x rows, rows <= 6): G = R' Q', so G's singular values
+/// and left vectors are R''s, and its right ones are Q times R''s. `Tall`
+/// holds G' (m x rows): a type with the grasp map's 6 columns fixed lets
+/// Eigen unroll the reflections, which at a few contacts cost more than
+/// the arithmetic, and `Small` (R', rows x rows) fixed at 6 x 6 its Jacobi
+/// rotations. Jacobi needs no QR of its own on R'.
+template <typename Tall, typename Small>
+void singular_pairs_by_qr(const MatX& G, GraspMapAnalysis& a, MatX& U, MatX& W) {
+  const Eigen::Index rows = G.rows(), m = G.cols();
+  const Eigen::HouseholderQR<Tall> qr(Tall(G.transpose()));
+  const Small Rt = qr.matrixQR().topRows(rows).template triangularView<Eigen::Upper>().transpose();
+  const Eigen::JacobiSVD<Small, Eigen::NoQRPreconditioner> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  a.singular_values = svd.singularValues();
+  a.rank = numerical_rank(a.singular_values);
+  U = svd.matrixU();
+  Tall V = Tall::Zero(m, rows);
+  V.topRows(rows) = svd.matrixV();
+  V.applyOnTheLeft(qr.householderQ());
+  W = V.leftCols(a.rank);
+}
+}  // namespace
+
 GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space) {
   GraspMapAnalysis a;
   const Eigen::Index rows = G.rows(), m = G.cols();
   MatX U, W;  // G = U diag(sv) W', W's columns in R^m
-  if (m > rows && rows <= 6) {
-    // G' = Q R (R rows x rows): G = R' Q', so G's singular values and left
-    // vectors are R''s, and its right ones are Q times R''s. (R' is at most
-    // 6 x 6, its SVD's storage fixed; Jacobi needs no QR of its own on it.)
-    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-    const Eigen::HouseholderQR<MatX> qr(G.transpose());
-    const Small Rt = qr.matrixQR().topRows(rows).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
-    const Eigen::JacobiSVD<Small, Eigen::NoQRPreconditioner> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    a.singular_values = svd.singularValues();
-    a.rank = numerical_rank(a.singular_values);
-    U = svd.matrixU();
-    W = MatX::Zero(m, a.rank);
-    W.topRows(rows) = svd.matrixV().leftCols(a.rank);
-    W.applyOnTheLeft(qr.householderQ());
+  if (m > rows && rows == 6) {
+    singular_pairs_by_qr<Eigen::Matrix<double, Eigen::Dynamic, 6>, Eigen::Matrix<double, 6, 6>>(G, a, U, W);
+  } else if (m > rows && rows < 6) {
+    singular_pairs_by_qr<MatX, MatX>(G, a, U, W);
   } else {
     const Eigen::JacobiSVD<MatX> svd(G, Eigen::ComputeFullU | Eigen::ComputeThinV);
     a.singular_values = svd.singularValues();

@@ -582,6 +582,52 @@ TEST(Solver, WithoutWarmStartsSetupLeavesTheBarrierMethodForItsFallback) {
   EXPECT_EQ(r.info.status, Status::max_iterations);
 }
 
+TEST(Solver, SetUpAgainOnAnotherProblemAnswersAsAFreshSolver) {
+  // The same number of variables and equality rows, other blocks: a setup
+  // keeps nothing of the problem before (it once kept its blocks' forms).
+  std::mt19937 rng(8);
+  const Problem first = random_problem(rng, 4, 3, 2, 1);
+  const Problem second = random_problem(rng, 4, 1, 1, 0);
+  Solver reused;
+  reused.setup(first);
+  ASSERT_EQ(reused.solve().info.status, Status::optimal);
+  reused.setup(second);
+  const Result again = reused.solve();
+  const Result fresh = solve(second);
+  ASSERT_EQ(fresh.info.status, Status::optimal);
+  EXPECT_EQ(again.info.status, fresh.info.status);
+  ASSERT_EQ(again.s.size(), second.blocks.size());
+  EXPECT_NEAR(again.info.primal_objective, fresh.info.primal_objective, 1e-9 * (1 + std::abs(fresh.info.primal_objective)));
+  EXPECT_LT((again.y - fresh.y).norm(), 1e-6 * (1 + fresh.y.norm()));
+}
+
+TEST(Solver, UpdatedWithANewProblemAnswersAsASetupOnIt) {
+  // Problems of one structure with other data, one badly scaled: each
+  // update leaves the solver as a setup on the new problem would.
+  std::mt19937 rng(12);
+  Solver updated;
+  updated.setup(random_problem(rng, 4, 3, 2, 1));
+  for (int trial = 0; trial < 6; ++trial) {
+    Problem P = random_problem(rng, 4, 3, 2, 1);
+    if (trial == 3)
+      for (auto& b : P.blocks) b.coef.col(0) *= 1e14;  // (equilibrated first)
+    updated.update(P);
+    const Result& a = updated.solve();
+    const Result fresh = solve(P);
+    ASSERT_EQ(a.info.status, fresh.info.status) << trial;
+    EXPECT_EQ(a.y, fresh.y) << trial;
+    EXPECT_EQ(a.info.iterations, fresh.info.iterations) << trial;
+  }
+  // One setup, and a second for the badly scaled one, whose data the
+  // update could not take (the one after it is set up again too).
+  EXPECT_EQ(updated.setups(), 3);
+  // Another structure: set up anew.
+  const int before = updated.setups();
+  updated.update(random_problem(rng, 4, 1, 1, 0));
+  EXPECT_EQ(updated.setups(), before + 1);
+  EXPECT_EQ(updated.solve().info.status, Status::optimal);
+}
+
 TEST(ConeScaling, NesterovToddIdentities) {
   // At random interior s, z of every cone: W z = W^-T s = lambda, the
   // products with W, W^T and their inverses undo each other, the Hessian is

@@ -108,6 +108,10 @@ struct Solver::Impl {
   Callback callback;
   Instance main, phase1;
   bool phase1_formed = false;  // Phase I's form follows the main one's data
+  bool instances_built = false;  // for this setup's problem (updates then only write data)
+  bool barrier_at_setup = false;  // build_instances built the barrier method's parts
+  int builds = 0;                 // build_instances' calls
+  int setups = 0;                 // setup's (Solver::setups)
   detail::PrimalDual pd_main, pd_phase1;
   bool has_log_det = false;
   // Equality rows reduced to an orthonormal basis of A's row space:
@@ -152,7 +156,7 @@ struct Solver::Impl {
       eq_residual = problem.b - U * (U.transpose() * problem.b);
       eq_consistent = eq_residual.norm() <= 1e-10 * (1 + problem.b.norm());
     }
-    if (main.form.num_variables() == p && main.form.A().rows() == Ar.rows()) {
+    if (instances_built && main.form.A().rows() == Ar.rows()) {  // (an update of the same problem's data)
       main.form.A() = Ar;
       main.form.b() = br;
       if (phase1_formed) {
@@ -161,6 +165,32 @@ struct Solver::Impl {
       }
     } else {
       build_instances(Ar, br);
+    }
+  }
+
+  /// Whether P differs from the problem set up in its data only.
+  bool same_structure(const Problem& P) const {
+    if (P.num_variables != p || P.A.rows() != problem.A.rows() || P.A.cols() != problem.A.cols() ||
+        P.b.size() != problem.b.size() || P.c.size() != problem.c.size() || P.blocks.size() != problem.blocks.size())
+      return false;
+    for (size_t j = 0; j < P.blocks.size(); ++j) {
+      const Block &x = P.blocks[j], &y = problem.blocks[j];
+      if (x.kind != y.kind || x.size != y.size || x.vars != y.vars || x.in_log_det != y.in_log_det ||
+          x.weight != y.weight || x.coef.rows() != y.coef.rows() || x.coef.cols() != y.coef.cols() ||
+          x.offset.size() != y.offset.size())
+        return false;
+    }
+    return true;
+  }
+
+  /// Block j's data, as they stand in `problem`, into the forms.
+  void write_block(int j) {
+    const Block& b = problem.blocks[j];
+    main.form.block(j).coef = b.coef;
+    main.form.block(j).offset = b.offset;
+    if (phase1_formed) {
+      phase1.form.block(j).coef.leftCols(b.coef.cols()) = b.coef;
+      phase1.form.block(j).offset = b.offset;
     }
   }
 
@@ -195,7 +225,10 @@ struct Solver::Impl {
     const bool main_pd = !settings.margin_only && !has_log_det && settings.method != Method::barrier;
     const bool phase1_pd = settings.margin_only && settings.method != Method::barrier;
     main.form.setup(p, problem.c, Ar, br, problem.blocks);
+    instances_built = true;
+    ++builds;
     phase1_formed = main.eliminated = phase1.eliminated = false;
+    barrier_at_setup = barrier_may_run;
     if (barrier_may_run) {
       prepare_barrier();
     } else if (phase1_pd) {
@@ -721,11 +754,13 @@ Solver& Solver::operator=(Solver&& o) noexcept {
 
 void Solver::setup(const Problem& problem, const Settings& settings) {
   const auto t0 = Clock::now();
+  ++impl_->setups;
   settings.validate();
   impl_->problem = problem;
   impl_->settings = settings;
   impl_->p = problem.num_variables;
   impl_->validate_problem();
+  impl_->instances_built = false;  // (a solver set up before keeps nothing of that problem)
   impl_->equilibrated_first = false;
   if (settings.equilibrate) {
     impl_->scaling.compute(problem, settings.margin_only);
@@ -739,6 +774,46 @@ void Solver::setup(const Problem& problem, const Settings& settings) {
   impl_->allocate_result();
   impl_->result.info = Info{};
   impl_->result.info.setup_time_us = micros_since(t0);
+}
+
+void Solver::update(const Problem& problem) {
+  Impl& I = *impl_;
+  if (!I.same_structure(problem) || I.equilibrated_first) {
+    setup(problem, I.settings);
+    return;
+  }
+  const auto t0 = Clock::now();
+  I.problem.c = problem.c;
+  I.problem.A = problem.A;
+  I.problem.b = problem.b;
+  for (size_t j = 0; j < problem.blocks.size(); ++j) {
+    I.problem.blocks[j].coef = problem.blocks[j].coef;
+    I.problem.blocks[j].offset = problem.blocks[j].offset;
+  }
+  I.validate_problem();
+  if (I.settings.equilibrate) {
+    I.scaling.compute(I.problem, I.settings.margin_only);
+    if (I.scaling.spread() > kScaledFirst) {  // (as setup would: solved in equilibrated units)
+      setup(Problem(I.problem), I.settings);
+      return;
+    }
+  }
+  // Parts a fallback built after setup would not be there after a setup.
+  const bool built_since = !I.barrier_at_setup && (I.main.eliminated || I.phase1.eliminated);
+  if (built_since) I.instances_built = false;
+  const int builds = I.builds;
+  I.reduce_equality();  // (builds the instances afresh where A's rank changed)
+  if (I.builds == builds) {
+    I.main.form.c() = I.problem.c;
+    for (size_t j = 0; j < problem.blocks.size(); ++j) I.write_block(static_cast<int>(j));
+    // The block elimination's groups follow the data (their rank checks).
+    if (I.main.eliminated) I.main.prepare_elimination();
+    if (I.phase1.eliminated) I.phase1.prepare_elimination();
+    I.pd_main.data_changed();
+    I.pd_phase1.data_changed();
+  }
+  I.result.info = Info{};
+  I.result.info.setup_time_us = micros_since(t0);
 }
 
 void Solver::update_linear_cost(const Eigen::Ref<const VecX>& c) {
@@ -780,12 +855,7 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
     impl_->scaled->update_block(j, scaled.coef, scaled.offset);
     return;
   }
-  impl_->main.form.block(j).coef = coef;
-  impl_->main.form.block(j).offset = offset;
-  if (impl_->phase1_formed) {
-    impl_->phase1.form.block(j).coef.leftCols(coef.cols()) = coef;
-    impl_->phase1.form.block(j).offset = offset;
-  }
+  impl_->write_block(j);
   impl_->pd_main.data_changed();
   impl_->pd_phase1.data_changed();
 }
@@ -823,6 +893,7 @@ const Result& Solver::solve(const Eigen::Ref<const VecX>& y_start) {
 void Solver::set_callback(Callback cb) { impl_->callback = std::move(cb); }
 const Result& Solver::result() const { return impl_->result; }
 const Problem& Solver::problem() const { return impl_->problem; }
+int Solver::setups() const { return impl_->setups; }
 
 Result solve(const Problem& problem, const Settings& settings) {
   Settings cold = settings;

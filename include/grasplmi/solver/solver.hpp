@@ -56,6 +56,14 @@ class Solver {
   void update_linear_cost(const Eigen::Ref<const VecX>& c);
   void update_equality(const Eigen::Ref<const MatX>& A, const Eigen::Ref<const VecX>& b);
   void update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset);
+  /// The solver as setup(problem, its settings) would leave it, for a
+  /// problem of the structure set up (sizes, blocks' kinds, sizes, variables
+  /// and log-det weights): the data are written in place, and the primal-dual
+  /// method's path allocates nothing. What depends on the data is decided
+  /// again as setup decides it (equilibration first or not, the block
+  /// elimination's groups, the rank of A); a problem of another structure,
+  /// or one whose data call for equilibration first, is set up anew.
+  void update(const Problem& problem);
   /// New settings; a change of method, linear solver or margin_only builds
   /// what they run (and allocates), the others do not.
   void update_settings(const Settings& settings);
@@ -72,6 +80,8 @@ class Solver {
   void set_callback(Callback cb);
   const Result& result() const;
   const Problem& problem() const;
+  /// How many times setup has run (update counts where it set up anew).
+  int setups() const;
 
  private:
   struct Impl;
