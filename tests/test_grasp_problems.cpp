@@ -332,24 +332,28 @@ TEST(GraspProblems, SequenceStartsWarmWhateverTheSettingsSay) {
   }
 }
 
+/// A contact of `model` on a sphere of random radius, at a random place,
+/// with random coefficients.
+Contact random_sphere_contact(std::mt19937& rng, ContactModel model) {
+  std::uniform_real_distribution<double> U(0, 1);
+  Contact c;
+  c.model = model;
+  const SpherePoint sp = sphere_contact(0.5 + 1.5 * U(rng), 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
+  c.position = sp.position;
+  c.frame = sp.frame;
+  c.mu = 0.1 + 1.1 * U(rng);
+  c.mu_torsion = 0.05 + 0.95 * U(rng);
+  return c;
+}
+
 /// A grasp of mixed contacts on spheres of random radius: the same
 /// structure for every seed (models, bounds), its data random.
 GraspProblem mixed_grasp(std::mt19937& rng, bool bounds) {
-  std::uniform_real_distribution<double> U(0, 1);
   std::normal_distribution<double> N;
-  const ContactModel models[] = {ContactModel::frictionless, ContactModel::point_friction,
-                                 ContactModel::soft_elliptic, ContactModel::soft_linear};
   GraspProblem p;
-  for (ContactModel model : models) {
-    Contact c;
-    c.model = model;
-    const SpherePoint sp = sphere_contact(0.5 + 1.5 * U(rng), 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
-    c.position = sp.position;
-    c.frame = sp.frame;
-    c.mu = 0.1 + 1.1 * U(rng);
-    c.mu_torsion = 0.05 + 0.95 * U(rng);
-    p.contacts.push_back(c);
-  }
+  for (ContactModel model : {ContactModel::frictionless, ContactModel::point_friction, ContactModel::soft_elliptic,
+                             ContactModel::soft_linear})
+    p.contacts.push_back(random_sphere_contact(rng, model));
   for (int j = 0; j < 6; ++j) p.wrench[j] = N(rng);
   const int m = p.wrench_size();
   if (bounds) p.force_bounds = ForceBounds{VecX::Constant(m, -10), VecX::Constant(m, 10)};
@@ -426,14 +430,8 @@ TEST(GraspProblems, RandomGraspsVerdictsAgreeAndSolutionsCheckOut) {
     GraspProblem p;
     const int k = 2 + trial % 5;
     for (int i = 0; i < k; ++i) {
-      Contact c;
-      c.model = models[static_cast<int>(4 * U(rng)) % 4];
-      const SpherePoint s = sphere_contact(0.5 + 1.5 * U(rng), 3 * U(rng) - 1.5, 6.2 * U(rng) - 3.1);
-      c.position = s.position;
-      c.frame = s.frame;
-      c.mu = 0.1 + 1.1 * U(rng);
-      c.mu_torsion = 0.05 + 0.95 * U(rng);
-      p.contacts.push_back(c);
+      const ContactModel model = models[static_cast<int>(4 * U(rng)) % 4];
+      p.contacts.push_back(random_sphere_contact(rng, model));
     }
     for (int j = 0; j < 6; ++j) p.wrench[j] = N(rng);
     const int m = p.wrench_size();
