@@ -623,9 +623,21 @@ TEST(Solver, UpdatedWithANewProblemAnswersAsASetupOnIt) {
   EXPECT_EQ(updated.setups(), 3);
   // Another structure: set up anew.
   const int before = updated.setups();
-  updated.update(random_problem(rng, 4, 1, 1, 0));
+  const Problem other = random_problem(rng, 4, 1, 1, 0);
+  updated.update(other);
   EXPECT_EQ(updated.setups(), before + 1);
-  EXPECT_EQ(updated.solve().info.status, Status::optimal);
+  const Result kept = updated.solve();
+  EXPECT_EQ(kept.info.status, Status::optimal);
+  // Data that setup would refuse change nothing, through either call.
+  Problem bad = other;
+  bad.blocks[0].offset[0] = std::nan("");
+  EXPECT_THROW(updated.update(bad), std::invalid_argument);
+  EXPECT_THROW(updated.setup(bad), std::invalid_argument);
+  EXPECT_EQ(updated.setups(), before + 1);
+  EXPECT_EQ(updated.solve().y, kept.y);
+  // An update needs a problem set up.
+  Solver fresh;
+  EXPECT_THROW(fresh.update(other), std::logic_error);
 }
 
 TEST(ConeScaling, NesterovToddIdentities) {

@@ -109,7 +109,10 @@ struct Solver::Impl {
   Instance main, phase1;
   bool phase1_formed = false;  // Phase I's form follows the main one's data
   bool instances_built = false;  // for this setup's problem (updates then only write data)
-  bool barrier_at_setup = false;  // build_instances built the barrier method's parts
+  bool set_up = false;            // a setup went through
+  // Which block eliminations build_instances built (the rest come from a
+  // fallback to the barrier method after setup).
+  bool main_eliminated_at_setup = false, phase1_eliminated_at_setup = false;
   int builds = 0;                 // build_instances' calls
   int setups = 0;                 // setup's (Solver::setups)
   detail::PrimalDual pd_main, pd_phase1;
@@ -228,7 +231,6 @@ struct Solver::Impl {
     instances_built = true;
     ++builds;
     phase1_formed = main.eliminated = phase1.eliminated = false;
-    barrier_at_setup = barrier_may_run;
     if (barrier_may_run) {
       prepare_barrier();
     } else if (phase1_pd) {
@@ -245,6 +247,8 @@ struct Solver::Impl {
     };
     if (main_pd) setup_pd(main, pd_main);
     if (phase1_pd) setup_pd(phase1, pd_phase1);
+    main_eliminated_at_setup = main.eliminated;
+    phase1_eliminated_at_setup = phase1.eliminated;
     // (Impl lives behind a pointer that moves of Solver swap: this stays valid.)
     pd_main.observe = [this](const VecX& x, double obj, double gap, double mu) {
       notify(result.info.iterations, false, x, 0.0, obj, gap, mu);
@@ -276,8 +280,7 @@ struct Solver::Impl {
     }
   }
 
-  void validate_problem() const {
-    const Problem& P = problem;
+  static void validate_problem(const Problem& P) {
     if (P.num_variables < 0) throw std::invalid_argument("problem: num_variables must be >= 0");
     if (P.c.size() != P.num_variables)
       throw std::invalid_argument("problem.c: expected " + std::to_string(P.num_variables) + " entries, got " +
@@ -754,12 +757,13 @@ Solver& Solver::operator=(Solver&& o) noexcept {
 
 void Solver::setup(const Problem& problem, const Settings& settings) {
   const auto t0 = Clock::now();
-  ++impl_->setups;
   settings.validate();
+  Impl::validate_problem(problem);  // (a rejected problem leaves the solver as it was)
+  ++impl_->setups;
+  impl_->set_up = false;  // (until this setup is through)
   impl_->problem = problem;
   impl_->settings = settings;
   impl_->p = problem.num_variables;
-  impl_->validate_problem();
   impl_->instances_built = false;  // (a solver set up before keeps nothing of that problem)
   impl_->equilibrated_first = false;
   if (settings.equilibrate) {
@@ -774,14 +778,17 @@ void Solver::setup(const Problem& problem, const Settings& settings) {
   impl_->allocate_result();
   impl_->result.info = Info{};
   impl_->result.info.setup_time_us = micros_since(t0);
+  impl_->set_up = true;
 }
 
 void Solver::update(const Problem& problem) {
   Impl& I = *impl_;
+  if (!I.set_up) throw std::logic_error("Solver::update: no problem set up (call setup first)");
   if (!I.same_structure(problem) || I.equilibrated_first) {
     setup(problem, I.settings);
     return;
   }
+  Impl::validate_problem(problem);  // (before a byte is written: a rejected problem changes nothing)
   const auto t0 = Clock::now();
   I.problem.c = problem.c;
   I.problem.A = problem.A;
@@ -790,7 +797,6 @@ void Solver::update(const Problem& problem) {
     I.problem.blocks[j].coef = problem.blocks[j].coef;
     I.problem.blocks[j].offset = problem.blocks[j].offset;
   }
-  I.validate_problem();
   if (I.settings.equilibrate) {
     I.scaling.compute(I.problem, I.settings.margin_only);
     if (I.scaling.spread() > kScaledFirst) {  // (as setup would: solved in equilibrated units)
@@ -799,7 +805,8 @@ void Solver::update(const Problem& problem) {
     }
   }
   // Parts a fallback built after setup would not be there after a setup.
-  const bool built_since = !I.barrier_at_setup && (I.main.eliminated || I.phase1.eliminated);
+  const bool built_since = I.main.eliminated != I.main_eliminated_at_setup ||
+                           I.phase1.eliminated != I.phase1_eliminated_at_setup;
   if (built_since) I.instances_built = false;
   const int builds = I.builds;
   I.reduce_equality();  // (builds the instances afresh where A's rank changed)
