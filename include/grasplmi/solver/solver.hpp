@@ -58,8 +58,9 @@ class Solver {
   void update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset);
   /// The solver as setup(problem, its settings) would leave it, for a
   /// problem of the structure set up (sizes, blocks' kinds, sizes, variables
-  /// and log-det weights): the data are written in place, and the primal-dual
-  /// method's path allocates nothing. What depends on the data is decided
+  /// and log-det weights): the data are written in place into what setup
+  /// allocated (only the equality rows' SVD and the equilibration test
+  /// allocate scratch of their own). What depends on the data is decided
   /// again as setup decides it (equilibration first or not, the block
   /// elimination's groups, the rank of A); a problem of another structure,
   /// or one whose data call for equilibration first, is set up anew.
