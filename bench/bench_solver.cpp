@@ -73,10 +73,31 @@ void run_whole_call(benchmark::State& state, const GraspProblem& p, Analysis ana
   }
 }
 
+/// CSDP's setup and solve (easy_sdp, which reads param.csdp each call:
+/// CSDP's library offers no other way to set its parameters); its data are
+/// built, and its working folder entered, outside the timed loop.
 void run_csdp(benchmark::State& state, const ConicForm& form) {
+  const csdp_reference::Prepared prepared(form.problem);
+  const csdp_reference::QuietFolder quiet;
   for (auto _ : state) {
-    const auto a = csdp_reference::solve(form.problem);
+    const auto a = prepared.solve();
     benchmark::DoNotOptimize(a.dual);
+    if (a.status != 0) state.SkipWithError("CSDP did not solve it");
+  }
+}
+
+/// grasplmi's setup and solve from the conic problem: the span CSDP's and
+/// DSDP's rows time.
+void run_grasplmi_setup_solve(benchmark::State& state, const ConicForm& form) {
+  solver::Settings s;
+  s.margin_only = form.margin_only;
+  s.warm_start = false;
+  for (auto _ : state) {
+    solver::Solver solver;
+    solver.setup(form.problem, s);
+    const auto& r = solver.solve();
+    benchmark::DoNotOptimize(r.y.data());
+    if (r.info.status != solver::Status::optimal) state.SkipWithError("not optimal");
   }
 }
 
@@ -130,6 +151,8 @@ void register_paper() {
       });
     if (form.problem.A.rows() == 0 && !form.margin_only && linear) {
       benchmark::RegisterBenchmark(("csdp/" + name).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
+      benchmark::RegisterBenchmark(("grasplmi_setup_solve/" + name).c_str(),
+                                   [&form = form](benchmark::State& s) { run_grasplmi_setup_solve(s, form); });
       // grasplmi at CSDP's tolerances (1e-8 on the gap and the residuals;
       // grasplmi's defaults are 1e-9): the two at equal accuracy.
       benchmark::RegisterBenchmark(("grasplmi_tol8/" + name).c_str(), [&form = form](benchmark::State& s) {
@@ -209,6 +232,8 @@ void register_paper() {
   for (auto& [k, form] : reduced) {
     const std::string suffix = "random_min_normal_z/contacts:" + std::to_string(k);
     benchmark::RegisterBenchmark(("grasplmi/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_grasplmi(s, form); });
+    benchmark::RegisterBenchmark(("grasplmi_setup_solve/" + suffix).c_str(),
+                                 [&form = form](benchmark::State& s) { run_grasplmi_setup_solve(s, form); });
     benchmark::RegisterBenchmark(("csdp/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_csdp(s, form); });
     benchmark::RegisterBenchmark(("dsdp/" + suffix).c_str(), [&form = form](benchmark::State& s) { run_dsdp(s, form); });
   }

@@ -143,33 +143,38 @@ def main():
     except (OSError, StopIteration):
         pass
     w(f"Measured on {platform.node()}: {cpu or platform.processor()}, {ctx.get('num_cpus')} CPUs, "
-      f"{time.strftime('%Y-%m-%d')}; medians of 5 repetitions; solver time only (set-up excluded); "
+      f"{time.strftime('%Y-%m-%d')}; medians of 5 repetitions; the spans as each table says; "
       f"`/usr/bin/python3 bench/report.py --write-readme` regenerates this section.")
     w("")
     w("The paper's example (internal basis, 2 variables), every objective; CSDP and DSDP take the same SDP "
-      "form (arrow blocks as dense LMI blocks; they have no log-det objective); the 8-facet LP in x-space:")
+      "form (arrow blocks as dense LMI blocks; they have no log-det objective); the 8-facet LP in x-space. "
+      "CSDP and DSDP are timed over their setup and solve (their data built outside the timed loop; CSDP's "
+      "easy_sdp reads its parameter file on each call, the only way its library takes parameters), and "
+      "compared with grasplmi's setup and solve on the same conic problem; grasplmi's solve alone is beside:")
     w("")
-    w("| problem | method | iterations | grasplmi (us) | CSDP (us) | DSDP (us) | CSDP / grasplmi | DSDP / grasplmi "
-      "| barrier method (us, iterations) | barrier / grasplmi |")
-    w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    w("| problem | method | iterations | grasplmi solve (us) | grasplmi setup + solve (us) | CSDP (us) | DSDP (us) "
+      "| CSDP / grasplmi setup + solve | DSDP / grasplmi setup + solve | barrier method (us, iterations) "
+      "| barrier / grasplmi |")
+    w("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in ["feasibility_margin", "min_normal", "maxdet_cones", "maxdet_all", "min_max_force", "max_margin"]:
         g, c, d = "grasplmi/paper/" + name, "csdp/paper/" + name, "dsdp/paper/" + name
+        gs = "grasplmi_setup_solve/paper/" + name
         b = "grasplmi_barrier/paper/" + name
         method = "barrier" if "maxdet" in name else "primal-dual"
         bcell = f"{cell(med, errors, b)} ({iters.get(b, '-')})" if b in med else "-"
-        w(f"| {name} | {method} | {iters.get(g, '-')} | {cell(med, errors, g)} | {cell(med, errors, c)} | "
-          f"{cell(med, errors, d)} | {ratio(med, c, g)} | {ratio(med, d, g)} | {bcell} | {ratio(med, b, g)} |")
+        w(f"| {name} | {method} | {iters.get(g, '-')} | {cell(med, errors, g)} | {cell(med, errors, gs)} | "
+          f"{cell(med, errors, c)} | {cell(med, errors, d)} | {ratio(med, c, gs)} | {ratio(med, d, gs)} | {bcell} | "
+          f"{ratio(med, b, g)} |")
     eq = []
     for name in ["min_normal", "min_max_force"]:
         g8, c = "grasplmi_tol8/paper/" + name, "csdp/paper/" + name
         if g8 in med:
-            eq.append(f"{name} {cell(med, errors, g8)} us ({iters.get(g8, '-')} iterations), "
-                      f"CSDP / grasplmi {ratio(med, c, g8)}")
+            eq.append(f"{name} {cell(med, errors, g8)} us solve alone ({iters.get(g8, '-')} iterations)")
     if eq:
         w(f"| at CSDP's tolerances (1e-8 on the gap and the residuals; grasplmi's default is 1e-9): "
-          f"{'; '.join(eq)} | | | | | | | | | |")
+          f"{'; '.join(eq)} | | | | | | | | | | |")
     w(f"| min_normal, 8-facet LP: GLPK simplex {cell(med, errors, 'glpk/paper_lp8/min_normal')} us, "
-      f"grasplmi on that LP {cell(med, errors, 'grasplmi/paper_lp8/min_normal')} us | | | | "
+      f"grasplmi on that LP {cell(med, errors, 'grasplmi/paper_lp8/min_normal')} us | | | | | "
       f"GLPK LP / grasplmi exact: {ratio(med, 'glpk/paper_lp8/min_normal', 'grasplmi/paper/min_normal')} | |")
     traj = med.get("grasplmi/trajectory/100_steps")
     if traj:
@@ -199,14 +204,16 @@ def main():
           f"{cell(med, errors, f'glpk/random_lp8/contacts:{k}')} | "
           f"{cell(med, errors, f'grasplmi/random_lp8/contacts:{k}')} | {ratio(med, f'glpk/random_lp8/contacts:{k}', g)} |")
     w("")
-    w("The same grasps in the paper's form x = G# F + V z (dense in z, no equality rows), which CSDP and DSDP take:")
+    w("The same grasps in the paper's form x = G# F + V z (dense in z, no equality rows), which CSDP and DSDP take "
+      "(setup and solve against setup and solve, as above):")
     w("")
-    w("| contacts | grasplmi (us) | CSDP (us) | DSDP (us) | CSDP / grasplmi | DSDP / grasplmi |")
-    w("|---:|---:|---:|---:|---:|---:|")
+    w("| contacts | grasplmi solve (us) | grasplmi setup + solve (us) | CSDP (us) | DSDP (us) | "
+      "CSDP / grasplmi setup + solve | DSDP / grasplmi setup + solve |")
+    w("|---:|---:|---:|---:|---:|---:|---:|")
     for k in (4, 16):
-        g, c, d = (f"{s}/random_min_normal_z/contacts:{k}" for s in ("grasplmi", "csdp", "dsdp"))
-        w(f"| {k} | {cell(med, errors, g)} | {cell(med, errors, c)} | {cell(med, errors, d)} | {ratio(med, c, g)} | "
-          f"{ratio(med, d, g)} |")
+        g, gs, c, d = (f"{s}/random_min_normal_z/contacts:{k}" for s in ("grasplmi", "grasplmi_setup_solve", "csdp", "dsdp"))
+        w(f"| {k} | {cell(med, errors, g)} | {cell(med, errors, gs)} | {cell(med, errors, c)} | {cell(med, errors, d)} | "
+          f"{ratio(med, c, gs)} | {ratio(med, d, gs)} |")
 
     w("")
     w("The whole library call (`force_optimization` or `force_feasibility` on the grasp: formulation, rank "

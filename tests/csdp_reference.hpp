@@ -74,74 +74,110 @@ struct Answer {
   VecX y;
 };
 
-/// Solves with CSDP; `status` is CSDP's return code (0 = solved).
-inline Answer solve(const Problem& p) {
-  if (p.A.rows() != 0) throw std::invalid_argument("csdp_reference: equality rows not supported");
-  const int k = p.num_variables;
-  const int nb = static_cast<int>(p.blocks.size());
-  int n = 0;
-  for (const auto& b : p.blocks) n += b.size;
-
-  struct blockmatrix C;
-  C.nblocks = nb;
-  C.blocks = static_cast<blockrec*>(std::malloc((nb + 1) * sizeof(blockrec)));
-  for (int j = 0; j < nb; ++j) {
-    const Block& b = p.blocks[j];
-    blockrec& r = C.blocks[j + 1];
-    r.blocksize = b.size;
-    r.blockcategory = MATRIX;
-    r.data.mat = static_cast<double*>(std::malloc(b.size * b.size * sizeof(double)));
-    const MatX B0 = block_matrix(b, -1);
-    for (int jj = 1; jj <= b.size; ++jj)
-      for (int ii = 1; ii <= b.size; ++ii) r.data.mat[ijtok(ii, jj, b.size)] = -B0(ii - 1, jj - 1);
-  }
-  double* a = static_cast<double*>(std::malloc((k + 1) * sizeof(double)));
-  for (int i = 0; i < k; ++i) a[i + 1] = p.c[i];
-
-  auto* constraints = static_cast<constraintmatrix*>(std::malloc((k + 1) * sizeof(constraintmatrix)));
-  for (int i = 1; i <= k; ++i) constraints[i].blocks = nullptr;
-  for (int j = nb - 1; j >= 0; --j) {  // prepend, so lists end up in block order
-    const Block& b = p.blocks[j];
-    for (size_t av = 0; av < b.vars.size(); ++av) {
-      const int var = b.vars[av];
-      const MatX M = block_matrix(b, static_cast<int>(av));
-      int count = 0;
-      for (int jj = 0; jj < b.size; ++jj)
-        for (int ii = 0; ii <= jj; ++ii) count += M(ii, jj) != 0;
-      if (count == 0) continue;
-      auto* sb = static_cast<sparseblock*>(std::malloc(sizeof(sparseblock)));
-      sb->blocknum = j + 1;
-      sb->blocksize = b.size;
-      sb->constraintnum = var + 1;
-      sb->numentries = count;
-      sb->issparse = 1;
-      sb->nextbyblock = nullptr;
-      sb->entries = static_cast<double*>(std::malloc((count + 1) * sizeof(double)));
-      sb->iindices = static_cast<int*>(std::malloc((count + 1) * sizeof(int)));
-      sb->jindices = static_cast<int*>(std::malloc((count + 1) * sizeof(int)));
-      int e = 1;
-      for (int jj = 0; jj < b.size; ++jj)
-        for (int ii = 0; ii <= jj; ++ii)
-          if (M(ii, jj) != 0) {
-            sb->entries[e] = M(ii, jj);
-            sb->iindices[e] = ii + 1;
-            sb->jindices[e] = jj + 1;
-            ++e;
-          }
-      sb->next = constraints[var + 1].blocks;
-      constraints[var + 1].blocks = sb;
+/// A problem in CSDP's own data (C, a and the constraint matrices), built
+/// once, so that a benchmark times CSDP's setup and solve and not this
+/// conversion. CSDP's easy_sdp reads but does not keep or free them.
+class Prepared {
+ public:
+  explicit Prepared(const Problem& p) : k_(p.num_variables) {
+    if (p.A.rows() != 0) throw std::invalid_argument("csdp_reference: equality rows not supported");
+    const int nb = static_cast<int>(p.blocks.size());
+    for (const auto& b : p.blocks) n_ += b.size;
+    C_.nblocks = nb;
+    C_.blocks = static_cast<blockrec*>(std::malloc((nb + 1) * sizeof(blockrec)));
+    for (int j = 0; j < nb; ++j) {
+      const Block& b = p.blocks[j];
+      blockrec& r = C_.blocks[j + 1];
+      r.blocksize = b.size;
+      r.blockcategory = MATRIX;
+      r.data.mat = static_cast<double*>(std::malloc(b.size * b.size * sizeof(double)));
+      const MatX B0 = block_matrix(b, -1);
+      for (int jj = 1; jj <= b.size; ++jj)
+        for (int ii = 1; ii <= b.size; ++ii) r.data.mat[ijtok(ii, jj, b.size)] = -B0(ii - 1, jj - 1);
+    }
+    a_ = static_cast<double*>(std::malloc((k_ + 1) * sizeof(double)));
+    for (int i = 0; i < k_; ++i) a_[i + 1] = p.c[i];
+    constraints_ = static_cast<constraintmatrix*>(std::malloc((k_ + 1) * sizeof(constraintmatrix)));
+    for (int i = 1; i <= k_; ++i) constraints_[i].blocks = nullptr;
+    for (int j = nb - 1; j >= 0; --j) {  // prepend, so lists end up in block order
+      const Block& b = p.blocks[j];
+      for (size_t av = 0; av < b.vars.size(); ++av) {
+        const int var = b.vars[av];
+        const MatX M = block_matrix(b, static_cast<int>(av));
+        int count = 0;
+        for (int jj = 0; jj < b.size; ++jj)
+          for (int ii = 0; ii <= jj; ++ii) count += M(ii, jj) != 0;
+        if (count == 0) continue;
+        auto* sb = static_cast<sparseblock*>(std::malloc(sizeof(sparseblock)));
+        sb->blocknum = j + 1;
+        sb->blocksize = b.size;
+        sb->constraintnum = var + 1;
+        sb->numentries = count;
+        sb->issparse = 1;
+        sb->nextbyblock = nullptr;
+        sb->entries = static_cast<double*>(std::malloc((count + 1) * sizeof(double)));
+        sb->iindices = static_cast<int*>(std::malloc((count + 1) * sizeof(int)));
+        sb->jindices = static_cast<int*>(std::malloc((count + 1) * sizeof(int)));
+        int e = 1;
+        for (int jj = 0; jj < b.size; ++jj)
+          for (int ii = 0; ii <= jj; ++ii)
+            if (M(ii, jj) != 0) {
+              sb->entries[e] = M(ii, jj);
+              sb->iindices[e] = ii + 1;
+              sb->jindices[e] = jj + 1;
+              ++e;
+            }
+        sb->next = constraints_[var + 1].blocks;
+        constraints_[var + 1].blocks = sb;
+      }
     }
   }
-  struct blockmatrix X, Z;
-  double* y = nullptr;
-  double pobj = 0, dobj = 0;
-  initsoln(n, k, C, a, constraints, &X, &y, &Z);
+  ~Prepared() {
+    free_mat(C_);
+    std::free(a_);
+    for (int i = 1; i <= k_; ++i)
+      for (sparseblock* sb = constraints_[i].blocks; sb;) {
+        sparseblock* next = sb->next;
+        std::free(sb->entries);
+        std::free(sb->iindices);
+        std::free(sb->jindices);
+        std::free(sb);
+        sb = next;
+      }
+    std::free(constraints_);
+  }
+  Prepared(const Prepared&) = delete;
+  Prepared& operator=(const Prepared&) = delete;
+
+  /// CSDP's setup (its initial point and workspaces) and solve; `status`
+  /// is CSDP's return code (0 = solved). CSDP reads `param.csdp` in the
+  /// working directory: run it inside a QuietFolder.
+  Answer solve() const {
+    struct blockmatrix X, Z;
+    double* y = nullptr;
+    double pobj = 0, dobj = 0;
+    initsoln(n_, k_, C_, a_, constraints_, &X, &y, &Z);
+    const int ret = easy_sdp(n_, k_, C_, a_, constraints_, 0.0, &X, &y, &Z, &pobj, &dobj);
+    Answer ans{ret, pobj, dobj, VecX(k_)};
+    for (int i = 0; i < k_; ++i) ans.y[i] = y[i + 1];
+    free_mat(X);
+    free_mat(Z);
+    std::free(y);
+    return ans;
+  }
+
+ private:
+  int n_ = 0, k_ = 0;
+  struct blockmatrix C_;
+  double* a_ = nullptr;
+  constraintmatrix* constraints_ = nullptr;
+};
+
+/// Solves with CSDP; `status` is CSDP's return code (0 = solved).
+inline Answer solve(const Problem& p) {
+  const Prepared prepared(p);
   const QuietFolder quiet;
-  const int ret = easy_sdp(n, k, C, a, constraints, 0.0, &X, &y, &Z, &pobj, &dobj);
-  Answer ans{ret, pobj, dobj, VecX(k)};
-  for (int i = 0; i < k; ++i) ans.y[i] = y[i + 1];
-  free_prob(n, k, C, a, constraints, X, y, Z);
-  return ans;
+  return prepared.solve();
 }
 
 }  // namespace csdp_reference
