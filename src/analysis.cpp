@@ -76,79 +76,111 @@ struct Formulation {
   }
 };
 
-/// Appends a block `w = map * (x0 + V y)_rows` for x rows [row0, row0 + map.cols()).
-void add_x_block(Formulation& f, solver::ConeKind kind, int size, const MatX& map, int row0, bool in_log_det,
-                 BlockTag tag) {
-  solver::Block b;
+/// The next block slot of the formulation being written: reused where an
+/// earlier formulation left one (a GraspSolver's, whose storage then keeps
+/// its size), else appended. Every block comes with its tag, so the tags
+/// count the slots written.
+solver::Block& next_block(Formulation& f, solver::ConeKind kind, int size, bool in_log_det, BlockTag tag) {
+  const size_t j = f.tags.size();
+  if (j == f.problem.blocks.size()) f.problem.blocks.emplace_back();
+  f.tags.push_back(tag);
+  solver::Block& b = f.problem.blocks[j];
   b.kind = kind;
   b.size = size;
   b.in_log_det = in_log_det;
-  const int cols = static_cast<int>(map.cols());
-  if (f.identity) {
-    for (int a = 0; a < cols; ++a) b.vars.push_back(row0 + a);
-    b.coef = map;
-    b.offset = VecX::Zero(map.rows());
-  } else {
-    for (int a = 0; a < f.r; ++a) b.vars.push_back(a);
-    b.coef = map * f.V.middleRows(row0, cols);
-    b.offset = map * f.x0.segment(row0, cols);
-  }
-  f.problem.blocks.push_back(std::move(b));
-  f.tags.push_back(tag);
+  b.weight = 1.0;
+  return b;
 }
 
-Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>& objective) {
-  Formulation f;
-  f.m = p.wrench_size();
-  f.offsets = wrench_offsets(p.contacts);
-  f.G = grasp_map(p.contacts);
-  f.grasp = analyze_grasp_map(f.G);
+/// Appends a block `w = map * (x0 + V y)_rows` for x rows [row0, row0 +
+/// map.cols()), plus `on_s` times the min_max_force bound where given.
+void add_x_block(Formulation& f, solver::ConeKind kind, int size, const Eigen::Ref<const MatX>& map, int row0,
+                 bool in_log_det, BlockTag tag, const VecX* on_s = nullptr) {
+  solver::Block& b = next_block(f, kind, size, in_log_det, tag);
+  const int cols = static_cast<int>(map.cols());
+  const int n = f.identity ? cols : f.r;
+  b.vars.resize(n + (on_s ? 1 : 0));
+  for (int a = 0; a < n; ++a) b.vars[a] = f.identity ? row0 + a : a;
+  b.coef.resize(map.rows(), static_cast<Eigen::Index>(b.vars.size()));
+  if (f.identity) {
+    b.coef.leftCols(n) = map;
+    b.offset.setZero(map.rows());
+  } else {
+    b.coef.leftCols(n).noalias() = map * f.V.middleRows(row0, cols);
+    b.offset.noalias() = map * f.x0.segment(row0, cols);
+  }
+  if (on_s) {
+    b.vars.back() = f.extra;
+    b.coef.col(n) = *on_s;
+  }
+}
+
+/// The conic problem of an analysis, written into f: in place where f
+/// holds one of the same shape (a GraspSolver's), so that its storage is
+/// reused rather than allocated anew.
+void formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>& objective, Formulation& f) {
   const int k = static_cast<int>(p.contacts.size());
+  f.offsets.resize(k + 1);
+  f.offsets[0] = 0;
+  for (int i = 0; i < k; ++i) f.offsets[i + 1] = f.offsets[i] + p.contacts[i].size();
+  f.m = f.offsets[k];
+  f.G.resize(6, f.m);
+  for (int i = 0; i < k; ++i) f.G.middleCols(f.offsets[i], p.contacts[i].size()) = contact_grasp_map(p.contacts[i]);
+  f.grasp = analyze_grasp_map(f.G);
+  f.extra = -1;
+  f.moment_length = 1;
+  f.tags.clear();
 
-  VecX ones_n = VecX::Zero(f.m);  // picks the normal components
-  for (int i = 0; i < k; ++i) ones_n[f.offsets[i] + normal_index(p.contacts[i].model)] = 1;
-
-  MatX A;
-  VecX b;
+  const bool closure = mode == Mode::closure;
+  const bool min_max = objective && objective->type == ObjectiveType::min_max_force;
   if (p.internal_basis) {
     f.identity = false;
     f.V = *p.internal_basis;
-    f.x0 = mode == Mode::closure ? VecX::Zero(f.m) : f.grasp.least_norm_force(p.wrench);
-    f.r = static_cast<int>(f.V.cols());
-    if (mode == Mode::closure) {
-      A = ones_n.transpose() * f.V;
-      b = VecX::Ones(1);
+    if (closure) {
+      f.x0.setZero(f.m);
     } else {
-      A = MatX::Zero(0, f.r);
-      b = VecX::Zero(0);
+      f.x0 = f.grasp.least_norm_force(p.wrench);
     }
   } else if (p.admissible_basis) {
     f.identity = false;
     f.V = *p.admissible_basis;
-    f.x0 = VecX::Zero(f.m);
-    f.r = static_cast<int>(f.V.cols());
-    A.resize(mode == Mode::closure ? 7 : 6, f.r);
-    A.topRows(6) = f.G * f.V;
-    b = VecX::Zero(A.rows());
-    if (mode == Mode::closure) {
-      A.row(6) = ones_n.transpose() * f.V;
-      b[6] = 1;
-    } else {
-      b = p.wrench;
-    }
+    f.x0.setZero(f.m);
   } else {
     f.identity = true;
-    f.r = f.m;
-    f.x0 = VecX::Zero(f.m);
-    A.resize(mode == Mode::closure ? 7 : 6, f.m);
-    A.topRows(6) = f.G;
-    b = VecX::Zero(A.rows());
-    if (mode == Mode::closure) {
-      A.row(6) = ones_n.transpose();
-      b[6] = 1;
+    f.x0.setZero(f.m);
+  }
+  f.r = f.identity ? f.m : static_cast<int>(f.V.cols());
+  const int nvar = f.r + (min_max ? 1 : 0);
+  if (min_max) f.extra = f.r;
+  f.problem.num_variables = nvar;
+  f.problem.c.setZero(nvar);
+
+  // Equality rows: G x = F (none with the paper's internal basis, where
+  // x0 + V z holds it already), and the closure's sum of normal forces = 1.
+  const int equilibrium_rows = p.internal_basis ? 0 : 6;
+  MatX& A = f.problem.A;
+  VecX& b = f.problem.b;
+  A.setZero(equilibrium_rows + (closure ? 1 : 0), nvar);
+  b.setZero(A.rows());
+  if (equilibrium_rows) {
+    if (f.identity) {
+      A.topLeftCorner(6, f.r) = f.G;
     } else {
-      b = p.wrench;
+      A.topLeftCorner(6, f.r).noalias() = f.G * f.V;
     }
+    if (!closure) b.head(6) = p.wrench;
+  }
+  if (closure) {
+    const int row = equilibrium_rows;
+    for (int i = 0; i < k; ++i) {
+      const int normal = f.offsets[i] + normal_index(p.contacts[i].model);
+      if (f.identity) {
+        A(row, normal) = 1;
+      } else {
+        A.row(row).head(f.r) += f.V.row(normal);
+      }
+    }
+    b[row] = 1;
   }
 
   // Equilibrium's moment rows in units of the grasp's size L (the farthest
@@ -156,7 +188,7 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
   // same forces solve it, but force and moment rows are now alike in size,
   // so the solver's relative tolerances weigh both the same whatever the
   // units (contacts 1e-6 or 1e6 from the origin).
-  if (A.rows() >= 6) {
+  if (equilibrium_rows) {
     double L = 0;
     for (const Contact& c : p.contacts) L = std::max(L, c.position.norm());
     if (L > 0) {
@@ -165,14 +197,6 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
       f.moment_length = L;
     }
   }
-  const bool min_max = objective && objective->type == ObjectiveType::min_max_force;
-  const int nvar = f.r + (min_max ? 1 : 0);
-  if (min_max) f.extra = f.r;
-  f.problem.num_variables = nvar;
-  f.problem.A = MatX::Zero(A.rows(), nvar);
-  f.problem.A.leftCols(f.r) = A;
-  f.problem.b = b;
-  f.problem.c = VecX::Zero(nvar);
 
   const bool cones_in_L = objective && (objective->type == ObjectiveType::maxdet_cones ||
                                         objective->type == ObjectiveType::maxdet_all);
@@ -187,37 +211,38 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
       continue;
     }
     const FrictionCone cone(p.contacts[i]);
-    for (const ConePiece& piece : cone.pieces()) {
-      const auto kind = piece.kind == ConePiece::Kind::scalar ? solver::ConeKind::nonnegative : solver::ConeKind::arrow;
-      add_x_block(f, kind, piece.size(), piece.map, f.offsets[i], cones_in_L, {BlockTag::cone_piece, i, -1});
+    for (int j = 0; j < cone.piece_count(); ++j) {
+      const auto kind = cone.piece_kind(j) == ConePiece::Kind::scalar ? solver::ConeKind::nonnegative
+                                                                        : solver::ConeKind::arrow;
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4> map(cone.piece_size(j), cone.wrench_size());
+      cone.piece_map(j, map);
+      add_x_block(f, kind, cone.piece_size(j), map, f.offsets[i], cones_in_L, {BlockTag::cone_piece, i, -1});
     }
   }
   if (mode == Mode::constraints) {
-    f.slacks = p.slacks();
-    const LinearSlacks& sl = f.slacks;
-    for (int row = 0; row < sl.size(); ++row) {
-      const int begin = sl.start[row], count = sl.start[row + 1] - begin;
-      solver::Block blk;
-      blk.kind = solver::ConeKind::nonnegative;
-      blk.size = 1;
-      blk.in_log_det = limits_in_L;
-      if (f.identity) {
-        blk.vars.assign(sl.idx.begin() + begin, sl.idx.begin() + begin + count);
-        blk.coef = Eigen::Map<const Eigen::RowVectorXd>(sl.val.data() + begin, count);
-        blk.offset = VecX::Constant(1, sl.b[row]);
-      } else {
-        for (int v = 0; v < f.r; ++v) blk.vars.push_back(v);
-        blk.coef = MatX::Zero(1, f.r);
-        double off = sl.b[row];
-        for (int q = begin; q < begin + count; ++q) {
-          blk.coef.row(0) += sl.val[q] * f.V.row(sl.idx[q]);
-          off += sl.val[q] * f.x0[sl.idx[q]];
-        }
-        blk.offset = VecX::Constant(1, off);
+    p.slacks(f.slacks);
+  } else {
+    f.slacks.clear();
+  }
+  const LinearSlacks& sl = f.slacks;
+  for (int row = 0; row < sl.size(); ++row) {
+    const int begin = sl.start[row], count = sl.start[row + 1] - begin;
+    solver::Block& blk =
+        next_block(f, solver::ConeKind::nonnegative, 1, limits_in_L, {BlockTag::limit_row, -1, row});
+    double off = sl.b[row];
+    if (f.identity) {
+      blk.vars.assign(sl.idx.begin() + begin, sl.idx.begin() + begin + count);
+      blk.coef = Eigen::Map<const Eigen::RowVectorXd>(sl.val.data() + begin, count);
+    } else {
+      blk.vars.resize(f.r);
+      for (int v = 0; v < f.r; ++v) blk.vars[v] = v;
+      blk.coef.setZero(1, f.r);
+      for (int q = begin; q < begin + count; ++q) {
+        blk.coef.row(0) += sl.val[q] * f.V.row(sl.idx[q]);
+        off += sl.val[q] * f.x0[sl.idx[q]];
       }
-      f.problem.blocks.push_back(std::move(blk));
-      f.tags.push_back({BlockTag::limit_row, -1, row});
     }
+    blk.offset.setConstant(1, off);
   }
   if (objective) {
     if (min_max) {
@@ -225,44 +250,50 @@ Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Obje
       // component (frictionless) the same as the two scalars s -+ x_i >= 0,
       // which the solvers handle in bulk rather than as a cone.
       f.problem.c[f.extra] = 1;
-      // A block in contact i's forces, with s entering as column `on_s`.
-      auto bounded_by_s = [&](int i, solver::ConeKind kind, int size, const MatX& map, const VecX& on_s) {
-        add_x_block(f, kind, size, map, f.offsets[i], false, {BlockTag::force_norm, i, -1});
-        solver::Block& blk = f.problem.blocks.back();
-        blk.vars.push_back(f.extra);
-        blk.coef.conservativeResize(Eigen::NoChange, blk.coef.cols() + 1);
-        blk.coef.col(blk.coef.cols() - 1) = on_s;
-      };
       for (int i = 0; i < k; ++i) {
         const int mi = p.contacts[i].size();
+        const BlockTag tag{BlockTag::force_norm, i, -1};
         if (mi == 1) {
+          const VecX one = VecX::Ones(1);
           for (double sign : {-1.0, 1.0})
-            bounded_by_s(i, solver::ConeKind::nonnegative, 1, MatX::Constant(1, 1, sign), VecX::Ones(1));
+            add_x_block(f, solver::ConeKind::nonnegative, 1, MatX::Constant(1, 1, sign), f.offsets[i], false, tag, &one);
           continue;
         }
         MatX map = MatX::Zero(mi + 1, mi);
         map.bottomRows(mi).setIdentity();
-        bounded_by_s(i, solver::ConeKind::arrow, mi + 1, map, VecX::Unit(mi + 1, 0));
+        const VecX on_s = VecX::Unit(mi + 1, 0);
+        add_x_block(f, solver::ConeKind::arrow, mi + 1, map, f.offsets[i], false, tag, &on_s);
       }
     } else if (objective->type != ObjectiveType::max_margin) {
-      VecX wn = VecX::Zero(f.m);
-      for (int i = 0; i < k; ++i) wn[f.offsets[i] + normal_index(p.contacts[i].model)] = objective->weights[i];
-      f.problem.c.head(f.r) = f.identity ? wn : VecX(f.V.transpose() * wn);
+      for (int i = 0; i < k; ++i) {
+        const int normal = f.offsets[i] + normal_index(p.contacts[i].model);
+        if (f.identity) {
+          f.problem.c[normal] = objective->weights[i];
+        } else {
+          f.problem.c.head(f.r) += objective->weights[i] * f.V.row(normal).transpose();
+        }
+      }
     }
   }
+  f.problem.blocks.resize(f.tags.size());
   // Torsions in units of mu_torsion (a length): y = tau / mu_torsion, whose
   // cone entries are then those of a force and whose moment rows are
   // mu_torsion / L, however the lengths are measured.
-  f.unit = VecX::Ones(f.m);
+  f.unit.setOnes(f.m);
   if (f.identity) {
     for (int i = 0; i < k; ++i)
       if (has_torsion(p.contacts[i].model)) f.unit[f.offsets[i] + 3] = p.contacts[i].mu_torsion;
     for (solver::Block& blk : f.problem.blocks)
       for (size_t a = 0; a < blk.vars.size(); ++a)
         if (blk.vars[a] < f.m) blk.coef.col(static_cast<Eigen::Index>(a)) *= f.unit[blk.vars[a]];
-    f.problem.A.leftCols(f.m) = f.problem.A.leftCols(f.m) * f.unit.asDiagonal();
+    A.leftCols(f.m) = A.leftCols(f.m) * f.unit.asDiagonal();
     f.problem.c.head(f.m) = f.problem.c.head(f.m).cwiseProduct(f.unit);
   }
+}
+
+Formulation formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>& objective) {
+  Formulation f;
+  formulate(p, mode, objective, f);
   return f;
 }
 
@@ -288,9 +319,19 @@ void attach_trace(solver::Solver& s, const Formulation& f, const AnalysisOptions
   });
 }
 
-double objective_value(const GraspProblem& p, const Objective& obj, const VecX& x, const LinearSlacks& slacks) {
-  const auto off = wrench_offsets(p.contacts);
+/// ||G x - F||_inf, formed at the grasp map's fixed six rows.
+double equilibrium_residual(const MatX& G, const VecX& x, const Vec6& F) {
+  const Vec6 Gx = G * x;
+  return (Gx - F).cwiseAbs().maxCoeff();
+}
+
+double objective_value(const GraspProblem& p, const Objective& obj, const VecX& x, const Formulation& f) {
+  const std::vector<int>& off = f.offsets;
   const int k = static_cast<int>(p.contacts.size());
+  // (the log dets only where the objective has them: a log per entry costs
+  // more than the rest of the check)
+  const bool cone_logs = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
+  const bool limit_logs = obj.type == ObjectiveType::maxdet_all;
   double lin = 0;
   for (int i = 0; i < k; ++i) lin += obj.weights[i] * x[off[i] + normal_index(p.contacts[i].model)];
   double logdet_p = 0, margin = kInf, max_norm = 0;
@@ -306,14 +347,14 @@ double objective_value(const GraspProblem& p, const Objective& obj, const VecX& 
       continue;
     }
     const FrictionCone c(p.contacts[i]);
-    logdet_p += c.log_det(xi);
+    if (cone_logs) logdet_p += c.log_det(xi);
     margin = std::min(margin, c.margin(xi));
   }
-  const VecX sl = slacks.evaluate(x);
   double logdet_t = 0;
-  for (Eigen::Index j = 0; j < sl.size(); ++j) {
-    logdet_t += sl[j] > 0 ? std::log(sl[j]) : -kInf;
-    margin = std::min(margin, sl[j]);
+  for (int j = 0; j < f.slacks.size(); ++j) {
+    const double slack = f.slacks.row_value(j, x);
+    if (limit_logs) logdet_t += slack > 0 ? std::log(slack) : -kInf;
+    margin = std::min(margin, slack);
   }
   switch (obj.type) {
     case ObjectiveType::min_normal: return lin;
@@ -337,7 +378,7 @@ struct ForceCheck {
 ForceCheck check_force(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
   ForceCheck c;
   if (!x.allFinite()) return c = ForceCheck{-kInf, -kInf, kInf};
-  const auto off = f.offsets;
+  const std::vector<int>& off = f.offsets;
   for (size_t i = 0; i < p.contacts.size(); ++i) {
     const auto xi = x.segment(off[i], p.contacts[i].size());
     if (p.linearize > 0) {
@@ -346,9 +387,8 @@ ForceCheck check_force(const GraspProblem& p, const Formulation& f, const VecX& 
       c.cone_margin = std::min(c.cone_margin, FrictionCone(p.contacts[i]).margin(xi));
     }
   }
-  const VecX sl = f.slacks.evaluate(x);
-  if (sl.size()) c.slack = sl.minCoeff();
-  c.residual = (f.G * x - wrench).cwiseAbs().maxCoeff();
+  for (int j = 0; j < f.slacks.size(); ++j) c.slack = std::min(c.slack, f.slacks.row_value(j, x));
+  c.residual = equilibrium_residual(f.G, x, wrench);
   return c;
 }
 
@@ -373,7 +413,7 @@ bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, cons
 /// The force x and everything reported at it.
 void set_force(GraspResult& r, const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
   r.x = x;
-  r.equilibrium_residual = (f.G * x - wrench).cwiseAbs().maxCoeff();
+  r.equilibrium_residual = equilibrium_residual(f.G, x, wrench);
   r.contacts = contact_forces(p.contacts, x);
   if (p.hand) r.tau = p.hand->joint_efforts(x);
 }
@@ -426,6 +466,7 @@ double certified_gap(const solver::Info& info) {
 /// GraspSolver is given: set up on the first, then updated in place for
 /// each later one of the same structure under the same settings.
 struct SolverWorkspace {
+  Formulation formulation;  // written in place for each problem
   solver::Solver sv;
   solver::Settings settings;  // sv's, where ready
   bool ready = false;
@@ -571,7 +612,9 @@ std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, c
 /// method), each of whose main solve runs in `ws` where given (a
 /// GraspSolver's), else in a workspace of its own.
 static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
-  Formulation f = formulate(p, Mode::closure, std::nullopt);
+  Formulation own_f;
+  Formulation& f = ws ? ws->formulation : own_f;
+  formulate(p, Mode::closure, std::nullopt, f);
   GraspResult r;
   r.analysis = Analysis::closure;
   const GraspMapAnalysis& ga = f.grasp;
@@ -661,7 +704,9 @@ static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, c
 }
 
 static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
-  Formulation f = formulate(p, Mode::constraints, std::nullopt);
+  Formulation own_f;
+  Formulation& f = ws ? ws->formulation : own_f;
+  formulate(p, Mode::constraints, std::nullopt, f);
   GraspResult r;
   r.analysis = Analysis::feasibility;
   r.rank = f.grasp.rank;
@@ -716,7 +761,7 @@ static bool settled_by_zero_bound(GraspResult& r, const GraspProblem& p, const F
   if (p.wrench.isZero(0)) candidates.push_back(VecX::Zero(x.size()));
   for (const VecX& candidate : candidates) {
     if (!is_witness(p, f, candidate, p.wrench, false)) continue;
-    const double v = objective_value(p, obj, candidate, f.slacks);
+    const double v = objective_value(p, obj, candidate, f);
     if (!(v <= tol)) continue;
     set_force(r, p, f, candidate, p.wrench);
     r.status = solver::Status::optimal;
@@ -760,7 +805,9 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   if (obj.weights.size() != p.contacts.size())
     throw ProblemError("objective.weights", "expected " + std::to_string(p.contacts.size()) + " weights, got " +
                                                 std::to_string(obj.weights.size()));
-  Formulation f = formulate(p, Mode::constraints, obj);
+  Formulation own_f;
+  Formulation& f = ws ? ws->formulation : own_f;
+  formulate(p, Mode::constraints, obj, f);
   GraspResult r;
   r.analysis = Analysis::optimize;
   r.objective_type = obj.type;
@@ -820,7 +867,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
         }
       }
       r.feasible = true;
-      r.objective = objective_value(p, obj, a.x, f.slacks);
+      r.objective = objective_value(p, obj, a.x, f);
       r.duality_gap = a.gap;
       if (!is_witness(p, f, a.x, p.wrench, maxdet, witness_tolerance(p, sr.info.status))) {
         withdraw(r);
@@ -863,7 +910,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
       if (is_witness(p, f, x, p.wrench, maxdet)) {
         r.feasible = true;
         set_force(r, p, f, x, p.wrench);
-        r.objective = objective_value(p, obj, x, f.slacks);
+        r.objective = objective_value(p, obj, x, f);
       }
   }
   return r;
@@ -1057,7 +1104,7 @@ ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::option
 struct GraspSequence::Impl {
   Objective objective;
   AnalysisOptions options;
-  Formulation f;
+  Formulation f, next;  // the last step's and the one being formed (swapped)
   solver::Solver solver;
   GraspResult result;
   VecX last_x;
@@ -1084,7 +1131,8 @@ GraspSequence& GraspSequence::operator=(GraspSequence&& o) noexcept {
 
 const GraspResult& GraspSequence::solve(const GraspProblem& p) {
   Impl& s = *impl_;
-  Formulation next = formulate(p, Mode::constraints, s.objective);
+  Formulation& next = s.next;
+  formulate(p, Mode::constraints, s.objective, next);
   if (next.problem.num_variables != s.f.problem.num_variables || next.problem.A.rows() != s.f.problem.A.rows() ||
       next.problem.blocks.size() != s.f.problem.blocks.size())
     throw ProblemError("", "GraspSequence: the problem's shape changed; start a new sequence");
@@ -1092,7 +1140,7 @@ const GraspResult& GraspSequence::solve(const GraspProblem& p) {
   s.solver.update_equality(next.problem.A, next.problem.b);
   for (size_t j = 0; j < next.problem.blocks.size(); ++j)
     s.solver.update_block(static_cast<int>(j), next.problem.blocks[j].coef, next.problem.blocks[j].offset);
-  s.f = std::move(next);
+  std::swap(s.f, s.next);
   const solver::Result* sr;
   if (s.have_last) {
     const VecX y0 = s.f.variables_for(s.last_x, 1.01, 1e-9);
@@ -1110,14 +1158,14 @@ const GraspResult& GraspSequence::solve(const GraspProblem& p) {
   if (solved(sr->info.status)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;
-    r.objective = objective_value(p, s.objective, x, s.f.slacks);
+    r.objective = objective_value(p, s.objective, x, s.f);
     r.duality_gap = certified_gap(sr->info);
     s.last_x = x;
     s.have_last = true;
   } else if (sr->info.status != solver::Status::infeasible && is_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;
-    r.objective = objective_value(p, s.objective, x, s.f.slacks);
+    r.objective = objective_value(p, s.objective, x, s.f);
   }
   return r;
 }

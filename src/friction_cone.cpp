@@ -1,6 +1,8 @@
 #include "grasplmi/friction_cone.hpp"
 
+#include <array>
 #include <cmath>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 #include <limits>
@@ -32,50 +34,100 @@ MatX arrow_matrix(const Eigen::Ref<const VecX>& w) {
   return a;
 }
 
-std::vector<ConePiece> FrictionCone::pieces() const {
-  using K = ConePiece::Kind;
-  std::vector<ConePiece> out;
+int FrictionCone::piece_count() const {
   switch (model) {
-    case ContactModel::frictionless: {
-      MatX m(1, 1);
-      m << 1;
-      out.push_back({K::scalar, m});
-      break;
-    }
-    case ContactModel::point_friction: {
-      MatX m = MatX::Zero(3, 3);
+    case ContactModel::frictionless:
+    case ContactModel::point_friction:
+    case ContactModel::soft_elliptic: return 1;
+    case ContactModel::soft_linear: return 3;
+  }
+  return 0;
+}
+
+ConePiece::Kind FrictionCone::piece_kind(int j) const {
+  const bool scalar = model == ContactModel::frictionless || (model == ContactModel::soft_linear && j == 0);
+  return scalar ? ConePiece::Kind::scalar : ConePiece::Kind::arrow;
+}
+
+int FrictionCone::piece_size(int j) const {
+  switch (model) {
+    case ContactModel::frictionless: return 1;
+    case ContactModel::point_friction: return 3;
+    case ContactModel::soft_elliptic: return 4;
+    case ContactModel::soft_linear: return j == 0 ? 1 : 3;
+  }
+  return 0;
+}
+
+void FrictionCone::piece_map(int j, Eigen::Ref<MatX> m) const {
+  m.setZero();
+  switch (model) {
+    case ContactModel::frictionless: m(0, 0) = 1; break;
+    case ContactModel::point_friction:
       m(0, 2) = mu;  // a = mu n
       m(1, 0) = 1;   // u = (t1, t2)
       m(2, 1) = 1;
-      out.push_back({K::arrow, m});
       break;
-    }
-    case ContactModel::soft_elliptic: {
-      MatX m = MatX::Zero(4, 4);
+    case ContactModel::soft_elliptic:
       m(0, 2) = 1;               // a = n
       m(1, 0) = 1.0 / mu;        // u = (t1/mu, t2/mu, tau/mu_t)
       m(2, 1) = 1.0 / mu;
       m(3, 3) = 1.0 / mu_torsion;
-      out.push_back({K::arrow, m});
       break;
-    }
-    case ContactModel::soft_linear: {
-      MatX n = MatX::Zero(1, 4);
-      n(0, 2) = 1;
-      out.push_back({K::scalar, n});
-      for (double sign : {1.0, -1.0}) {  // d = mu (n + tau/mu_t), then s = mu (n - tau/mu_t)
-        MatX m = MatX::Zero(3, 4);
+    case ContactModel::soft_linear:
+      if (j == 0) {  // [n]
+        m(0, 2) = 1;
+      } else {  // d = mu (n + tau/mu_t), then s = mu (n - tau/mu_t)
+        const double sign = j == 1 ? 1.0 : -1.0;
         m(0, 2) = mu;
         m(0, 3) = sign * mu / mu_torsion;
         m(1, 0) = 1;
         m(2, 1) = 1;
-        out.push_back({K::arrow, m});
       }
       break;
-    }
+  }
+}
+
+std::vector<ConePiece> FrictionCone::pieces() const {
+  std::vector<ConePiece> out;
+  for (int j = 0; j < piece_count(); ++j) {
+    ConePiece piece{piece_kind(j), MatX(piece_size(j), wrench_size())};
+    piece_map(j, piece.map);
+    out.push_back(std::move(piece));
   }
   return out;
 }
+
+namespace {
+/// Every piece's w = map * x_i, formed on the stack in the maps' own
+/// arithmetic (margins and log dets are taken per contact of every answer
+/// checked, where building the maps would cost more than the check).
+struct PieceValues {
+  int count = 0;
+  std::array<Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1>, 3> w;
+};
+PieceValues piece_values(const FrictionCone& c, const Eigen::Ref<const VecX>& x) {
+  PieceValues v;
+  auto put = [&v](std::initializer_list<double> w) {
+    auto& out = v.w[v.count++];
+    out.resize(static_cast<Eigen::Index>(w.size()));
+    Eigen::Index a = 0;
+    for (double e : w) out[a++] = e;
+  };
+  switch (c.model) {
+    case ContactModel::frictionless: put({x[0]}); break;
+    case ContactModel::point_friction: put({c.mu * x[2], x[0], x[1]}); break;
+    case ContactModel::soft_elliptic:
+      put({x[2], (1.0 / c.mu) * x[0], (1.0 / c.mu) * x[1], (1.0 / c.mu_torsion) * x[3]});
+      break;
+    case ContactModel::soft_linear:
+      put({x[2]});
+      for (double sign : {1.0, -1.0}) put({c.mu * x[2] + (sign * c.mu / c.mu_torsion) * x[3], x[0], x[1]});
+      break;
+  }
+  return v;
+}
+}  // namespace
 
 bool FrictionCone::contains(const Eigen::Ref<const VecX>& x, double tol) const {
   switch (model) {
@@ -104,14 +156,16 @@ double FrictionCone::weighted_tangential(const Eigen::Ref<const VecX>& x) const 
 }
 
 double FrictionCone::margin(const Eigen::Ref<const VecX>& x) const {
+  const PieceValues v = piece_values(*this, x);
   double m = std::numeric_limits<double>::infinity();
-  for (const auto& p : pieces()) m = std::min(m, arrow_margin(p.map * x));
+  for (int j = 0; j < v.count; ++j) m = std::min(m, arrow_margin(v.w[j]));
   return m;
 }
 
 double FrictionCone::log_det(const Eigen::Ref<const VecX>& x) const {
+  const PieceValues v = piece_values(*this, x);
   double s = 0.0;
-  for (const auto& p : pieces()) s += arrow_log_det(p.map * x);
+  for (int j = 0; j < v.count; ++j) s += arrow_log_det(v.w[j]);
   return s;
 }
 

@@ -107,6 +107,12 @@ MatX pseudo_inverse(const MatX& A) {
 
 LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds) {
   LinearSlacks s;
+  effort_slacks(m, hand, bounds, s);
+  return s;
+}
+
+void effort_slacks(int m, const Hand* hand, const ForceBounds* bounds, LinearSlacks& s) {
+  s.clear();
   const int joints = hand ? hand->joints() : 0;
   s.b.reserve(2 * (joints + m));
   s.start.reserve(2 * (joints + m) + 1);
@@ -133,7 +139,6 @@ LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds) {
         s.end_row(bounds->upper[l]);
       }
   }
-  return s;
 }
 
 MatX cone_lmi(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x) {

@@ -60,6 +60,9 @@ ForceParametrization GraspProblem::parametrization() const {
 LinearSlacks GraspProblem::slacks() const {
   return effort_slacks(wrench_size(), hand ? &*hand : nullptr, force_bounds ? &*force_bounds : nullptr);
 }
+void GraspProblem::slacks(LinearSlacks& out) const {
+  effort_slacks(wrench_size(), hand ? &*hand : nullptr, force_bounds ? &*force_bounds : nullptr, out);
+}
 
 namespace {
 

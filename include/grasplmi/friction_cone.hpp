@@ -51,6 +51,13 @@ struct FrictionCone {
   /// The second-order-cone form: `P_i` is the block diagonal of these pieces
   /// in this order (each arrow laid out `[[a I, u], [u', a]]`).
   std::vector<ConePiece> pieces() const;
+  /// The same pieces one at a time, without building the list: how many,
+  /// piece j's kind and size (its map's rows), and its map written into `m`
+  /// (size(j) x wrench_size()).
+  int piece_count() const;
+  ConePiece::Kind piece_kind(int j) const;
+  int piece_size(int j) const;
+  void piece_map(int j, Eigen::Ref<MatX> m) const;
   /// The weighted tangential norm `||x_it||_w` of eq. (4) scaled to force
   /// units: the smallest normal force that would hold `x_i`'s friction.
   double weighted_tangential(const Eigen::Ref<const VecX>& x) const;

@@ -83,6 +83,13 @@ struct LinearSlacks {
   std::vector<double> val;
   std::vector<double> b;
   int size() const { return static_cast<int>(b.size()); }
+  /// No rows (the storage is kept for the next rows written).
+  void clear() {
+    start.assign(1, 0);
+    idx.clear();
+    val.clear();
+    b.clear();
+  }
   /// Appends a row `slack = sum_k coef[k] x[var[k]] + offset` entry by entry:
   /// `add_entry` for each term, then `end_row` with the offset.
   void add_entry(int var, double coef) {
@@ -105,6 +112,8 @@ struct LinearSlacks {
   }
 };
 LinearSlacks effort_slacks(int m, const Hand* hand, const ForceBounds* bounds);
+/// The same rows written into `out`, whose storage is reused.
+void effort_slacks(int m, const Hand* hand, const ForceBounds* bounds, LinearSlacks& out);
 
 /// `P(x) = blockdiag(P_1, ..., P_k)` (eq. 13), dense.
 MatX cone_lmi(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x);

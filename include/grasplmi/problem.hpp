@@ -80,6 +80,7 @@ struct GraspProblem {
   ForceParametrization parametrization() const;
   /// The rows of `T(x)`: effort limits of the hand and force bounds.
   LinearSlacks slacks() const;
+  void slacks(LinearSlacks& out) const;  ///< the same, written into `out`
 };
 
 /// A bad problem: `field()` is the format's path to it (`contacts[2].mu`).
