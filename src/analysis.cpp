@@ -126,7 +126,9 @@ void formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>&
   f.m = f.offsets[k];
   f.G.resize(6, f.m);
   for (int i = 0; i < k; ++i) f.G.middleCols(f.offsets[i], p.contacts[i].size()) = contact_grasp_map(p.contacts[i]);
-  f.grasp = analyze_grasp_map(f.G);
+  // (the right singular vectors only for the paper's form, whose x0 is the
+  // least-norm force)
+  f.grasp = analyze_grasp_map(f.G, false, p.internal_basis && mode == Mode::constraints);
   f.extra = -1;
   f.moment_length = 1;
   f.tags.clear();

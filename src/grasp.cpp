@@ -3,6 +3,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
+#include <stdexcept>
 
 namespace grasplmi {
 
@@ -55,14 +56,16 @@ namespace {
 /// the arithmetic, and `Small` (R', rows x rows) fixed at 6 x 6 its Jacobi
 /// rotations. Jacobi needs no QR of its own on R'.
 template <typename Tall, typename Small>
-void singular_pairs_by_qr(const MatX& G, GraspMapAnalysis& a, MatX& U, MatX& W) {
+void singular_pairs_by_qr(const MatX& G, bool with_row_space, GraspMapAnalysis& a, MatX& U, MatX& W) {
   const Eigen::Index rows = G.rows(), m = G.cols();
   const Eigen::HouseholderQR<Tall> qr(Tall(G.transpose()));
   const Small Rt = qr.matrixQR().topRows(rows).template triangularView<Eigen::Upper>().transpose();
-  const Eigen::JacobiSVD<Small, Eigen::NoQRPreconditioner> svd(Rt, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const unsigned vectors = Eigen::ComputeFullU | (with_row_space ? Eigen::ComputeFullV : 0);
+  const Eigen::JacobiSVD<Small, Eigen::NoQRPreconditioner> svd(Rt, vectors);
   a.singular_values = svd.singularValues();
   a.rank = numerical_rank(a.singular_values);
   U = svd.matrixU();
+  if (!with_row_space) return;
   Tall V = Tall::Zero(m, rows);
   V.topRows(rows) = svd.matrixV();
   V.applyOnTheLeft(qr.householderQ());
@@ -70,14 +73,15 @@ void singular_pairs_by_qr(const MatX& G, GraspMapAnalysis& a, MatX& U, MatX& W) 
 }
 }  // namespace
 
-GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space) {
+GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space, bool with_row_space) {
   GraspMapAnalysis a;
   const Eigen::Index rows = G.rows(), m = G.cols();
   MatX U, W;  // G = U diag(sv) W', W's columns in R^m
   if (m > rows && rows == 6) {
-    singular_pairs_by_qr<Eigen::Matrix<double, Eigen::Dynamic, 6>, Eigen::Matrix<double, 6, 6>>(G, a, U, W);
+    singular_pairs_by_qr<Eigen::Matrix<double, Eigen::Dynamic, 6>, Eigen::Matrix<double, 6, 6>>(G, with_row_space, a,
+                                                                                               U, W);
   } else if (m > rows && rows < 6) {
-    singular_pairs_by_qr<MatX, MatX>(G, a, U, W);
+    singular_pairs_by_qr<MatX, MatX>(G, with_row_space, a, U, W);
   } else {
     const Eigen::JacobiSVD<MatX> svd(G, Eigen::ComputeFullU | Eigen::ComputeThinV);
     a.singular_values = svd.singularValues();
@@ -93,6 +97,8 @@ GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space) {
 }
 
 VecX GraspMapAnalysis::least_norm_force(const Eigen::Ref<const VecX>& F) const {
+  if (row_space.cols() != rank)
+    throw std::logic_error("GraspMapAnalysis::least_norm_force: the analysis was made without the row space");
   const VecX coordinates = (range.transpose() * F).cwiseQuotient(singular_values.head(rank));
   return row_space * coordinates;
 }

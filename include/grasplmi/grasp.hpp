@@ -39,17 +39,21 @@ struct GraspMapAnalysis {
   MatX range_complement;
   /// The singular vectors of the rank nonzero singular values:
   /// G = range * diag(singular_values.head(rank)) * row_space'
-  /// (range 6 x rank, row_space m x rank, both orthonormal).
+  /// (range 6 x rank, row_space m x rank, both orthonormal; row_space
+  /// empty where the analysis was asked without it).
   MatX range;
   MatX row_space;
   /// The least-norm x with G x = F where F lies in Range(G) (else the
-  /// least-norm least-squares one): G# F, linear in m.
+  /// least-norm least-squares one): G# F, linear in m. Needs the row space
+  /// (std::logic_error without it).
   VecX least_norm_force(const Eigen::Ref<const VecX>& F) const;
 };
 /// Rank, singular values and vectors of the grasp map at O(m) cost: a QR of
 /// G' (m x 6) and the SVD of its 6 x 6 triangle, never an m x m factor
-/// (unless the null space is asked for).
-GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space = false);
+/// (unless the null space is asked for). Without `with_row_space` the right
+/// singular vectors are not formed: the rank, the singular values and the
+/// range cost about half as much.
+GraspMapAnalysis analyze_grasp_map(const MatX& G, bool with_null_space = false, bool with_row_space = true);
 
 /// The hand: `tau_h = J_h' x + tau_ext` must lie in `[tau_min, tau_max]`.
 /// Unlimited sides are +-infinity.

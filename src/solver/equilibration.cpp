@@ -12,6 +12,9 @@ namespace {
 // structurally zero column into noise.
 constexpr double kPass = 1e4;
 constexpr double kTotal = 1e12;
+// Where every norm is this close to 1, another pass would change the scales
+// by less than a part in 1e3 (Ruiz 2001 stops on the same test).
+constexpr double kConverged = 1e-3;
 
 double clamped(double value, double bound) { return std::clamp(value, 1 / bound, bound); }
 
@@ -41,6 +44,9 @@ void Equilibration::compute(const Problem& problem, bool margin_only, int passes
 
   VecX column_norm(p);
   std::vector<double> block_norm(nb);
+  // Ruiz's test: every column and block at most kConverged from 1 ends the
+  // passes (balanced data takes one).
+  const auto balanced = [](double norm) { return norm == 0 || std::abs(norm - 1) <= kConverged; };
   for (int pass = 0; pass < passes; ++pass) {
     column_norm = equality_max.cwiseProduct(D_);
     double all_blocks = 0;
@@ -54,6 +60,11 @@ void Equilibration::compute(const Problem& problem, bool margin_only, int passes
       }
       all_blocks = std::max(all_blocks, block_norm[j]);
     }
+    bool converged = true;
+    for (int i = 0; i < p && converged; ++i) converged = balanced(column_norm[i]);
+    for (int j = 0; j < nb && converged; ++j)  // (log-det blocks keep their scale of 1: no test)
+      converged = balanced(uniform_ ? all_blocks : block_norm[j]) || (!uniform_ && problem.blocks[j].in_log_det);
+    if (converged) break;
     for (int i = 0; i < p; ++i)
       if (column_norm[i] > 0) D_[i] = clamped(D_[i] * clamped(1 / std::sqrt(column_norm[i]), kPass), kTotal);
     for (int j = 0; j < nb; ++j) {
