@@ -44,6 +44,7 @@ add_library(grasplmi
   src/contact.cpp
   src/friction_cone.cpp
   src/grasp.cpp
+  src/grasp_rank.cpp
   src/hand_model.cpp
   src/problem_io.cpp
   src/report.cpp

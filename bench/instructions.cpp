@@ -5,9 +5,12 @@
 // and 1000 point contacts under min_normal. With `solve`, the conic problem
 // is formed and the Solver set up once, and only its solve is repeated;
 // with `reuse`, the whole call goes through one GraspSolver (set up on the
-// first call, updated in place on the others).
+// first call, updated in place on the others), as the plain calls go
+// through their thread's workspace; with `cold`, every call is the first of
+// its shape (a new GraspSolver each: formulation, setup and solve from
+// nothing).
 //
-//   bench_instructions PROBLEM CALLS [solve | reuse]     PROBLEM: paper_min_normal |
+//   bench_instructions PROBLEM CALLS [solve | reuse | cold]     PROBLEM: paper_min_normal |
 //     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal
 #include <cmath>
 #include <cstdio>
@@ -48,8 +51,8 @@ GraspProblem sphere_grasp(int k) {
 
 int main(int argc, char** argv) {
   const std::string mode = argc == 4 ? argv[3] : "";
-  if ((argc != 3 && argc != 4) || (argc == 4 && mode != "solve" && mode != "reuse")) {
-    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS [solve | reuse]\n");
+  if ((argc != 3 && argc != 4) || (argc == 4 && mode != "solve" && mode != "reuse" && mode != "cold")) {
+    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS [solve | reuse | cold]\n");
     return 2;
   }
   const bool solve_only = mode == "solve";
@@ -83,6 +86,9 @@ int main(int argc, char** argv) {
   } else if (mode == "reuse") {
     GraspSolver grasp_solver(Analysis::optimize, objective);
     for (int i = 0; i < calls; ++i) solved += grasp_solver.solve(p).status == solver::Status::optimal;
+  } else if (mode == "cold") {
+    for (int i = 0; i < calls; ++i)
+      solved += GraspSolver(Analysis::optimize, objective).solve(p).status == solver::Status::optimal;
   } else {
     for (int i = 0; i < calls; ++i) solved += force_optimization(p, objective).status == solver::Status::optimal;
   }

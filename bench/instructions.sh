@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Instructions per whole library call (force_optimization: formulation,
-# setup, solve, checks), per solve alone on a Solver set up once, and per
-# whole call through one GraspSolver (its solver updated in place),
+# setup or update of its thread's solver, solve, checks), per whole call
+# that is the first of its shape (cold: formulation, setup and solve from
+# nothing), and per solve alone on a Solver set up once,
 # counted by callgrind as the difference between N and 2N calls: stable on
 # noisy machines, where times are not. Run from the repository root after
 # scripts/setup.sh (needs valgrind).
@@ -16,21 +17,23 @@ command -v valgrind > /dev/null || { echo "valgrind is not installed" >&2; exit 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-count() {  # instructions of one run of PROBLEM with CALLS calls (MODE: "" or solve)
+count() {  # instructions of one run of PROBLEM with CALLS calls (MODE: "", cold or solve)
   valgrind --tool=callgrind --callgrind-out-file="$tmp/out" "$exe" "$1" "$2" $3 > /dev/null 2> "$tmp/log"
   awk '/Collected :/ {print $NF}' "$tmp/log"
 }
 
-echo "| problem | instructions per whole call | per solve alone | per whole call through one GraspSolver |"
-echo "|---|---:|---:|---:|"
+echo "| problem | instructions per whole call | per cold whole call | per solve alone | whole / solve | cold / solve |"
+echo "|---|---:|---:|---:|---:|---:|"
 for problem in paper_min_normal paper_min_max_force paper_maxdet_all k16_min_normal k1000_min_normal; do
   calls=$n
   [ "$problem" = k1000_min_normal ] && calls=2  # (each call is ~10^8 instructions already)
   row="| $problem |"
-  for mode in "" solve reuse; do
+  per=()
+  for mode in "" cold solve; do
     one=$(count "$problem" "$calls" "$mode")
     two=$(count "$problem" $((2 * calls)) "$mode")
-    row="$row $(( (two - one) / calls )) |"
+    per+=($(( (two - one) / calls )))
   done
-  echo "$row"
+  ratios=$(awk -v w="${per[0]}" -v c="${per[1]}" -v s="${per[2]}" 'BEGIN { printf "%.2f | %.2f", w / s, c / s }')
+  echo "$row ${per[0]} | ${per[1]} | ${per[2]} | $ratios |"
 done

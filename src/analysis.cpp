@@ -5,6 +5,7 @@
 // with an admissible basis J, x = J y; with the paper's internal basis,
 // x = G# F + V z and no equality rows (eq. 32).
 #include "grasplmi/analysis.hpp"
+#include "grasp_rank.hpp"
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -32,7 +33,7 @@ struct Formulation {
   VecX x0;
   MatX V;
   MatX G;
-  GraspMapAnalysis grasp;  // G's rank and singular vectors
+  detail::GraspMapRank grasp;  // G's rank (and least-norm force)
   int extra = -1;  // min_max_force bound variable
   solver::Problem problem;
   std::vector<BlockTag> tags;
@@ -126,9 +127,8 @@ void formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>&
   f.m = f.offsets[k];
   f.G.resize(6, f.m);
   for (int i = 0; i < k; ++i) f.G.middleCols(f.offsets[i], p.contacts[i].size()) = contact_grasp_map(p.contacts[i]);
-  // (the right singular vectors only for the paper's form, whose x0 is the
-  // least-norm force)
-  f.grasp = analyze_grasp_map(f.G, false, p.internal_basis && mode == Mode::constraints);
+  // (the least-norm force only for the paper's form, whose x0 it is)
+  f.grasp.analyze(f.G, p.internal_basis && mode == Mode::constraints);
   f.extra = -1;
   f.moment_length = 1;
   f.tags.clear();
@@ -314,7 +314,10 @@ solver::Settings settings_for(const GraspProblem& p, const AnalysisOptions& o) {
 }
 
 void attach_trace(solver::Solver& s, const Formulation& f, const AnalysisOptions& o) {
-  if (!o.trace) return;
+  if (!o.trace) {  // (a reused solver may hold an earlier call's, whose f and o are gone)
+    s.set_callback(nullptr);
+    return;
+  }
   s.set_callback([&f, &o](const solver::Iterate& it) {
     const VecX x = f.force(it.y);
     o.trace(TraceRow{it.iteration, it.phase1, x, it.objective, it.gap});
@@ -619,8 +622,8 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
   formulate(p, Mode::closure, std::nullopt, f);
   GraspResult r;
   r.analysis = Analysis::closure;
-  const GraspMapAnalysis& ga = f.grasp;
-  r.rank = ga.rank;
+  const detail::GraspMapRank& ga = f.grasp;
+  r.rank = ga.rank();
   SolverWorkspace own;
   const solver::Result& sr = solve_formulation(p, f, o, true, r, ws ? *ws : own);
   const VecX zero = VecX::Zero(6);  // internal forces: F = 0
@@ -652,15 +655,15 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
   // A verdict where the solve reached one; rank < 6 decides by itself.
   const bool decided = solved(r.status) || sr.info.status == solver::Status::infeasible || internal_exists;
   if (decided) r.feasible = internal_exists;
-  if (ga.rank < 6) {
+  if (ga.rank() < 6) {
     r.force_closure = false;
   } else if (decided) {
     r.force_closure = internal_exists;
   }
   if (r.force_closure == false) {
     Certificate c;
-    if (ga.rank < 6) {
-      c.wrench = Vec6(ga.range_complement.col(0));
+    if (ga.rank() < 6) {
+      c.wrench = Vec6(ga.range_complement().col(0));
     } else if (!p.internal_basis && (solved(r.status) || sr.info.status == solver::Status::infeasible)) {
       // From the dual: for every admissible cone force x, u' G x <= 0, so the
       // wrench u is out of reach. Inconsistent equality rows (no internal
@@ -711,7 +714,7 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
   formulate(p, Mode::constraints, std::nullopt, f);
   GraspResult r;
   r.analysis = Analysis::feasibility;
-  r.rank = f.grasp.rank;
+  r.rank = f.grasp.rank();
   SolverWorkspace own;
   const solver::Result& sr = solve_formulation(p, f, o, true, r, ws ? *ws : own);
   const double tol = feasibility_tolerance(p);
@@ -813,7 +816,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   GraspResult r;
   r.analysis = Analysis::optimize;
   r.objective_type = obj.type;
-  r.rank = f.grasp.rank;
+  r.rank = f.grasp.rank();
   const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
   std::optional<VecX> start;
   int feasibility_iterations = 0;
@@ -1046,14 +1049,49 @@ static GraspResult closure_in(const GraspProblem& p, const AnalysisOptions& o, S
   return checked_by_second_method(p, o, closure_as_given, ws);
 }
 
-GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) { return feasibility_in(p, o, nullptr); }
+namespace {
+// The one-shot calls keep a workspace per thread for grasps of up to this
+// many contacts: a planner scoring one hand's candidates through
+// force_closure and the like then pays a setup once, as through a
+// GraspSolver. Larger grasps, whose setup is a small part of the call, do
+// not hold their storage after it.
+constexpr size_t kKeptContacts = 64;
+
+struct ThreadWorkspace {
+  SolverWorkspace workspace;
+  bool in_use = false;
+};
+thread_local ThreadWorkspace thread_workspace;
+
+/// Runs analysis(ws) on this thread's workspace, or on none (a workspace of
+/// the call's own) where the grasp is large or the workspace is in use: a
+/// trace callback that analyses another grasp must not write over the solve
+/// that calls it.
+template <typename Analysis_>
+GraspResult on_thread_workspace(const GraspProblem& p, Analysis_&& analysis) {
+  ThreadWorkspace& t = thread_workspace;
+  if (t.in_use || p.contacts.size() > kKeptContacts) return analysis(nullptr);
+  t.in_use = true;
+  struct Release {
+    ThreadWorkspace& t;
+    ~Release() { t.in_use = false; }
+  } release{t};
+  return analysis(&t.workspace);
+}
+}  // namespace
+
+GraspResult force_feasibility(const GraspProblem& p, const AnalysisOptions& o) {
+  return on_thread_workspace(p, [&](SolverWorkspace* ws) { return feasibility_in(p, o, ws); });
+}
 
 GraspResult force_optimization(const GraspProblem& p, const std::optional<Objective>& objective_in,
                                const AnalysisOptions& o) {
-  return optimization_in(p, objective_in, o, nullptr);
+  return on_thread_workspace(p, [&](SolverWorkspace* ws) { return optimization_in(p, objective_in, o, ws); });
 }
 
-GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) { return closure_in(p, o, nullptr); }
+GraspResult force_closure(const GraspProblem& p, const AnalysisOptions& o) {
+  return on_thread_workspace(p, [&](SolverWorkspace* ws) { return closure_in(p, o, ws); });
+}
 
 // ---------------------------------------------------------------------------
 struct GraspSolver::Impl {
@@ -1154,7 +1192,7 @@ const GraspResult& GraspSequence::solve(const GraspProblem& p) {
   r = GraspResult{};
   r.analysis = Analysis::optimize;
   r.objective_type = s.objective.type;
-  r.rank = s.f.grasp.rank;
+  r.rank = s.f.grasp.rank();
   fill_stats(r, *sr);
   const VecX x = s.f.force(sr->y);
   if (solved(sr->info.status)) {

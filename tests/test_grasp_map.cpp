@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 
+#include "../src/grasp_rank.hpp"  // (private: the analyses' rank, checked against the SVD below)
 #include "grasplmi/grasp.hpp"
 
 using namespace grasplmi;
@@ -44,6 +45,12 @@ MatX paper_null_vectors() {
 }
 
 /// Largest principal angle between the column spans of A and B.
+/// sigma_min / sigma_max of G (6 x m).
+double rank_ratio(const MatX& G) {
+  const VecX s = Eigen::JacobiSVD<MatX>(G).singularValues();
+  return s[s.size() - 1] / s[0];
+}
+
 double largest_principal_angle(const MatX& A, const MatX& B) {
   const MatX qa = Eigen::JacobiSVD<MatX>(A, Eigen::ComputeThinU).matrixU();
   const MatX qb = Eigen::JacobiSVD<MatX>(B, Eigen::ComputeThinU).matrixU();
@@ -118,6 +125,49 @@ TEST(GraspMap, SingularVectorsRebuildTheMapAndGiveTheLeastNormForce) {
     Vec6 F;
     F << 0.3, -1, 2, 0.1, 0.4, -0.2;
     EXPECT_LT((a.least_norm_force(F) - pseudo_inverse(G) * F).norm(), 1e-12);
+  }
+}
+
+TEST(GraspMap, AnalysesRankIsTheSvdsAndItsBoundProvesOnlyWhatHolds) {
+  // Well conditioned (the paper's ball), rank 5 (antipodal point contacts),
+  // a sixth singular value just above and just below the rank tolerance
+  // (the paper's ball with one row of G shrunk), and fewer components than
+  // rows: the rank must be the SVD's in every case, the bound's shortcut
+  // taken only where the smallest singular value is well clear of it.
+  const MatX paper = grasp_map(paper_ball());
+  const Eigen::JacobiSVD<MatX> paper_svd(paper, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const auto shrunk = [&](double ratio) {  // the sixth singular value at ratio times the first
+    VecX s = paper_svd.singularValues();
+    s[5] = ratio * s[0];
+    return MatX(paper_svd.matrixU() * s.asDiagonal() * paper_svd.matrixV().leftCols(6).transpose());
+  };
+  const std::vector<MatX> maps = {
+      paper,
+      grasp_map({contact(ContactModel::point_friction, Vec3(1, 0, 0), Vec3(-1, 0, 0)),
+                 contact(ContactModel::point_friction, Vec3(-1, 0, 0), Vec3(1, 0, 0))}),
+      shrunk(3 * kRankTolerance), shrunk(0.3 * kRankTolerance), shrunk(1e-3),
+      grasp_map({contact(ContactModel::soft_elliptic, Vec3(0, 1, 0), Vec3(0, -1, 0))})};
+  const std::vector<int> ranks = {6, 5, 6, 5, 6, 4};
+  const std::vector<bool> by_bound = {true, false, false, false, true, false};
+  Vec6 F;
+  F << 0.3, -1, 2, 0.1, 0.4, -0.2;
+  detail::GraspMapRank rank;  // (one, reused as the analyses reuse theirs)
+  for (size_t i = 0; i < maps.size(); ++i) {
+    SCOPED_TRACE(i);
+    const GraspMapAnalysis a = analyze_grasp_map(maps[i]);
+    rank.analyze(maps[i], true);
+    EXPECT_EQ(a.rank, ranks[i]);
+    EXPECT_EQ(rank.rank(), ranks[i]);
+    EXPECT_EQ(rank.certified_by_bound(), by_bound[i]);
+    ASSERT_EQ(rank.range_complement().cols(), 6 - ranks[i]);
+    if (ranks[i] < 6) {  // (the same complement as the SVD's, up to its basis)
+      EXPECT_LT((rank.range_complement() * rank.range_complement().transpose() -
+                 a.range_complement * a.range_complement.transpose()).norm(), 1e-12);
+    } else {
+      const VecX x = rank.least_norm_force(F);
+      EXPECT_LT((maps[i] * x - F).norm(), 1e-9 * F.norm() / rank_ratio(maps[i]));
+      EXPECT_LT((x - a.least_norm_force(F)).norm(), 1e-9 * x.norm() / rank_ratio(maps[i]));
+    }
   }
 }
 

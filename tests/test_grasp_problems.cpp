@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "csdp_reference.hpp"
 #include "example_files.hpp"
@@ -399,6 +400,46 @@ TEST(GraspProblems, GraspSolverAnswersAsTheOneShotCallsAndSetsUpOnce) {
   const GraspProblem unbounded = mixed_grasp(rng, false);
   same(optimize.solve(unbounded), force_optimization(unbounded, min_normal), "no bounds", -1);
   EXPECT_EQ(optimize.setups(), 2);
+}
+
+TEST(GraspProblems, OneShotCallsAnswerBitwiseAsOnAFreshThread) {
+  // The one-shot calls reuse their thread's workspace: whatever came before
+  // on the thread (other shapes, other analyses, a trace), each answer is
+  // bit for bit the one a thread that never analysed a grasp gives.
+  const Objective min_normal{ObjectiveType::min_normal, std::vector<double>(4, 1.0)};
+  std::mt19937 rng(11);
+  std::vector<GraspProblem> grasps;
+  for (int i = 0; i < 6; ++i) grasps.push_back(mixed_grasp(rng, i % 3 != 0));
+  grasps.push_back(load("paper_ball.json"));
+  const auto analyses = [&](const GraspProblem& p, const AnalysisOptions& o) {
+    return std::vector<GraspResult>{force_closure(p, o), force_feasibility(p, o), force_optimization(p, min_normal, o)};
+  };
+  std::vector<std::vector<GraspResult>> fresh(grasps.size());
+  for (size_t i = 0; i < grasps.size(); ++i)
+    std::thread([&, i] { fresh[i] = analyses(grasps[i], {}); }).join();
+  const auto expect_bitwise = [](const GraspResult& a, const GraspResult& b, size_t i) {
+    EXPECT_EQ(a.status, b.status) << i;
+    EXPECT_EQ(a.feasible, b.feasible) << i;
+    EXPECT_EQ(a.force_closure, b.force_closure) << i;
+    EXPECT_EQ(a.margin, b.margin) << i;
+    EXPECT_EQ(a.objective, b.objective) << i;
+    EXPECT_EQ(a.iterations, b.iterations) << i;
+    ASSERT_EQ(a.x.has_value(), b.x.has_value()) << i;
+    if (a.x) EXPECT_TRUE(*a.x == *b.x) << i;
+  };
+  // Backwards, each grasp after a traced analysis of another whose trace
+  // analyses a third grasp from inside the solve.
+  for (size_t n = grasps.size(); n-- > 0;) {
+    AnalysisOptions traced;
+    int rows = 0;
+    traced.trace = [&](const TraceRow&) {
+      if (rows++ == 0) (void)force_closure(grasps[(n + 2) % grasps.size()]);
+    };
+    (void)force_optimization(grasps[(n + 1) % grasps.size()], min_normal, traced);
+    EXPECT_GT(rows, 0);
+    const std::vector<GraspResult> again = analyses(grasps[n], {});
+    for (size_t a = 0; a < again.size(); ++a) expect_bitwise(again[a], fresh[n][a], n);
+  }
 }
 
 TEST(GraspProblems, TraceSeesEveryIterate) {
