@@ -42,4 +42,12 @@ VecX GraspMapRank::least_norm_force(const Vec6& F) const {
   return x;
 }
 
+MatX GraspMapRank::null_space(const MatX& G) const {
+  if (!certified_) return analyze_grasp_map(G, true).null_space;
+  const Eigen::Index m = qr_.rows();
+  MatX Q = MatX::Identity(m, m);
+  Q.applyOnTheLeft(qr_.householderQ());
+  return Q.rightCols(m - 6);
+}
+
 }  // namespace grasplmi::detail

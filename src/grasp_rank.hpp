@@ -23,6 +23,10 @@ class GraspMapRank {
   const MatX& range_complement() const { return range_complement_; }
   /// G# F: the least-norm x with G x = F (F in Range(G)).
   VecX least_norm_force(const Vec6& F) const;
+  /// An orthonormal basis of Null(G) (m x (m - rank)), as
+  /// analyze_grasp_map(G, true) gives it: the trailing columns of G''s QR
+  /// factor where the bound proved rank 6.
+  MatX null_space(const MatX& G) const;
   /// Whether rank 6 was proved by the bound, without the SVD.
   bool certified_by_bound() const { return certified_; }
 

@@ -1,4 +1,5 @@
 #include "grasplmi/trajectory.hpp"
+#include "grasp_rank.hpp"
 
 #include <Eigen/SVD>
 #include <chrono>
@@ -27,9 +28,16 @@ std::optional<VecX> left_out_direction(const MatX& G, const MatX& basis) {
   return VecX(N * c);
 }
 
+/// Null(G), at a step's cost of a QR of G' where G has rank 6 well clear.
+MatX null_space(const MatX& G) {
+  detail::GraspMapRank rank;
+  rank.analyze(G, false);
+  return rank.null_space(G);
+}
+
 /// Null(G) less the direction nearest `out`, orthonormal.
 MatX admissible_internal_basis(const MatX& G, const VecX& out) {
-  const MatX N = analyze_grasp_map(G, true).null_space;
+  const MatX N = null_space(G);
   VecX e = N.transpose() * out;
   e.normalize();
   // Householder-free: the complement of e in R^r via an SVD of e'.
@@ -71,7 +79,7 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
     }
     if (start.internal_basis) {
       const MatX G = grasp_map(p.contacts);
-      p.internal_basis = out ? admissible_internal_basis(G, *out) : analyze_grasp_map(G, true).null_space;
+      p.internal_basis = out ? admissible_internal_basis(G, *out) : null_space(G);
     }
     return p;
   };

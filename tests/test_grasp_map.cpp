@@ -160,6 +160,9 @@ TEST(GraspMap, AnalysesRankIsTheSvdsAndItsBoundProvesOnlyWhatHolds) {
     EXPECT_EQ(rank.rank(), ranks[i]);
     EXPECT_EQ(rank.certified_by_bound(), by_bound[i]);
     ASSERT_EQ(rank.range_complement().cols(), 6 - ranks[i]);
+    const MatX N = rank.null_space(maps[i]), N_svd = analyze_grasp_map(maps[i], true).null_space;
+    ASSERT_EQ(N.cols(), N_svd.cols());  // (the same null space, up to its basis)
+    EXPECT_LT((N * N.transpose() - N_svd * N_svd.transpose()).norm(), 1e-12 / rank_ratio(maps[i]));
     if (ranks[i] < 6) {  // (the same complement as the SVD's, up to its basis)
       EXPECT_LT((rank.range_complement() * rank.range_complement().transpose() -
                  a.range_complement * a.range_complement.transpose()).norm(), 1e-12);
