@@ -65,9 +65,22 @@ void run_grasplmi(benchmark::State& state, const ConicForm& form,
 
 /// The whole library call a planner pays for each grasp: formulation, rank
 /// analysis, setup, solve and the answer's checks.
+/// The whole call again and again on one thread: after the first, through
+/// the thread's workspace (up to 64 contacts; larger grasps set up each call).
 void run_whole_call(benchmark::State& state, const GraspProblem& p, Analysis analysis) {
   for (auto _ : state) {
     const GraspResult r = analysis == Analysis::feasibility ? force_feasibility(p) : force_optimization(p);
+    benchmark::DoNotOptimize(r.iterations);
+    if (!r.feasible) state.SkipWithError("no answer");
+  }
+}
+
+/// The whole call as the first of its shape: a new GraspSolver each time
+/// (formulation, setup and solve from nothing).
+void run_cold_call(benchmark::State& state, const GraspProblem& p, Analysis analysis) {
+  for (auto _ : state) {
+    GraspSolver fresh(analysis);
+    const GraspResult& r = fresh.solve(p);
     benchmark::DoNotOptimize(r.iterations);
     if (!r.feasible) state.SkipWithError("no answer");
   }
@@ -183,6 +196,12 @@ void register_paper() {
   benchmark::RegisterBenchmark("grasplmi_whole/paper/feasibility_margin", [](benchmark::State& s) {
     run_whole_call(s, paper_min_normal, Analysis::feasibility);
   });
+  benchmark::RegisterBenchmark("grasplmi_cold/paper/min_normal", [](benchmark::State& s) {
+    run_cold_call(s, paper_min_normal, Analysis::optimize);
+  });
+  benchmark::RegisterBenchmark("grasplmi_cold/paper/feasibility_margin", [](benchmark::State& s) {
+    run_cold_call(s, paper_min_normal, Analysis::feasibility);
+  });
   static std::vector<std::pair<int, GraspProblem>> problems;
   static std::vector<std::pair<int, ConicForm>> grasps;
   for (int k : {4, 16, 64, 256, 1000, 4000}) {
@@ -192,6 +211,9 @@ void register_paper() {
   for (auto& [k, p] : problems)
     benchmark::RegisterBenchmark(("grasplmi_whole/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                  [&p = p](benchmark::State& s) { run_whole_call(s, p, Analysis::optimize); });
+  for (auto& [k, p] : problems)
+    benchmark::RegisterBenchmark(("grasplmi_cold/random_min_normal/contacts:" + std::to_string(k)).c_str(),
+                                 [&p = p](benchmark::State& s) { run_cold_call(s, p, Analysis::optimize); });
   for (auto& [k, form] : grasps) {
     benchmark::RegisterBenchmark(("grasplmi/random_min_normal/contacts:" + std::to_string(k)).c_str(),
                                  [&form = form](benchmark::State& s) { run_grasplmi(s, form); });

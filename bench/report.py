@@ -146,6 +146,31 @@ def main():
       f"{time.strftime('%Y-%m-%d')}; medians of 5 repetitions; the spans as each table says; "
       f"`/usr/bin/python3 bench/report.py --write-readme` regenerates this section.")
     w("")
+    w("The whole library call (`force_optimization` or `force_feasibility` on the grasp: formulation, rank "
+      "analysis, setup, solve and the answer's checks; no JSON) against its solve alone on a Solver set up "
+      "once, min_normal on the paper's example and on random grasps of k point contacts with friction (force "
+      "bounds). Repeated calls on one thread go through its workspace (grasps of up to 64 contacts), as a "
+      "GraspSolver's do; a cold call is the first of its shape (a new GraspSolver: formulation, setup and "
+      "solve from nothing). Per contact is compared with 16 contacts over the same span (repeated with "
+      "repeated, cold with cold):")
+    w("")
+    w("| problem | whole call (us) | cold whole call (us) | solve alone (us) | whole / solve | cold / solve | "
+      "whole call per contact (us) | per contact / at 16 | cold per contact / at 16 |")
+    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name in ("min_normal", "feasibility_margin"):
+        wc, cc, g = (f"{s}/paper/{name}" for s in ("grasplmi_whole", "grasplmi_cold", "grasplmi"))
+        w(f"| paper, {name} | {cell(med, errors, wc)} | {cell(med, errors, cc)} | {cell(med, errors, g)} | "
+          f"{ratio(med, wc, g)} | {ratio(med, cc, g)} | - | - | - |")
+    base = med.get("grasplmi_whole/random_min_normal/contacts:16")
+    cold_base = med.get("grasplmi_cold/random_min_normal/contacts:16")
+    for k in (4, 16, 64, 256, 1000, 4000):
+        wc, cc, g = (f"{s}/random_min_normal/contacts:{k}" for s in ("grasplmi_whole", "grasplmi_cold", "grasplmi"))
+        per = f"{med[wc] / k:.1f}" if wc in med else "-"
+        rel = f"{(med[wc] / k) / (base / 16):.2f}" if wc in med and base else "-"
+        cold_rel = f"{(med[cc] / k) / (cold_base / 16):.2f}" if cc in med and cold_base else "-"
+        w(f"| k = {k} | {cell(med, errors, wc)} | {cell(med, errors, cc)} | {cell(med, errors, g)} | "
+          f"{ratio(med, wc, g)} | {ratio(med, cc, g)} | {per} | {rel} | {cold_rel} |")
+    w("")
     w("The paper's example (internal basis, 2 variables), every objective; CSDP and DSDP take the same SDP "
       "form (arrow blocks as dense LMI blocks; they have no log-det objective); the 8-facet LP in x-space. "
       "CSDP and DSDP are timed over their setup and solve (their data built outside the timed loop; CSDP's "
@@ -214,24 +239,6 @@ def main():
         g, gs, c, d = (f"{s}/random_min_normal_z/contacts:{k}" for s in ("grasplmi", "grasplmi_setup_solve", "csdp", "dsdp"))
         w(f"| {k} | {cell(med, errors, g)} | {cell(med, errors, gs)} | {cell(med, errors, c)} | {cell(med, errors, d)} | "
           f"{ratio(med, c, gs)} | {ratio(med, d, gs)} |")
-
-    w("")
-    w("The whole library call (`force_optimization` or `force_feasibility` on the grasp: formulation, rank "
-      "analysis, setup, solve and the answer's checks; no JSON) against its solve alone on a Solver set up "
-      "once, min_normal on the random grasps above:")
-    w("")
-    w("| problem | whole call (us) | solve alone (us) | whole / solve | whole call per contact (us) | "
-      "per contact / at 16 |")
-    w("|---|---:|---:|---:|---:|---:|")
-    for name in ("min_normal", "feasibility_margin"):
-        wc, g = f"grasplmi_whole/paper/{name}", f"grasplmi/paper/{name}"
-        w(f"| paper, {name} | {cell(med, errors, wc)} | {cell(med, errors, g)} | {ratio(med, wc, g)} | - | - |")
-    base = med.get("grasplmi_whole/random_min_normal/contacts:16")
-    for k in (4, 16, 64, 256, 1000, 4000):
-        wc, g = f"grasplmi_whole/random_min_normal/contacts:{k}", f"grasplmi/random_min_normal/contacts:{k}"
-        per = f"{med[wc] / k:.1f}" if wc in med else "-"
-        rel = f"{(med[wc] / k) / (base / 16):.2f}" if wc in med and base else "-"
-        w(f"| k = {k} | {cell(med, errors, wc)} | {cell(med, errors, g)} | {ratio(med, wc, g)} | {per} | {rel} |")
 
     exe = os.path.join(build, "grasplmi")
     lines = random_closure_lines(20000)

@@ -1,28 +1,16 @@
 #include "grasp_rank.hpp"
 
-namespace grasplmi::detail {
+#include "condition_bound.hpp"
 
-namespace {
-// The bound proves the ratio of the smallest singular value to the largest
-// above kRankTolerance with this factor to spare, so that no rounding in the
-// bound or in the SVD could count a different rank.
-constexpr double kBoundSlack = 4;
-}  // namespace
+namespace grasplmi::detail {
 
 void GraspMapRank::analyze(const MatX& G, bool with_least_norm) {
   certified_ = false;
   range_complement_.resize(6, 0);
   if (G.rows() == 6 && G.cols() >= 6 && G.allFinite()) {
-    // With G' = Q R, G's singular values are R's, and for the triangle
-    // sigma_max <= ||R||_F and sigma_min >= 1 / ||R^-1||_F.
+    // (with G' = Q R, G's singular values are R's)
     qr_.compute(G.transpose());
-    const Eigen::Matrix<double, 6, 6> R = qr_.matrixQR().topRows<6>().triangularView<Eigen::Upper>();
-    if ((R.diagonal().array() != 0).all()) {
-      const Eigen::Matrix<double, 6, 6> R_inverse =
-          R.triangularView<Eigen::Upper>().solve(Eigen::Matrix<double, 6, 6>::Identity());
-      const double bound = R.norm() * R_inverse.norm();
-      certified_ = std::isfinite(bound) && kBoundSlack * kRankTolerance * bound < 1;
-    }
+    certified_ = full_rank_by_bound(qr_.matrixQR().topRows<6>(), kRankTolerance);
   }
   if (certified_) {
     rank_ = 6;

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../condition_bound.hpp"
 #include "equilibration.hpp"
 #include "methods/barrier.hpp"
 #include "methods/primal_dual.hpp"
@@ -26,6 +27,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // problems, already in the analyses' units, spread up to about 1e5, and
 // their answers are checked from x.
 constexpr double kScaledFirst = 1e6;
+// Singular values of A below this times the largest count as zero: those
+// rows are dependent.
+constexpr double kEqualityRankTolerance = 1e-12;
 constexpr double kScaledFallback = 10;
 // When rounding stops a solve short of its tolerance, a certified point
 // whose relative gap is within this still counts as solved (its true gap is
@@ -135,6 +139,25 @@ struct Solver::Impl {
   VecX ycb_user;           // an equilibrated iterate or start in the other units
   int p = 0;
 
+  /// The rows reduced through A' = Q R where the bound proves A of full
+  /// row rank (as the SVD's count would find it): A = R' Q1', so A_r = Q1',
+  /// b_r = R^-T b, multipliers map back by R^-1, and every b is consistent.
+  /// False, with nothing written, where it does not.
+  bool reduce_equality_by_qr(MatX& Ar, VecX& br) {
+    const MatX& A = problem.A;
+    const Eigen::Index me = A.rows();
+    if (me > p || !A.allFinite()) return false;
+    const Eigen::HouseholderQR<MatX> qr(A.transpose());
+    const auto R = qr.matrixQR().topRows(me);
+    if (!grasplmi::detail::full_rank_by_bound(R, kEqualityRankTolerance)) return false;
+    Ar = (qr.householderQ() * MatX::Identity(p, me)).transpose();
+    eq_map = R.triangularView<Eigen::Upper>().solve(MatX::Identity(me, me));
+    br.noalias() = eq_map.transpose() * problem.b;
+    eq_residual.setZero(me);
+    eq_consistent = true;
+    return true;
+  }
+
   void reduce_equality() {
     const MatX& A = problem.A;
     const int me = static_cast<int>(A.rows());
@@ -146,12 +169,12 @@ struct Solver::Impl {
       eq_map = MatX::Zero(0, 0);
       eq_residual = VecX::Zero(0);
       eq_consistent = true;
-    } else {
+    } else if (!reduce_equality_by_qr(Ar, br)) {
       Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
       const VecX& sv = svd.singularValues();
       int r = 0;
       for (int i = 0; i < sv.size(); ++i)
-        if (sv[i] > 1e-12 * sv[0] && sv[i] > 0) ++r;
+        if (sv[i] > kEqualityRankTolerance * sv[0] && sv[i] > 0) ++r;
       const MatX U = svd.matrixU().leftCols(r);
       Ar = svd.matrixV().leftCols(r).transpose();
       br = sv.head(r).cwiseInverse().asDiagonal() * (U.transpose() * problem.b);
