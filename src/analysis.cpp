@@ -5,7 +5,9 @@
 // with an admissible basis J, x = J y; with the paper's internal basis,
 // x = G# F + V z and no equality rows (eq. 32).
 #include "grasplmi/analysis.hpp"
+#include "grasp_columns.hpp"
 #include "grasp_rank.hpp"
+#include "sequence_access.hpp"
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -60,12 +62,14 @@ struct Formulation {
   /// The solver's variables for contact forces x (least squares with a
   /// basis); the min_max_force bound, if any, at `grow` times the largest
   /// ||x_i|| plus `pad`, so that the point is strictly inside its cones.
+  mutable Eigen::ColPivHouseholderQR<MatX> v_qr;  // variables_for's, for V
   VecX variables_for(const VecX& x, double grow, double pad) const {
     VecX y = VecX::Zero(problem.num_variables);
     if (identity) {
       y.head(m) = x.cwiseQuotient(unit);
     } else {
-      y.head(r) = V.colPivHouseholderQr().solve(x - x0);
+      v_qr.compute(V);  // (its storage kept from the last call)
+      y.head(r) = v_qr.solve(x - x0);
     }
     if (extra >= 0) {
       double largest = 0;
@@ -119,16 +123,22 @@ void add_x_block(Formulation& f, solver::ConeKind kind, int size, const Eigen::R
 /// The conic problem of an analysis, written into f: in place where f
 /// holds one of the same shape (a GraspSolver's), so that its storage is
 /// reused rather than allocated anew.
-void formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>& objective, Formulation& f) {
+/// `analysed`: G's analysis where the caller has it already (made with the
+/// least-norm force, of the G these contacts give), taken rather than redone.
+void formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>& objective, Formulation& f,
+               const detail::GraspMapRank* analysed = nullptr) {
   const int k = static_cast<int>(p.contacts.size());
   f.offsets.resize(k + 1);
   f.offsets[0] = 0;
   for (int i = 0; i < k; ++i) f.offsets[i + 1] = f.offsets[i] + p.contacts[i].size();
   f.m = f.offsets[k];
-  f.G.resize(6, f.m);
-  for (int i = 0; i < k; ++i) f.G.middleCols(f.offsets[i], p.contacts[i].size()) = contact_grasp_map(p.contacts[i]);
-  // (the least-norm force only for the paper's form, whose x0 it is)
-  f.grasp.analyze(f.G, p.internal_basis && mode == Mode::constraints);
+  detail::write_grasp_map(p.contacts, f.offsets, f.G);
+  if (analysed) {
+    f.grasp = *analysed;
+  } else {
+    // (the least-norm force only for the paper's form, whose x0 it is)
+    f.grasp.analyze(f.G, p.internal_basis && mode == Mode::constraints);
+  }
   f.extra = -1;
   f.moment_length = 1;
   f.tags.clear();
@@ -1169,10 +1179,13 @@ GraspSequence& GraspSequence::operator=(GraspSequence&& o) noexcept {
   return *this;
 }
 
-const GraspResult& GraspSequence::solve(const GraspProblem& p) {
-  Impl& s = *impl_;
+const GraspResult& GraspSequence::solve(const GraspProblem& p) { return detail::SequenceAccess::solve(*this, p, nullptr); }
+
+const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const GraspProblem& p,
+                                                 const GraspMapRank* analysed) {
+  GraspSequence::Impl& s = *sequence.impl_;
   Formulation& next = s.next;
-  formulate(p, Mode::constraints, s.objective, next);
+  formulate(p, Mode::constraints, s.objective, next, analysed);
   if (next.problem.num_variables != s.f.problem.num_variables || next.problem.A.rows() != s.f.problem.A.rows() ||
       next.problem.blocks.size() != s.f.problem.blocks.size())
     throw ProblemError("", "GraspSequence: the problem's shape changed; start a new sequence");

@@ -22,8 +22,15 @@ bool full_rank_by_bound(const Eigen::MatrixBase<Derived>& R, double tolerance) {
   const Eigen::Index n = R.cols();
   const Square T = R.topRows(n).template triangularView<Eigen::Upper>();
   if (!(T.diagonal().array() != 0).all()) return false;
-  const Square T_inverse = T.template triangularView<Eigen::Upper>().solve(Square::Identity(n, n));
-  const double bound = T.norm() * T_inverse.norm();
+  // T^-1 by back substitution, column by column (it is upper triangular
+  // too); only its Frobenius norm is wanted.
+  Square X = Square::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    X(j, j) = 1 / T(j, j);
+    for (Eigen::Index i = j - 1; i >= 0; --i)
+      X(i, j) = -T.row(i).segment(i + 1, j - i).dot(X.col(j).segment(i + 1, j - i)) / T(i, i);
+  }
+  const double bound = T.norm() * X.norm();
   return std::isfinite(bound) && kConditionBoundSlack * tolerance * bound < 1;
 }
 

@@ -1,4 +1,5 @@
 #include "grasplmi/contact.hpp"
+#include "grasp_columns.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -104,16 +105,35 @@ MatX wrench_basis(ContactModel model) {
   return b;
 }
 
-MatX contact_grasp_map(const Contact& c) {
+namespace detail {
+void write_contact_grasp_map(const Contact& c, Eigen::Ref<MatX> out) {
+  // The contact's columns of the adjoint [R 0; p^ R R]: the wrench basis
+  // only picks columns (force t1 t2 n, then the moment about n), so they
+  // are written straight into G.
   const Mat3 r = c.frame.rotation();
-  Mat3 p_hat;
-  p_hat << 0, -c.position.z(), c.position.y(), c.position.z(), 0, -c.position.x(), -c.position.y(),
-      c.position.x(), 0;
-  Eigen::Matrix<double, 6, 6> ad = Eigen::Matrix<double, 6, 6>::Zero();
-  ad.topLeftCorner<3, 3>() = r;
-  ad.bottomLeftCorner<3, 3>() = p_hat * r;
-  ad.bottomRightCorner<3, 3>() = r;
-  return ad * wrench_basis(c.model);
+  const auto force_column = [&](int j, int into) {
+    out.col(into).head<3>() = r.col(j);
+    out.col(into).tail<3>() = c.position.cross(r.col(j));
+  };
+  switch (c.model) {
+    case ContactModel::frictionless: force_column(2, 0); break;
+    case ContactModel::point_friction:
+      for (int j = 0; j < 3; ++j) force_column(j, j);
+      break;
+    case ContactModel::soft_elliptic:
+    case ContactModel::soft_linear:
+      for (int j = 0; j < 3; ++j) force_column(j, j);
+      out.col(3).head<3>().setZero();
+      out.col(3).tail<3>() = r.col(2);
+      break;
+  }
+}
+}  // namespace detail
+
+MatX contact_grasp_map(const Contact& c) {
+  MatX g(6, c.size());
+  detail::write_contact_grasp_map(c, g);
+  return g;
 }
 
 }  // namespace grasplmi

@@ -1,4 +1,5 @@
 #include "grasplmi/grasp.hpp"
+#include "grasp_columns.hpp"
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -16,9 +17,8 @@ std::vector<int> wrench_offsets(const std::vector<Contact>& contacts) {
 int total_wrench_size(const std::vector<Contact>& contacts) { return wrench_offsets(contacts).back(); }
 
 MatX grasp_map(const std::vector<Contact>& contacts) {
-  const auto off = wrench_offsets(contacts);
-  MatX G(6, off.back());
-  for (size_t i = 0; i < contacts.size(); ++i) G.middleCols(off[i], contacts[i].size()) = contact_grasp_map(contacts[i]);
+  MatX G;
+  detail::write_grasp_map(contacts, wrench_offsets(contacts), G);
   return G;
 }
 

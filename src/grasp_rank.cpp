@@ -31,11 +31,21 @@ VecX GraspMapRank::least_norm_force(const Vec6& F) const {
 }
 
 MatX GraspMapRank::null_space(const MatX& G) const {
-  if (!certified_) return analyze_grasp_map(G, true).null_space;
+  MatX N;
+  write_null_space(G, N);
+  return N;
+}
+
+void GraspMapRank::write_null_space(const MatX& G, MatX& N) const {
+  if (!certified_) {
+    N = analyze_grasp_map(G, true).null_space;
+    return;
+  }
+  // Q's trailing m - 6 columns: Q applied to [0; I] (never the m x m Q).
   const Eigen::Index m = qr_.rows();
-  MatX Q = MatX::Identity(m, m);
-  Q.applyOnTheLeft(qr_.householderQ());
-  return Q.rightCols(m - 6);
+  N.setZero(m, m - 6);
+  N.bottomRows(m - 6).setIdentity();
+  N.applyOnTheLeft(qr_.householderQ());
 }
 
 }  // namespace grasplmi::detail

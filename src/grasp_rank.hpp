@@ -27,6 +27,8 @@ class GraspMapRank {
   /// analyze_grasp_map(G, true) gives it: the trailing columns of G''s QR
   /// factor where the bound proved rank 6.
   MatX null_space(const MatX& G) const;
+  /// The same into N, whose storage is reused for a G of the same size.
+  void write_null_space(const MatX& G, MatX& N) const;
   /// Whether rank 6 was proved by the bound, without the SVD.
   bool certified_by_bound() const { return certified_; }
 

@@ -1,5 +1,7 @@
 #include "grasplmi/trajectory.hpp"
+#include "grasp_columns.hpp"
 #include "grasp_rank.hpp"
+#include "sequence_access.hpp"
 
 #include <Eigen/SVD>
 #include <chrono>
@@ -28,22 +30,37 @@ std::optional<VecX> left_out_direction(const MatX& G, const MatX& basis) {
   return VecX(N * c);
 }
 
-/// Null(G), at a step's cost of a QR of G' where G has rank 6 well clear.
-MatX null_space(const MatX& G) {
+/// What a step forms before its solve, kept from step to step so that the
+/// run allocates nothing for it: the grasp map, its QR, Null(G) and the
+/// step's internal basis.
+struct StepBasis {
+  std::vector<int> offsets;
+  MatX G, N, basis;
+  VecX w, Nw;
   detail::GraspMapRank rank;
-  rank.analyze(G, false);
-  return rank.null_space(G);
-}
 
-/// Null(G) less the direction nearest `out`, orthonormal.
-MatX admissible_internal_basis(const MatX& G, const VecX& out) {
-  const MatX N = null_space(G);
-  VecX e = N.transpose() * out;
-  e.normalize();
-  // Householder-free: the complement of e in R^r via an SVD of e'.
-  Eigen::JacobiSVD<MatX> svd(e.transpose(), Eigen::ComputeFullV);
-  return N * svd.matrixV().rightCols(N.cols() - 1);
-}
+  /// Null(G) of the step's contacts, at the cost of a QR of G' where G has
+  /// rank 6 well clear; less the direction nearest `out` where given
+  /// (orthonormal either way).
+  const MatX& internal_basis(const std::vector<Contact>& contacts, const std::optional<VecX>& out) {
+    detail::write_grasp_map(contacts, offsets, G);
+    rank.analyze(G, true);  // (the step's formulation takes it: G# F too)
+    rank.write_null_space(G, N);
+    if (!out) return N;
+    // The reflection H = I - 2 w w' / w'w with w = e + sign(e_0) e_1 maps
+    // the unit e to a multiple of e_1, so H's other columns are an
+    // orthonormal basis of e's complement in R^r.
+    w.noalias() = N.transpose() * *out;
+    w.normalize();
+    w[0] += w[0] >= 0 ? 1 : -1;
+    const double scale = 2 / w.squaredNorm();
+    Nw.noalias() = N * w;
+    const Eigen::Index r = N.cols();
+    basis.resize(N.rows(), r - 1);
+    for (Eigen::Index j = 1; j < r; ++j) basis.col(j - 1) = N.col(j) - (scale * w[j]) * Nw;
+    return basis;
+  }
+};
 }  // namespace
 
 TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& objective, const TrajectorySetup& setup,
@@ -60,8 +77,10 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
   std::optional<VecX> out;
   if (start.internal_basis) out = left_out_direction(grasp_map(start.contacts), *start.internal_basis);
 
-  auto problem_at = [&](int step) {
-    GraspProblem p = start;
+  StepBasis step_basis;
+  step_basis.offsets = wrench_offsets(start.contacts);
+  GraspProblem p = start;  // (each step's, written over the last)
+  auto form_step = [&](int step) {
     for (size_t i = 0; i < k; ++i) {
       const Vec3 s = *start.contacts[i].sphere;
       const double u = s[1] + step * setup.increments[2 * i], v = s[2] + step * setup.increments[2 * i + 1];
@@ -77,23 +96,20 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
       p.wrench.head<3>() = Rt * start.wrench.head<3>();
       p.wrench.tail<3>() = Rt * start.wrench.tail<3>();
     }
-    if (start.internal_basis) {
-      const MatX G = grasp_map(p.contacts);
-      p.internal_basis = out ? admissible_internal_basis(G, *out) : null_space(G);
-    }
-    return p;
+    if (start.internal_basis) *p.internal_basis = step_basis.internal_basis(p.contacts, out);
   };
 
   TrajectoryReport rep;
-  GraspProblem p0 = problem_at(0);
-  GraspSequence seq(p0, objective);
+  rep.steps.reserve(setup.steps + 1);
+  form_step(0);
+  GraspSequence seq(p, objective);
   std::vector<double> last_angle(k, 0), turn(k, 0), net(k, 0);
   for (int step = 0; step <= setup.steps; ++step) {
-    const GraspProblem p = step == 0 ? p0 : problem_at(step);
+    if (step > 0) form_step(step);
     TrajectoryStep ts;
     ts.step = step;
     ts.angle_deg = step * setup.step_deg;
-    ts.result = seq.solve(p);
+    ts.result = detail::SequenceAccess::solve(seq, p, start.internal_basis ? &step_basis.rank : nullptr);
     if (ts.result.status != solver::Status::optimal) ++rep.failed_steps;
     if (step > 0) {
       rep.total_solve_time_us += ts.result.solve_time_us;
@@ -102,7 +118,7 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
       if (ts.result.x && before)
         rep.max_force_change = std::max(rep.max_force_change, (*ts.result.x - *before).cwiseAbs().maxCoeff());
     }
-    const auto off = wrench_offsets(p.contacts);
+    const std::vector<int>& off = step_basis.offsets;
     for (size_t i = 0; i < k && ts.result.x; ++i) {
       if (p.contacts[i].model == ContactModel::frictionless) continue;
       const VecX& x = *ts.result.x;

@@ -152,6 +152,10 @@ class GraspSolver {
 /// A stateful optimizer for sequences of nearby problems (contacts or wrench
 /// change a little each step): the formulation is built once, then each step
 /// updates the data and warm-starts from the last solution.
+namespace detail {
+struct SequenceAccess;
+}
+
 class GraspSequence {
  public:
   GraspSequence(const GraspProblem& first, const Objective& objective, const AnalysisOptions& options = {});
@@ -163,6 +167,7 @@ class GraspSequence {
   const GraspResult& solve(const GraspProblem& problem);
 
  private:
+  friend struct detail::SequenceAccess;  // (the trajectory's steps)
   struct Impl;
   Impl* impl_;
 };
