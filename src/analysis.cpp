@@ -68,8 +68,15 @@ struct Formulation {
     if (identity) {
       y.head(m) = x.cwiseQuotient(unit);
     } else {
-      v_qr.compute(V);  // (its storage kept from the last call)
-      y.head(r) = v_qr.solve(x - x0);
+      // (a warm start's point: with orthonormal columns, as the trajectory's
+      // and the null spaces are, V' is V's least-squares solve)
+      const double off_orthonormal = (V.transpose() * V - MatX::Identity(r, r)).cwiseAbs().maxCoeff();
+      if (off_orthonormal <= 1e-12) {
+        y.head(r).noalias() = V.transpose() * (x - x0);
+      } else {
+        v_qr.compute(V);  // (its storage kept from the last call)
+        y.head(r) = v_qr.solve(x - x0);
+      }
     }
     if (extra >= 0) {
       double largest = 0;

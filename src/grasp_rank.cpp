@@ -25,7 +25,8 @@ VecX GraspMapRank::least_norm_force(const Vec6& F) const {
   if (!certified_) return svd_.least_norm_force(F);
   // G' (G G')^-1 F with G G' = R' R.
   VecX x = VecX::Zero(qr_.rows());
-  x.head<6>() = qr_.matrixQR().topRows<6>().triangularView<Eigen::Upper>().transpose().solve(F);
+  const Eigen::Matrix<double, 6, 6> R = qr_.matrixQR().topRows<6>().triangularView<Eigen::Upper>();
+  x.head<6>() = R.transpose().triangularView<Eigen::Lower>().solve(F);
   x.applyOnTheLeft(qr_.householderQ());
   return x;
 }
