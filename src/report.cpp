@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "grasplmi/analysis.hpp"
+#include "json_writer.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -23,56 +24,113 @@ json rows_json(const MatX& M) {
   return a;
 }
 json number(double v) { return std::isfinite(v) ? json(v == 0.0 ? 0.0 : v) : json(); }
-json optional_number(const std::optional<double>& v) { return v ? number(*v) : json(); }
 }  // namespace
 
 std::string result_json(const GraspResult& r, int indent) {
-  json out;
-  out["status"] = std::string(solver::to_string(r.status));
-  if (r.analysis == Analysis::closure) {
-    out["force_closure"] = r.force_closure ? json(*r.force_closure) : json();
-    out["rank"] = r.rank;
-  }
-  if (r.analysis != Analysis::optimize) out["margin"] = optional_number(r.margin);
-  if (r.analysis != Analysis::closure) out["feasible"] = r.feasible ? json(*r.feasible) : json();
-  out["x"] = r.x ? vec_json(*r.x) : json();
-  if (r.ray) out["ray"] = vec_json(*r.ray);
-  if (r.analysis == Analysis::optimize) {
-    out["objective"] = optional_number(r.objective);
-    if (r.objective_type) out["objective_type"] = std::string(to_string(*r.objective_type));
-    if (r.margin) out["margin"] = optional_number(r.margin);
-  }
-  if (r.analysis != Analysis::closure) out["duality_gap"] = optional_number(r.duality_gap);
-  out["equilibrium_residual"] = optional_number(r.equilibrium_residual);
-  if (r.tau) out["tau"] = vec_json(*r.tau);
-  json contacts = json::array();
-  for (const auto& c : r.contacts)
-    contacts.push_back({{"normal", number(c.normal)},
-                        {"tangential", number(c.tangential)},
-                        {"torsion", number(c.torsion)},
-                        {"weighted_tangential", number(c.weighted_tangential)},
-                        {"cone_margin", number(c.cone_margin)}});
-  out["contacts"] = r.x ? contacts : json();
+  // Written as it goes (batch prints these by the thousand), in the order
+  // nlohmann's sorted objects print keys, so that the text is what a
+  // json document of these fields would dump.
+  detail::JsonWriter w(indent);
+  const auto optional_number = [&](const std::optional<double>& v) { v ? w.number(*v) : w.null(); };
+  const auto optional_boolean = [&](const std::optional<bool>& v) { v ? w.boolean(*v) : w.null(); };
+  const bool closure = r.analysis == Analysis::closure, optimize = r.analysis == Analysis::optimize;
+  w.begin_object();
   if (r.certificate) {
-    json cert;
+    w.key("certificate");
+    w.begin_object();
     if (r.certificate->wrench) {
-      cert["wrench"] = vec_json(*r.certificate->wrench);
+      w.key("wrench");
+      w.numbers(*r.certificate->wrench);
     } else {
-      cert["y"] = vec_json(r.certificate->y);
-      json cones = json::array();
-      for (const auto& v : r.certificate->cone_duals) cones.push_back(vec_json(v));
-      cert["cone_duals"] = cones;
-      cert["limit_duals"] = vec_json(r.certificate->limit_duals);
-      cert["value"] = number(r.certificate->value);
+      w.key("cone_duals");
+      w.begin_array();
+      for (const auto& v : r.certificate->cone_duals) w.numbers(v);
+      w.end_array();
+      w.key("limit_duals");
+      w.numbers(r.certificate->limit_duals);
+      w.key("value");
+      w.number(r.certificate->value);
+      w.key("y");
+      w.numbers(r.certificate->y);
     }
-    out["certificate"] = cert;
+    w.end_object();
   }
-  out["iterations"] = r.iterations;
-  // (null where no method ran: a verdict reached from the data alone)
-  out["method"] = r.method == solver::Method::automatic ? json() : json(std::string(solver::to_string(r.method)));
-  if (r.method != solver::Method::automatic) out["equilibrated"] = r.equilibrated;
-  out["solve_time_us"] = number(r.solve_time_us);
-  return out.dump(indent);
+  w.key("contacts");
+  if (r.x) {
+    w.begin_array();
+    for (const auto& c : r.contacts) {
+      w.begin_object();
+      w.key("cone_margin");
+      w.number(c.cone_margin);
+      w.key("normal");
+      w.number(c.normal);
+      w.key("tangential");
+      w.number(c.tangential);
+      w.key("torsion");
+      w.number(c.torsion);
+      w.key("weighted_tangential");
+      w.number(c.weighted_tangential);
+      w.end_object();
+    }
+    w.end_array();
+  } else {
+    w.null();
+  }
+  if (!closure) {
+    w.key("duality_gap");
+    optional_number(r.duality_gap);
+  }
+  // (equilibrated: null where no method ran, a verdict from the data alone)
+  if (r.method != solver::Method::automatic) {
+    w.key("equilibrated");
+    w.boolean(r.equilibrated);
+  }
+  w.key("equilibrium_residual");
+  optional_number(r.equilibrium_residual);
+  if (!closure) {
+    w.key("feasible");
+    optional_boolean(r.feasible);
+  }
+  if (closure) {
+    w.key("force_closure");
+    optional_boolean(r.force_closure);
+  }
+  w.key("iterations");
+  w.integer(r.iterations);
+  if (!optimize || r.margin) {
+    w.key("margin");
+    optional_number(r.margin);
+  }
+  w.key("method");
+  r.method == solver::Method::automatic ? w.null() : w.string(solver::to_string(r.method));
+  if (optimize) {
+    w.key("objective");
+    optional_number(r.objective);
+    if (r.objective_type) {
+      w.key("objective_type");
+      w.string(to_string(*r.objective_type));
+    }
+  }
+  if (closure) {
+    w.key("rank");
+    w.integer(r.rank);
+  }
+  if (r.ray) {
+    w.key("ray");
+    w.numbers(*r.ray);
+  }
+  w.key("solve_time_us");
+  w.number(r.solve_time_us);
+  w.key("status");
+  w.string(solver::to_string(r.status));
+  if (r.tau) {
+    w.key("tau");
+    w.numbers(*r.tau);
+  }
+  w.key("x");
+  r.x ? w.numbers(*r.x) : w.null();
+  w.end_object();
+  return w.text();
 }
 
 std::string inspect_json(const GraspProblem& p, int indent) {
