@@ -32,6 +32,7 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(simdjson 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(console_bridge REQUIRED)
@@ -80,7 +81,7 @@ target_include_directories(grasplmi PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grasplmi
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> simdjson::simdjson
           urdfdom::urdfdom_model console_bridge::console_bridge ${orocos_kdl_LIBRARIES})
 target_include_directories(grasplmi PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_features(grasplmi PUBLIC cxx_std_20)

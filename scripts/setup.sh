@@ -9,6 +9,7 @@ packages=(
   build-essential cmake pkg-config   # compiler and build system
   libeigen3-dev                      # linear algebra
   nlohmann-json3-dev                 # problem files and results (JSON)
+  libsimdjson-dev                    # problem files read fast (batch's lines)
   libcli11-dev                       # command-line parsing
   liburdfdom-dev liborocos-kdl-dev   # hands from URDF: parsing, kinematics and dynamics
   libgtest-dev                       # unit tests

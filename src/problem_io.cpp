@@ -10,6 +10,7 @@
 
 #include "grasplmi/hand_model.hpp"
 #include "grasplmi/problem.hpp"
+#include "simdjson_value.hpp"
 
 namespace grasplmi {
 
@@ -68,7 +69,8 @@ namespace {
 
 const double kInf = std::numeric_limits<double>::infinity();
 
-std::string describe(const json& j) {
+template <typename J>
+std::string describe(const J& j) {
   if (j.is_null()) return "null";
   if (j.is_boolean()) return "a boolean";
   if (j.is_number()) return "a number";
@@ -85,15 +87,18 @@ std::string number_text(double v) {
 }
 
 /// Walks the document keeping the path of each value for error messages.
+/// J: nlohmann::json or detail::SimdjsonValue (see parse_problem).
+template <typename J>
 class Reader {
  public:
   explicit Reader(std::vector<std::string>* warnings) : warnings_(warnings) {}
 
-  void known_fields(const json& obj, const std::string& path, std::initializer_list<const char*> known) {
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
+  void known_fields(const J& obj, const std::string& path, std::initializer_list<const char*> known) {
+    for (const auto& member : obj.items()) {
+      const std::string key = member.key();
       bool ok = false;
-      for (const char* k : known) ok = ok || it.key() == k;
-      if (!ok && warnings_) warnings_->push_back((path.empty() ? "" : path + ".") + it.key() + ": unknown field, ignored");
+      for (const char* k : known) ok = ok || key == k;
+      if (!ok && warnings_) warnings_->push_back((path.empty() ? "" : path + ".") + key + ": unknown field, ignored");
     }
   }
 
@@ -101,14 +106,21 @@ class Reader {
     if (warnings_) warnings_->push_back(text);
   }
 
-  const json& object(const json& j, const std::string& path) {
+  void object(const J& j, const std::string& path) {
     if (!j.is_object()) throw ProblemError(path, "must be an object, got " + describe(j));
-    return j;
   }
 
-  double number(const json& j, const std::string& path) {
+  /// Whether number() takes j without a word (so that callers in loops
+  /// build an entry's path only where it is at fault).
+  static bool fine_number(const J& j) {
+    if (!j.is_number()) return false;
+    const double v = j.template get<double>();
+    return std::isfinite(v) && std::abs(v) <= limits::kMagnitude;
+  }
+
+  double number(const J& j, const std::string& path) {
     if (!j.is_number()) throw ProblemError(path, "must be a number, got " + describe(j));
-    const double v = j.get<double>();
+    const double v = j.template get<double>();
     if (!std::isfinite(v)) throw ProblemError(path, "must be a finite number, got " + number_text(v));
     if (std::abs(v) > limits::kMagnitude)
       throw ProblemError(path, "must be at most 1e12 in magnitude (the accepted range), got " + number_text(v));
@@ -117,7 +129,7 @@ class Reader {
 
   /// A friction coefficient: within [1e-9, 1e9] (beyond, the cone's
   /// arithmetic under- or overflows).
-  double friction(const json& j, const std::string& path, const std::string& why) {
+  double friction(const J& j, const std::string& path, const std::string& why) {
     const double v = positive(j, path, why);
     if (v < limits::kFrictionMin || v > limits::kFrictionMax)
       throw ProblemError(path, "must be within [1e-9, 1e9] (the accepted range), got " + number_text(v));
@@ -125,57 +137,66 @@ class Reader {
   }
 
   /// A number, or null for "no limit" (returned as `null_value`).
-  double number_or_null(const json& j, const std::string& path, double null_value) {
+  double number_or_null(const J& j, const std::string& path, double null_value) {
     if (j.is_null()) return null_value;
     return number(j, path);
   }
 
-  double positive(const json& j, const std::string& path, const std::string& why = "") {
+  double positive(const J& j, const std::string& path, const std::string& why = "") {
     const double v = number(j, path);
     if (!(v > 0)) throw ProblemError(path, "must be > 0" + why + ", got " + number_text(v));
     return v;
   }
 
-  VecX vector(const json& j, const std::string& path, Eigen::Index expected = -1) {
+  VecX vector(const J& j, const std::string& path, Eigen::Index expected = -1) {
     if (!j.is_array()) throw ProblemError(path, "must be an array of numbers, got " + describe(j));
     if (expected >= 0 && static_cast<Eigen::Index>(j.size()) != expected)
       throw ProblemError(path, "must have " + std::to_string(expected) + " entries, got " + std::to_string(j.size()));
     VecX v(static_cast<Eigen::Index>(j.size()));
-    for (size_t i = 0; i < j.size(); ++i) v[i] = number(j[i], path + "[" + std::to_string(i) + "]");
+    Eigen::Index i = 0;
+    for (const auto& e : j) {
+      v[i] = fine_number(e) ? e.template get<double>() : number(e, path + "[" + std::to_string(i) + "]");
+      ++i;
+    }
     return v;
   }
 
-  Vec3 vec3(const json& j, const std::string& path) { return vector(j, path, 3); }
+  Vec3 vec3(const J& j, const std::string& path) { return vector(j, path, 3); }
 
   /// A scalar broadcast to `n`, or an array of `n` with null entries meaning
   /// `null_value`.
-  VecX scalar_or_vector(const json& j, const std::string& path, Eigen::Index n, double null_value) {
+  VecX scalar_or_vector(const J& j, const std::string& path, Eigen::Index n, double null_value) {
     if (j.is_null()) return VecX::Constant(n, null_value);
     if (j.is_number()) return VecX::Constant(n, number(j, path));
     if (!j.is_array()) throw ProblemError(path, "must be a number or an array of " + std::to_string(n) + " numbers, got " + describe(j));
     if (static_cast<Eigen::Index>(j.size()) != n)
       throw ProblemError(path, "must have " + std::to_string(n) + " entries, got " + std::to_string(j.size()));
     VecX v(n);
-    for (Eigen::Index i = 0; i < n; ++i) v[i] = number_or_null(j[i], path + "[" + std::to_string(i) + "]", null_value);
+    Eigen::Index i = 0;
+    for (const auto& e : j) {
+      v[i] = fine_number(e) ? e.template get<double>() : number_or_null(e, path + "[" + std::to_string(i) + "]", null_value);
+      ++i;
+    }
     return v;
   }
 
   /// A matrix given as a list of `rows` rows of equal length.
-  MatX matrix(const json& j, const std::string& path, Eigen::Index rows, const std::string& rows_name) {
+  MatX matrix(const J& j, const std::string& path, Eigen::Index rows, const std::string& rows_name) {
     if (!j.is_array()) throw ProblemError(path, "must be an array of " + rows_name + " rows, got " + describe(j));
     if (static_cast<Eigen::Index>(j.size()) != rows)
       throw ProblemError(path, "must have " + std::to_string(rows) + " rows (" + rows_name + "), got " + std::to_string(j.size()));
     Eigen::Index cols = -1;
     MatX out;
-    for (Eigen::Index r = 0; r < rows; ++r) {
+    Eigen::Index r = 0;
+    for (const auto& row : j) {
       const std::string rp = path + "[" + std::to_string(r) + "]";
-      const json& row = j[r];
       if (!row.is_array()) throw ProblemError(rp, "must be an array of numbers, got " + describe(row));
       if (cols < 0) {
         cols = static_cast<Eigen::Index>(row.size());
         out.resize(rows, cols);
       }
       out.row(r) = vector(row, rp, cols).transpose();
+      ++r;
     }
     if (cols < 0) out.resize(0, 0);
     if (out.cols() == 0) throw ProblemError(path, "must have at least one column");
@@ -186,16 +207,17 @@ class Reader {
   std::vector<std::string>* warnings_;
 };
 
-Contact read_contact(Reader& rd, const json& j, const std::string& path) {
+template <typename J>
+Contact read_contact(Reader<J>& rd, const J& j, const std::string& path) {
   rd.object(j, path);
   rd.known_fields(j, path, {"model", "position", "normal", "tangent", "sphere", "mu", "mu_torsion", "link"});
   Contact c;
   if (!j.contains("model")) throw ProblemError(path + ".model", "is required");
-  const json& jm = j["model"];
+  const auto& jm = j["model"];
   if (!jm.is_string()) throw ProblemError(path + ".model", "must be a string, got " + describe(jm));
-  const auto model = contact_model_from_string(jm.get<std::string>());
+  const auto model = contact_model_from_string(jm.template get<std::string>());
   if (!model)
-    throw ProblemError(path + ".model", "unknown model \"" + jm.get<std::string>() +
+    throw ProblemError(path + ".model", "unknown model \"" + jm.template get<std::string>() +
                                             "\"; expected frictionless, point_friction, soft_elliptic or soft_linear");
   c.model = *model;
   const std::string name(to_string(c.model));
@@ -216,9 +238,9 @@ Contact read_contact(Reader& rd, const json& j, const std::string& path) {
   }
 
   if (j.contains("link")) {
-    if (!j["link"].is_string() || j["link"].get<std::string>().empty())
+    if (!j["link"].is_string() || j["link"].template get<std::string>().empty())
       throw ProblemError(path + ".link", "must be a link name (a non-empty string), got " + describe(j["link"]));
-    c.link = j["link"].get<std::string>();
+    c.link = j["link"].template get<std::string>();
   }
 
   const bool has_sphere = j.contains("sphere");
@@ -226,7 +248,8 @@ Contact read_contact(Reader& rd, const json& j, const std::string& path) {
   if (has_sphere && has_pn) throw ProblemError(path, "give either position + normal or sphere, not both");
   if (has_sphere) {
     const std::string sp = path + ".sphere";
-    const json& s = rd.object(j["sphere"], sp);
+    const auto& s = j["sphere"];
+    rd.object(s, sp);
     rd.known_fields(s, sp, {"radius", "u", "v"});
     for (const char* k : {"radius", "u", "v"})
       if (!s.contains(k)) throw ProblemError(sp + "." + k, "is required");
@@ -255,34 +278,41 @@ Contact read_contact(Reader& rd, const json& j, const std::string& path) {
 }
 
 /// `tau_ext` must be numbers throughout: a null entry would mean "no load".
-VecX read_tau_ext(Reader& rd, const json& jh, Eigen::Index n) {
-  const VecX tau_ext = rd.scalar_or_vector(jh.contains("tau_ext") ? jh["tau_ext"] : json(), "hand.tau_ext", n, 0.0);
-  if (jh.contains("tau_ext") && jh["tau_ext"].is_array())
-    for (size_t j = 0; j < jh["tau_ext"].size(); ++j)
-      if (jh["tau_ext"][j].is_null()) throw ProblemError("hand.tau_ext[" + std::to_string(j) + "]", "must be a finite number, got null");
+template <typename J>
+VecX read_tau_ext(Reader<J>& rd, const J& jh, Eigen::Index n) {
+  const VecX tau_ext = rd.scalar_or_vector(jh.contains("tau_ext") ? jh["tau_ext"] : J(), "hand.tau_ext", n, 0.0);
+  if (jh.contains("tau_ext") && jh["tau_ext"].is_array()) {
+    size_t j = 0;
+    for (const auto& e : jh["tau_ext"]) {
+      if (e.is_null()) throw ProblemError("hand.tau_ext[" + std::to_string(j) + "]", "must be a finite number, got null");
+      ++j;
+    }
+  }
   return tau_ext;
 }
 
-Hand read_jacobian_hand(Reader& rd, const json& jh, Eigen::Index m) {
+template <typename J>
+Hand read_jacobian_hand(Reader<J>& rd, const J& jh, Eigen::Index m) {
   rd.known_fields(jh, "hand", {"jacobian", "tau_min", "tau_max", "tau_ext"});
   if (!jh.contains("jacobian")) throw ProblemError("hand.jacobian", "is required (or give hand.urdf)");
   Hand h;
   h.jacobian = rd.matrix(jh["jacobian"], "hand.jacobian", m, "m = " + std::to_string(m));
   const Eigen::Index n = h.jacobian.cols();
-  h.tau_min = rd.scalar_or_vector(jh.contains("tau_min") ? jh["tau_min"] : json(), "hand.tau_min", n, -kInf);
-  h.tau_max = rd.scalar_or_vector(jh.contains("tau_max") ? jh["tau_max"] : json(), "hand.tau_max", n, kInf);
+  h.tau_min = rd.scalar_or_vector(jh.contains("tau_min") ? jh["tau_min"] : J(), "hand.tau_min", n, -kInf);
+  h.tau_max = rd.scalar_or_vector(jh.contains("tau_max") ? jh["tau_max"] : J(), "hand.tau_max", n, kInf);
   h.tau_ext = read_tau_ext(rd, jh, n);
   return h;
 }
 
 /// A hand given by its URDF: `J_h`, limits and gravity torques are computed
 /// here, once, so that everything downstream sees an ordinary hand.
-Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& contacts, const std::string& base_dir) {
+template <typename J>
+Hand read_urdf_hand(Reader<J>& rd, const J& jh, const std::vector<Contact>& contacts, const std::string& base_dir) {
   rd.known_fields(jh, "hand", {"urdf", "base_pose", "joint_positions", "gravity", "tau_min", "tau_max", "tau_ext"});
   if (jh.contains("jacobian")) throw ProblemError("hand", "give either jacobian or urdf, not both");
-  if (!jh["urdf"].is_string() || jh["urdf"].get<std::string>().empty())
+  if (!jh["urdf"].is_string() || jh["urdf"].template get<std::string>().empty())
     throw ProblemError("hand.urdf", "must be a file path (a non-empty string), got " + describe(jh["urdf"]));
-  std::filesystem::path file(jh["urdf"].get<std::string>());
+  std::filesystem::path file(jh["urdf"].template get<std::string>());
   if (file.is_relative() && !base_dir.empty()) file = std::filesystem::path(base_dir) / file;
   std::optional<HandModel> model;
   try {
@@ -293,7 +323,8 @@ Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& cont
 
   HandPlacement place;
   if (jh.contains("base_pose")) {
-    const json& bp = rd.object(jh["base_pose"], "hand.base_pose");
+    const auto& bp = jh["base_pose"];
+    rd.object(bp, "hand.base_pose");
     rd.known_fields(bp, "hand.base_pose", {"position", "rpy"});
     const Vec3 xyz = bp.contains("position") ? rd.vec3(bp["position"], "hand.base_pose.position") : Vec3::Zero();
     const Vec3 rpy = bp.contains("rpy") ? rd.vec3(bp["rpy"], "hand.base_pose.rpy") : Vec3::Zero();
@@ -302,16 +333,18 @@ Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& cont
   const int n = model->joints();
   place.joint_positions = VecX::Zero(n);
   if (jh.contains("joint_positions")) {
-    const json& jq = rd.object(jh["joint_positions"], "hand.joint_positions");
-    for (auto it = jq.begin(); it != jq.end(); ++it) {
-      const std::string path = "hand.joint_positions." + it.key();
-      const int j = model->joint_index(it.key());
+    const auto& jq = jh["joint_positions"];
+    rd.object(jq, "hand.joint_positions");
+    for (const auto& member : jq.items()) {
+      const std::string name = member.key();
+      const std::string path = "hand.joint_positions." + name;
+      const int j = model->joint_index(name);
       if (j < 0) {
         std::string names;
         for (const auto& name : model->joint_names()) names += (names.empty() ? "" : ", ") + name;
         throw ProblemError(path, "no moving joint of that name in the URDF (its joints: " + names + ")");
       }
-      const double q = rd.number(it.value(), path);
+      const double q = rd.number(member.value(), path);
       if (q < model->lower_limits()[j] || q > model->upper_limits()[j])
         rd.warn(path + ": " + number_text(q) + " is outside the URDF's limits [" + number_text(model->lower_limits()[j]) +
                 ", " + number_text(model->upper_limits()[j]) + "]");
@@ -338,10 +371,11 @@ Hand read_urdf_hand(Reader& rd, const json& jh, const std::vector<Contact>& cont
 
 }  // namespace
 
-int read_facets(const nlohmann::json& j, const std::string& field) {
-  if (!j.is_number_integer() || j.get<long long>() < 3 || j.get<long long>() > limits::kFacets)
+template <typename J>
+int read_facets(const J& j, const std::string& field) {
+  if (!j.is_number_integer() || j.template get<long long>() < 3 || j.template get<long long>() > limits::kFacets)
     throw ProblemError(field, "must be a whole number of facets from 3 to 1024, got " + j.dump());
-  return static_cast<int>(j.get<long long>());
+  return static_cast<int>(j.template get<long long>());
 }
 
 std::string read_problem_file(const std::string& path) {
@@ -374,40 +408,39 @@ GraspProblem load_problem(const std::string& path, std::vector<std::string>* war
   return parse_problem(read_problem_file(path), warnings, std::filesystem::path(path).parent_path().string());
 }
 
-GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warnings, const std::string& base_dir) {
-  json doc;
-  try {
-    doc = json::parse(text.begin(), text.end());
-  } catch (const json::exception& e) {
-    throw ProblemError("", std::string("malformed JSON: ") + e.what());
-  }
-  Reader rd(warnings);
+namespace {
+
+/// The problem in a parsed document (nlohmann's or simdjson's).
+template <typename J>
+GraspProblem read_problem(const J& doc, std::vector<std::string>* warnings, const std::string& base_dir) {
+  Reader<J> rd(warnings);
   rd.object(doc, "problem");
   rd.known_fields(doc, "", {"name", "contacts", "wrench", "force_bounds", "hand", "admissible_basis", "internal_basis",
                             "objective", "solver", "linearize"});
   GraspProblem p;
   if (doc.contains("name")) {
     if (!doc["name"].is_string()) throw ProblemError("name", "must be a string, got " + describe(doc["name"]));
-    p.name = doc["name"].get<std::string>();
+    p.name = doc["name"].template get<std::string>();
   }
 
   if (!doc.contains("contacts")) throw ProblemError("contacts", "is required");
-  const json& jc = doc["contacts"];
+  const auto& jc = doc["contacts"];
   if (!jc.is_array() || jc.empty()) throw ProblemError("contacts", "must be a non-empty array, got " + describe(jc));
   if (jc.size() > static_cast<size_t>(limits::kContacts))
     throw ProblemError("contacts", "at most 100000 contacts are accepted, got " + std::to_string(jc.size()));
-  for (size_t i = 0; i < jc.size(); ++i) p.contacts.push_back(read_contact(rd, jc[i], "contacts[" + std::to_string(i) + "]"));
+  for (const auto& c : jc) p.contacts.push_back(read_contact(rd, c, "contacts[" + std::to_string(p.contacts.size()) + "]"));
   const Eigen::Index m = p.wrench_size();
   const Eigen::Index k = static_cast<Eigen::Index>(p.contacts.size());
 
   if (doc.contains("wrench")) p.wrench = rd.vector(doc["wrench"], "wrench", 6);
 
   if (doc.contains("force_bounds")) {
-    const json& fb = rd.object(doc["force_bounds"], "force_bounds");
+    const auto& fb = doc["force_bounds"];
+    rd.object(fb, "force_bounds");
     rd.known_fields(fb, "force_bounds", {"lower", "upper"});
     ForceBounds b;
-    b.lower = rd.scalar_or_vector(fb.contains("lower") ? fb["lower"] : json(), "force_bounds.lower", m, -kInf);
-    b.upper = rd.scalar_or_vector(fb.contains("upper") ? fb["upper"] : json(), "force_bounds.upper", m, kInf);
+    b.lower = rd.scalar_or_vector(fb.contains("lower") ? fb["lower"] : J(), "force_bounds.lower", m, -kInf);
+    b.upper = rd.scalar_or_vector(fb.contains("upper") ? fb["upper"] : J(), "force_bounds.upper", m, kInf);
     for (Eigen::Index l = 0; l < m; ++l)
       if (b.lower[l] > b.upper[l])
         rd.warn("force_bounds: lower " + number_text(b.lower[l]) + " > upper " + number_text(b.upper[l]) +
@@ -416,7 +449,8 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
   }
 
   if (doc.contains("hand")) {
-    const json& jh = rd.object(doc["hand"], "hand");
+    const auto& jh = doc["hand"];
+    rd.object(jh, "hand");
     p.hand = jh.contains("urdf") ? read_urdf_hand(rd, jh, p.contacts, base_dir) : read_jacobian_hand(rd, jh, m);
     const Hand& h = *p.hand;
     for (Eigen::Index j = 0; j < h.joints(); ++j)
@@ -436,20 +470,25 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
   }
 
   if (doc.contains("objective")) {
-    const json& jo = rd.object(doc["objective"], "objective");
+    const auto& jo = doc["objective"];
+    rd.object(jo, "objective");
     rd.known_fields(jo, "objective", {"type", "weights"});
     Objective o;
     if (!jo.contains("type")) throw ProblemError("objective.type", "is required");
     if (!jo["type"].is_string()) throw ProblemError("objective.type", "must be a string, got " + describe(jo["type"]));
-    const auto t = objective_type_from_string(jo["type"].get<std::string>());
+    const auto t = objective_type_from_string(jo["type"].template get<std::string>());
     if (!t)
-      throw ProblemError("objective.type", "unknown objective \"" + jo["type"].get<std::string>() +
+      throw ProblemError("objective.type", "unknown objective \"" + jo["type"].template get<std::string>() +
                                                "\"; expected min_normal, maxdet_cones, maxdet_all, min_max_force or max_margin");
     o.type = *t;
     const VecX w = jo.contains("weights") ? rd.scalar_or_vector(jo["weights"], "objective.weights", k, 1.0) : VecX::Ones(k);
-    if (jo.contains("weights") && jo["weights"].is_array())
-      for (size_t i = 0; i < jo["weights"].size(); ++i)
-        if (jo["weights"][i].is_null()) throw ProblemError("objective.weights[" + std::to_string(i) + "]", "must be a finite number, got null");
+    if (jo.contains("weights") && jo["weights"].is_array()) {
+      size_t i = 0;
+      for (const auto& e : jo["weights"]) {
+        if (e.is_null()) throw ProblemError("objective.weights[" + std::to_string(i) + "]", "must be a finite number, got null");
+        ++i;
+      }
+    }
     for (Eigen::Index i = 0; i < k; ++i)
       if (w[i] < 0)
         throw ProblemError(jo["weights"].is_array() ? "objective.weights[" + std::to_string(i) + "]" : "objective.weights",
@@ -461,30 +500,31 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
   if (doc.contains("linearize")) p.linearize = read_facets(doc["linearize"], "linearize");
 
   if (doc.contains("solver")) {
-    const json& js = rd.object(doc["solver"], "solver");
+    const auto& js = doc["solver"];
+    rd.object(js, "solver");
     rd.known_fields(js, "solver", {"abstol", "reltol", "reduced_tol", "max_iterations", "method", "linear_solver",
                                         "equilibrate", "verbose"});
     if (js.contains("verbose")) {
       if (!js["verbose"].is_boolean())
         throw ProblemError("solver.verbose", "must be true or false, got " + js["verbose"].dump());
-      p.solver.verbose = js["verbose"].get<bool>();
+      p.solver.verbose = js["verbose"].template get<bool>();
     }
     if (js.contains("equilibrate")) {
       if (!js["equilibrate"].is_boolean())
         throw ProblemError("solver.equilibrate", "must be true or false, got " + js["equilibrate"].dump());
-      p.solver.equilibrate = js["equilibrate"].get<bool>();
+      p.solver.equilibrate = js["equilibrate"].template get<bool>();
     }
     if (js.contains("linear_solver")) {
-      const json& l = js["linear_solver"];
-      const auto ls = l.is_string() ? linear_solver_from_string(l.get<std::string>()) : std::nullopt;
+      const auto& l = js["linear_solver"];
+      const auto ls = l.is_string() ? linear_solver_from_string(l.template get<std::string>()) : std::nullopt;
       if (!ls)
         throw ProblemError("solver.linear_solver",
                            "must be \"automatic\", \"dense\", \"grouped\" or \"block_elimination\", got " + l.dump());
       p.solver.linear_solver = *ls;
     }
     if (js.contains("method")) {
-      const json& m = js["method"];
-      const auto method = m.is_string() ? method_from_string(m.get<std::string>()) : std::nullopt;
+      const auto& m = js["method"];
+      const auto method = m.is_string() ? method_from_string(m.template get<std::string>()) : std::nullopt;
       if (!method)
         throw ProblemError("solver.method", "must be \"automatic\", \"primal_dual\" or \"barrier\", got " + m.dump());
       p.solver.method = *method;
@@ -496,13 +536,39 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
       if (!(p.solver.reduced_tol < 1)) throw ProblemError("solver.reduced_tol", "must be below 1");
     }
     if (js.contains("max_iterations")) {
-      const json& it = js["max_iterations"];
-      if (!it.is_number_integer() || it.get<long long>() < 1 || it.get<long long>() > limits::kIterations)
+      const auto& it = js["max_iterations"];
+      if (!it.is_number_integer() || it.template get<long long>() < 1 || it.template get<long long>() > limits::kIterations)
         throw ProblemError("solver.max_iterations", "must be a whole number from 1 to 10000, got " + it.dump());
-      p.solver.max_iterations = static_cast<int>(it.get<long long>());
+      p.solver.max_iterations = static_cast<int>(it.template get<long long>());
     }
   }
   return p;
+}
+
+}  // namespace
+
+GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warnings, const std::string& base_dir) {
+  // simdjson first (a thread's parser keeps its buffers from one problem to
+  // the next); a document it will not parse, or one that the reader finds
+  // fault or anything to warn of in, is read again through nlohmann, whose
+  // messages (in its order) are the reference.
+  thread_local simdjson::dom::parser parser;
+  simdjson::dom::element root;
+  if (parser.parse(text.data(), text.size()).get(root) == simdjson::SUCCESS) {
+    std::vector<std::string> noted;
+    try {
+      GraspProblem p = read_problem(detail::SimdjsonValue(root), &noted, base_dir);
+      if (noted.empty()) return p;
+    } catch (const ProblemError&) {
+    }
+  }
+  json doc;
+  try {
+    doc = json::parse(text.begin(), text.end());
+  } catch (const json::exception& e) {
+    throw ProblemError("", std::string("malformed JSON: ") + e.what());
+  }
+  return read_problem(doc, warnings, base_dir);
 }
 
 namespace {
