@@ -10,6 +10,7 @@
 
 #include "grasplmi/hand_model.hpp"
 #include "grasplmi/problem.hpp"
+#include "problem_reading.hpp"
 #include "simdjson_value.hpp"
 
 namespace grasplmi {
@@ -562,6 +563,11 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
     } catch (const ProblemError&) {
     }
   }
+  return detail::parse_problem_by_nlohmann(text, warnings, base_dir);
+}
+
+GraspProblem detail::parse_problem_by_nlohmann(std::string_view text, std::vector<std::string>* warnings,
+                                               const std::string& base_dir) {
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());

@@ -7,7 +7,7 @@ add_executable(model_tests
   test_grasp_map.cpp
   test_problem_io.cpp
 )
-target_link_libraries(model_tests PRIVATE grasplmi GTest::gtest_main)
+target_link_libraries(model_tests PRIVATE grasplmi GTest::gtest_main simdjson::simdjson)
 target_compile_definitions(model_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(model_tests DISCOVERY_TIMEOUT 60)
 

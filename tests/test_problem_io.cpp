@@ -118,3 +118,122 @@ TEST(ProblemIo, Weights) {
   EXPECT_THROW(parse_weights("x", 3), ProblemError);
   EXPECT_THROW(parse_weights("-1", 3), ProblemError);
 }
+
+// ---------------------------------------------------------------------------
+// parse_problem reads through simdjson and falls back to nlohmann (for what
+// simdjson refuses, and for any error or warning); both readings must give
+// the same problem, the same warnings and the same error, field and words.
+
+#include <filesystem>
+
+#include "../src/problem_reading.hpp"
+#include "../src/simdjson_value.hpp"
+
+namespace {
+
+/// What a reading gives: the problem as the format writes it and the
+/// warnings, or the error's field and message.
+template <typename Read>
+std::string outcome(Read read, const std::string& text, const std::string& dir) {
+  std::vector<std::string> warnings;
+  try {
+    const GraspProblem p = read(text, &warnings, dir);
+    std::string out = problem_to_json(p, -1);
+    for (const auto& w : warnings) out += "\nwarning: " + w;
+    return out;
+  } catch (const ProblemError& e) {
+    return "error at " + e.field() + ": " + e.what();
+  }
+}
+
+void expect_readings_agree(const std::string& text, const std::string& what, const std::string& dir = "") {
+  const auto fast = [](const std::string& t, std::vector<std::string>* w, const std::string& d) {
+    return parse_problem(t, w, d);
+  };
+  const auto reference = [](const std::string& t, std::vector<std::string>* w, const std::string& d) {
+    return detail::parse_problem_by_nlohmann(t, w, d);
+  };
+  EXPECT_EQ(outcome(fast, text, dir), outcome(reference, text, dir)) << what << ":\n" << text;
+}
+
+}  // namespace
+
+TEST(ProblemIo, BothReadersGiveTheSameProblemsForEveryFileOfTheProject) {
+  int files = 0;
+  for (const char* folder : {"/examples", "/tests/instances"}) {
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(std::string(GRASPLMI_SOURCE_DIR) + folder)) {
+      if (entry.path().extension() != ".json" || entry.path().filename() == "expected.json") continue;
+      std::ifstream f(entry.path());
+      std::stringstream s;
+      s << f.rdbuf();
+      expect_readings_agree(s.str(), entry.path().string(), entry.path().parent_path().string());
+      ++files;
+    }
+  }
+  EXPECT_GE(files, 40);
+}
+
+TEST(ProblemIo, BothReadersAgreeOnOddButValidJsonAndOnEveryFault) {
+  const std::string contact =
+      R"({"model": "point_friction", "position": [1, 0, 0], "normal": [-1, 0, 0], "mu": 0.5})";
+  const std::string two = "[" + contact + ", " + contact + "]";
+  const std::vector<std::string> texts = {
+           // numbers written every way JSON allows, integers among them
+           R"({"contacts": [{"model": "point_friction", "position": [1E0, -0, 0.0], "normal": [-1, -0.0, 0e5],
+               "mu": 1}], "wrench": [0, 0, 123456789012, -4294967296, 1e-320, 5e-1]})",
+           // a repeated key: the last counts
+           "{\"contacts\": " + two + ", \"contacts\": [" + contact + "]}",
+           "{\"contacts\": [" + contact + "], \"wrench\": [1, 0, 0, 0, 0, 0], \"wrench\": [0, 0, 1, 0, 0, 0]}",
+           // names in UTF-8 and escapes
+           "{\"name\": \"gr\\u00e4sp \\\"\\u2713\\\" \xc3\xa4\", \"contacts\": [" + contact + "]}",
+           // unknown fields (warnings, in the reference's order)
+           "{\"zeta\": 1, \"contacts\": [" + contact + "], \"alpha\": {\"x\": [1, 2]}}",
+           // faults: every kind of refusal must name the same field in the same words
+           "{\"contacts\": [" + contact + "], \"wrench\": [0, 0, \"1\", 0, 0, 0]}",
+           "{\"contacts\": [{\"model\": \"point_friction\", \"position\": [1, 0, 0], \"normal\": [0, 0, 0], \"mu\": 1}]}",
+           R"({"contacts": []})",
+           R"({"contacts": [{"model": "soft"}]})",
+           R"({"contacts": [{"model": "point_friction", "position": [1, 0, 0], "normal": [-1, 0, 0], "mu": 1e400}]})",
+           R"({"contacts": [)",
+           R"({"contacts": [1]} trailing)",
+           "\xef\xbb\xbf{\"contacts\": [" + contact + "]}",
+           "{\"name\": \"\xff\", \"contacts\": [" + contact + "]}",
+           R"({"name": "\ud800", "contacts": []})",
+           std::string(2000, '[') + std::string(2000, ']'),
+           R"({"contacts": [{"model": "point_friction", "position": [1, 0, 0], "normal": [-1, 0, 0], "mu": 0.5}],
+               "solver": {"max_iterations": 18446744073709551615}})",
+           R"({"contacts": [{"model": "point_friction", "position": [1, 0, 0], "normal": [-1, 0, 0], "mu": 0.5}],
+               "linearize": 8, "solver": {"max_iterations": 40, "method": "barrier", "verbose": false}})",
+           "",
+           "null",
+  };
+  for (const std::string& text : texts) expect_readings_agree(text, "crafted");
+}
+
+TEST(ProblemIo, SimdjsonValueAnswersAsNlohmannDoes) {
+  simdjson::dom::parser parser;
+  const std::string text = R"({"a": 1, "b": [1, 2.5, null], "a": 18446744073709551615, "c": {}, "d": "x"})";
+  simdjson::dom::element root;
+  ASSERT_EQ(parser.parse(text).get(root), simdjson::SUCCESS);
+  const detail::SimdjsonValue doc(root);
+  EXPECT_TRUE(doc.is_object());
+  EXPECT_EQ(doc.size(), 5u);  // (nlohmann would count 4: it keeps one "a")
+  EXPECT_TRUE(doc["a"].is_number_integer());
+  EXPECT_EQ(doc["a"].get<double>(), 18446744073709551615.0);  // the last "a"
+  EXPECT_TRUE(doc.contains("c") && doc["c"].is_object() && doc["c"].empty());
+  EXPECT_FALSE(doc.contains("e"));
+  EXPECT_TRUE(doc["e"].is_null());
+  EXPECT_TRUE(detail::SimdjsonValue().is_null() && detail::SimdjsonValue().empty());
+  std::vector<double> b;
+  for (const auto& e : doc["b"]) b.push_back(e.is_null() ? -1 : e.get<double>());
+  EXPECT_EQ(b, (std::vector<double>{1, 2.5, -1}));
+  EXPECT_EQ(doc["b"].size(), 3u);
+  EXPECT_EQ(doc["b"][1].get<double>(), 2.5);
+  int none = 0;
+  for (const auto& e : doc["d"]) none += e.is_null() ? 1 : 2;  // not an array: nothing
+  EXPECT_EQ(none, 0);
+  std::string keys;
+  for (const auto& m : doc.items()) keys += m.key();
+  EXPECT_EQ(keys, "abacd");
+  EXPECT_EQ(doc["d"].get<std::string>(), "x");
+}
