@@ -8,10 +8,12 @@
 // first call, updated in place on the others), as the plain calls go
 // through their thread's workspace; with `cold`, every call is the first of
 // its shape (a new GraspSolver each: formulation, setup and solve from
-// nothing).
+// nothing). `paper_trajectory` is the trajectory of section V.C, a call
+// one run (the start and 100 warm-started steps), its solves counted apart
+// by instructions.sh.
 //
 //   bench_instructions PROBLEM CALLS [solve | reuse | cold]     PROBLEM: paper_min_normal |
-//     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal
+//     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal | paper_trajectory
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +23,7 @@
 #include "example_files.hpp"
 #include "grasplmi/analysis.hpp"
 #include "grasplmi/solver/solver.hpp"
+#include "grasplmi/trajectory.hpp"
 
 using namespace grasplmi;
 
@@ -60,6 +63,14 @@ int main(int argc, char** argv) {
   const int calls = std::atoi(argv[2]);
   GraspProblem p;
   ObjectiveType type = ObjectiveType::min_normal;
+  if (name == "paper_trajectory") {
+    if (!mode.empty()) return 2;
+    const GraspProblem paper = example_files::load("paper_ball.json");
+    int failed = 0;
+    for (int i = 0; i < calls; ++i)
+      failed += run_trajectory(paper, paper.objective_or_default(), TrajectorySetup{}).failed_steps;
+    return failed == 0 ? 0 : 1;
+  }
   if (name.rfind("paper_", 0) == 0) {
     p = example_files::load("paper_ball.json");
     const std::string objective = name.substr(6);

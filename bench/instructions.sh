@@ -7,6 +7,9 @@
 # noisy machines, where times are not. Run from the repository root after
 # scripts/setup.sh (needs valgrind).
 #
+# Then the trajectory of section V.C (a run: the start and 100 warm-started
+# steps), whole against its solves (Solver::solve's inclusive count).
+#
 #   bash bench/instructions.sh [BUILD_DIR] [N]
 set -euo pipefail
 build=${1:-build}
@@ -37,3 +40,12 @@ for problem in paper_min_normal paper_min_max_force paper_maxdet_all k16_min_nor
   ratios=$(awk -v w="${per[0]}" -v c="${per[1]}" -v s="${per[2]}" 'BEGIN { printf "%.2f | %.2f", w / s, c / s }')
   echo "$row ${per[0]} | ${per[1]} | ${per[2]} | $ratios |"
 done
+
+solves() {  # instructions inside Solver::solve of the last count's run
+  callgrind_annotate --inclusive=yes "$tmp/out" 2> /dev/null |
+    awk '/grasplmi::solver::Solver::solve\((Eigen|\))/ {gsub(",", "", $1); total += $1} END {print total + 0}'
+}
+one=$(count paper_trajectory 2 ""); one_solves=$(solves)
+two=$(count paper_trajectory 4 ""); two_solves=$(solves)
+awk -v w=$(( (two - one) / 2 )) -v s=$(( (two_solves - one_solves) / 2 )) 'BEGIN {
+  printf "\ntrajectory (paper_ball.json, 100 steps): %d instructions a run, its solves %d: %.2fx\n", w, s, w / s }'
