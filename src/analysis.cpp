@@ -59,10 +59,11 @@ struct Formulation {
     if (y.size() >= 6) y.segment(3, 3) /= moment_length;
     return y;
   }
+  mutable Eigen::ColPivHouseholderQR<MatX> v_qr;  // variables_for's, for V
+
   /// The solver's variables for contact forces x (least squares with a
   /// basis); the min_max_force bound, if any, at `grow` times the largest
   /// ||x_i|| plus `pad`, so that the point is strictly inside its cones.
-  mutable Eigen::ColPivHouseholderQR<MatX> v_qr;  // variables_for's, for V
   VecX variables_for(const VecX& x, double grow, double pad) const {
     VecX y = VecX::Zero(problem.num_variables);
     if (identity) {

@@ -549,11 +549,16 @@ GraspProblem read_problem(const J& doc, std::vector<std::string>* warnings, cons
 }  // namespace
 
 GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warnings, const std::string& base_dir) {
-  // simdjson first (a thread's parser keeps its buffers from one problem to
-  // the next); a document it will not parse, or one that the reader finds
-  // fault or anything to warn of in, is read again through nlohmann, whose
-  // messages (in its order) are the reference.
-  thread_local simdjson::dom::parser parser;
+  // simdjson first; a document it will not parse, or one that the reader
+  // finds fault or anything to warn of in, is read again through nlohmann,
+  // whose messages (in its order) are the reference.
+  // (a thread keeps its parser's buffers for documents of up to 1 MiB, such
+  // as batch lines; a larger one's are given back when it has been read)
+  constexpr size_t kKeptParserBytes = 1 << 20;
+  thread_local simdjson::dom::parser kept_parser;
+  std::optional<simdjson::dom::parser> own_parser;
+  if (text.size() > kKeptParserBytes) own_parser.emplace();
+  simdjson::dom::parser& parser = own_parser ? *own_parser : kept_parser;
   simdjson::dom::element root;
   if (parser.parse(text.data(), text.size()).get(root) == simdjson::SUCCESS) {
     std::vector<std::string> noted;

@@ -30,9 +30,8 @@ std::optional<VecX> left_out_direction(const MatX& G, const MatX& basis) {
   return VecX(N * c);
 }
 
-/// What a step forms before its solve, kept from step to step so that the
-/// run allocates nothing for it: the grasp map, its QR, Null(G) and the
-/// step's internal basis.
+/// What a step forms before its solve, its storage kept from step to step:
+/// the grasp map, its QR, Null(G) and the step's internal basis.
 struct StepBasis {
   std::vector<int> offsets;
   MatX G, N, basis;

@@ -44,7 +44,11 @@ void ConicModel::load(const StandardForm& form) {
   if (reduced_) {
     // (A is the form's, me x po.)
     const double* Ae = form.A().data();
-    null_space_basis(Ae, meo_, po_, N_.data(), tmp_.data());
+    if (const MatX* N = form.null_space()) {
+      N_ = *N;  // (from the solver's QR of A', whose leading columns are A's rows)
+    } else {
+      null_space_basis(Ae, meo_, po_, N_.data(), tmp_.data());
+    }
     x0_.setZero();
     gemv_t(Ae, meo_, po_, 1.0, form.b().data(), x0_.data());
     U.setZero();

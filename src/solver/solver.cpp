@@ -143,14 +143,17 @@ struct Solver::Impl {
   /// row rank (as the SVD's count would find it): A = R' Q1', so A_r = Q1',
   /// b_r = R^-T b, multipliers map back by R^-1, and every b is consistent.
   /// False, with nothing written, where it does not.
-  bool reduce_equality_by_qr(MatX& Ar, VecX& br) {
+  bool reduce_equality_by_qr(MatX& Ar, VecX& br, MatX& null_space) {
     const MatX& A = problem.A;
     const Eigen::Index me = A.rows();
     if (me > p || !A.allFinite()) return false;
     const Eigen::HouseholderQR<MatX> qr(A.transpose());
     const auto R = qr.matrixQR().topRows(me);
     if (!grasplmi::detail::full_rank_by_bound(R, kEqualityRankTolerance)) return false;
-    Ar = (qr.householderQ() * MatX::Identity(p, me)).transpose();
+    // Q's leading columns are the reduced rows, its trailing ones Null(A).
+    const MatX Q = qr.householderQ();
+    Ar = Q.leftCols(me).transpose();
+    null_space = Q.rightCols(p - me);
     eq_map = R.triangularView<Eigen::Upper>().solve(MatX::Identity(me, me));
     br.noalias() = eq_map.transpose() * problem.b;
     eq_residual.setZero(me);
@@ -161,15 +164,18 @@ struct Solver::Impl {
   void reduce_equality() {
     const MatX& A = problem.A;
     const int me = static_cast<int>(A.rows());
-    MatX Ar;
+    MatX Ar, null_space;
     VecX br;
+    bool null_space_known = false;
     if (me == 0) {
       Ar = MatX::Zero(0, p);
       br = VecX::Zero(0);
       eq_map = MatX::Zero(0, 0);
       eq_residual = VecX::Zero(0);
       eq_consistent = true;
-    } else if (!reduce_equality_by_qr(Ar, br)) {
+    } else if (reduce_equality_by_qr(Ar, br, null_space)) {
+      null_space_known = true;
+    } else {
       Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
       const VecX& sv = svd.singularValues();
       int r = 0;
@@ -185,12 +191,18 @@ struct Solver::Impl {
     if (instances_built && main.form.A().rows() == Ar.rows()) {  // (an update of the same problem's data)
       main.form.A() = Ar;
       main.form.b() = br;
-      if (phase1_formed) {
-        phase1.form.A().leftCols(p) = Ar;
-        phase1.form.b() = br;
-      }
     } else {
       build_instances(Ar, br);
+    }
+    if (null_space_known) {
+      main.form.set_null_space(null_space);
+    } else {
+      main.form.forget_null_space();
+    }
+    if (phase1_formed) {
+      phase1.form.A().leftCols(p) = Ar;
+      phase1.form.b() = br;
+      phase1.form.phase1_null_space(main.form);
     }
   }
 
@@ -908,7 +920,13 @@ void Solver::update_settings(const Settings& settings) {
   if (rebuild) {  // (sizes what the new settings run; the forms' data stand)
     const MatX Ar = impl_->main.form.A();
     const VecX br = impl_->main.form.b();
+    const bool null_space_known = impl_->main.form.null_space() != nullptr;
+    const MatX null_space = null_space_known ? *impl_->main.form.null_space() : MatX();
     impl_->build_instances(Ar, br);
+    if (null_space_known) {
+      impl_->main.form.set_null_space(null_space);
+      if (impl_->phase1_formed) impl_->phase1.form.phase1_null_space(impl_->main.form);
+    }
   }
 }
 

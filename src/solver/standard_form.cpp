@@ -10,6 +10,7 @@ void StandardForm::setup(int p, const VecX& c, const MatX& A, const VecX& b, con
   c_ = c;
   A_ = A;
   b_ = b;
+  has_null_space_ = false;
   blocks_.clear();
   blocks_.resize(blocks.size());
   nu_ = 0;
@@ -45,6 +46,7 @@ void StandardForm::setup_phase1(const StandardForm& form) {
   A_.setZero(form.A_.rows(), p_);
   A_.leftCols(p) = form.A_;
   b_ = form.b_;
+  phase1_null_space(form);
   blocks_.clear();
   blocks_.resize(form.blocks_.size());
   nu_ = 0;
@@ -68,6 +70,15 @@ void StandardForm::setup_phase1(const StandardForm& form) {
   }
   flat_size_ = form.flat_size_;
   linear_.setZero(flat_size_);
+}
+
+void StandardForm::phase1_null_space(const StandardForm& form) {
+  // (A's rows have no part in t: Null([A 0]) is Null(A) beside t's axis)
+  has_null_space_ = form.has_null_space_;
+  if (!has_null_space_) return;
+  null_space_.setZero(p_, form.null_space_.cols() + 1);
+  null_space_.topLeftCorner(form.p_, form.null_space_.cols()) = form.null_space_;
+  null_space_(form.p_, form.null_space_.cols()) = 1;
 }
 
 double StandardForm::margin_at(const Eigen::Ref<const VecX>& y, bool with_offsets) {

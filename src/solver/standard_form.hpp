@@ -42,6 +42,9 @@ class StandardForm {
   /// variable t more, minimize t s.t. A y = b and B_j(y) + t e_j in K_j,
   /// no log-det terms (t is the last variable, each block's last column).
   void setup_phase1(const StandardForm& form);
+  /// Phase I's Null(A) from that of `form`, its main form (after a change
+  /// of the main form's equality rows).
+  void phase1_null_space(const StandardForm& form);
 
   int num_variables() const { return p_; }
   int num_blocks() const { return static_cast<int>(blocks_.size()); }
@@ -58,6 +61,16 @@ class StandardForm {
   const VecX& c() const { return c_; }
   const MatX& A() const { return A_; }
   const VecX& b() const { return b_; }
+  /// An orthonormal basis of Null(A) (p x (p - rows of A)) where the
+  /// solver's reduction of A has one, the trailing columns of the QR factor
+  /// whose leading ones are A's rows; null where it has none (the
+  /// primal-dual method's reduced model then forms one itself).
+  const MatX* null_space() const { return has_null_space_ ? &null_space_ : nullptr; }
+  void set_null_space(const Eigen::Ref<const MatX>& N) {
+    null_space_ = N;
+    has_null_space_ = true;
+  }
+  void forget_null_space() { has_null_space_ = false; }
   FormBlock& block(int j) { return blocks_[j]; }
   const FormBlock& block(int j) const { return blocks_[j]; }
   std::vector<FormBlock>& blocks() { return blocks_; }
@@ -77,6 +90,8 @@ class StandardForm {
   double nu_ = 0;
   VecX c_, b_;
   MatX A_;
+  MatX null_space_;
+  bool has_null_space_ = false;
   std::vector<FormBlock> blocks_;
   VecX linear_;  // scratch: the blocks' values at a point, at their flat entries
 };
