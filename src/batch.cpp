@@ -83,7 +83,9 @@ void parallel_for(size_t n, int workers, const Work& work) {
 GraspSolver worker_solver(Analysis analysis) { return GraspSolver(analysis); }
 
 std::string error_line(size_t line, const std::string& what) {
-  return nlohmann::json{{"line", line}, {"error", what}}.dump();
+  // (a message may quote the line's own bytes, which need not be UTF-8:
+  // nlohmann's "last read: ..." of malformed JSON; those print as U+FFFD)
+  return nlohmann::json{{"line", line}, {"error", what}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace

@@ -34,8 +34,8 @@ class SimdjsonValue {
 
   /// As nlohmann counts: entries of an array or object, 0 for null, else 1.
   size_t size() const {
-    if (is_array()) return e_.get_array().value_unsafe().size();
-    if (is_object()) return e_.get_object().value_unsafe().size();
+    if (is_array()) return counted(e_.get_array().value_unsafe());
+    if (is_object()) return counted(e_.get_object().value_unsafe());
     return is_null() ? 0 : 1;
   }
   bool empty() const { return size() == 0; }
@@ -121,6 +121,16 @@ class SimdjsonValue {
 
  private:
   element_type type() const { return e_.type(); }
+  // simdjson's size() stops at 0xFFFFFF (the tape keeps 24 bits of it):
+  // there, the entries are counted.
+  template <typename Container>
+  static size_t counted(const Container& c) {
+    const size_t n = c.size();
+    if (n < 0xFFFFFF) return n;
+    size_t entries = 0;
+    for (auto it = c.begin(); it != c.end(); ++it) ++entries;
+    return entries;
+  }
   bool absent() const { return !present_; }
 
   simdjson::dom::element e_;

@@ -295,6 +295,21 @@ class Analyses(unittest.TestCase):
         rc, out, _ = run(["batch", "-"], stdin=lines[0] + "\n")
         self.assertEqual(json.loads(out)["objective_type"], "maxdet_all")
 
+    def test_batch_refuses_a_line_of_bad_utf8_and_goes_on(self):
+        # nlohmann's message quotes the bytes it last read; the error line
+        # must still be JSON, and the lines after it answered.
+        good = json.dumps(problem()).encode()
+        data = good + b'\n{"name": "\xe9"}\n{"contacts": [\xff]}\n' + good + b"\n"
+        p = subprocess.run([EXE, "batch", "-", "--analysis", "closure", "--threads", "2"], input=data,
+                           capture_output=True, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        results = [json.loads(l) for l in p.stdout.decode("utf-8").splitlines()]
+        self.assertEqual(len(results), 4)
+        self.assertIn("force_closure", results[0])
+        self.assertEqual([results[1]["line"], results[2]["line"]], [2, 3])
+        self.assertIn("malformed JSON", results[1]["error"])
+        self.assertEqual(results[3], results[0] | {"solve_time_us": results[3]["solve_time_us"]})
+
     def test_long_batch_output_is_whole(self):
         # Reading std::cin flushes a tied std::cout: from the reader thread,
         # that once shredded the output. Every line must be one whole result.

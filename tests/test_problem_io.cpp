@@ -237,3 +237,20 @@ TEST(ProblemIo, SimdjsonValueAnswersAsNlohmannDoes) {
   EXPECT_EQ(keys, "abacd");
   EXPECT_EQ(doc["d"].get<std::string>(), "x");
 }
+
+TEST(ProblemIo, SimdjsonValueCountsArraysPastSimdjsonsOwnCount) {
+  // simdjson's size() stops at 0xFFFFFF; the reader sizes a matrix by its
+  // first row's count, so the count must be exact beyond it too.
+  const size_t n = 0xFFFFFF + 3;
+  std::string text = "[";
+  text.reserve(2 * n + 2);
+  for (size_t i = 0; i < n; ++i) text += i ? ",0" : "0";
+  text += "]";
+  simdjson::dom::parser parser;
+  simdjson::dom::element root;
+  ASSERT_EQ(parser.parse(text).get(root), simdjson::SUCCESS);
+  EXPECT_EQ(detail::SimdjsonValue(root).size(), n);
+  size_t walked = 0;
+  for (const auto& e : detail::SimdjsonValue(root)) walked += e.is_number() ? 1 : 0;
+  EXPECT_EQ(walked, n);
+}
