@@ -631,6 +631,22 @@ std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, c
   return out;
 }
 
+/// The closure margin above which the x that attains it counts as strictly
+/// internal: 1e-9, the solver's accuracy, scaled by the smallest friction
+/// coefficient below 1 among the cones whose margin it scales. The point
+/// and soft_linear cones' arrows have mu n on the diagonal, so their margin
+/// is at most mu times the normal force (soft_elliptic's arrow has n, and a
+/// frictionless contact's margin is n): with mu = 1e-9 every margin is below
+/// an absolute 1e-9, and a grasp whose internal force sits strictly inside
+/// such thin cones would be called open, with a certificate that no check
+/// could confirm. (1e-15: rounding's floor.)
+static double strict_margin(const GraspProblem& p) {
+  double thinnest = 1;
+  for (const Contact& c : p.contacts)
+    if (c.model == ContactModel::point_friction || c.model == ContactModel::soft_linear) thinnest = std::min(thinnest, c.mu);
+  return std::max(1e-9 * thinnest, 1e-15);
+}
+
 /// The analyses on the problem as given (no force units, no second
 /// method), each of whose main solve runs in `ws` where given (a
 /// GraspSolver's), else in a workspace of its own.
@@ -660,7 +676,7 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
   if (solved(sr.info.status) && attains_margin()) {
     r.margin = sr.info.margin;
     set_force(r, p, f, x, zero);
-    internal_exists = sr.info.margin > 1e-9;
+    internal_exists = sr.info.margin > strict_margin(p);
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
   } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true)) {

@@ -189,6 +189,34 @@ TEST(ForceClosure, NoClosureCarriesAnUnreachableWrench) {
   }
 }
 
+TEST(ForceClosure, ThinConesCloseWhereTheirInternalForceIsStrictlyInside) {
+  // Four point contacts at a regular tetrahedron's vertices, pushing to the
+  // centre: equal normal forces are internal, with no tangential part, so
+  // the margin is mu n = mu / 4 > 0 however small mu is, and the grasp is
+  // force closure. With mu = 1e-9 that margin (2.5e-10) is below the
+  // solver's absolute accuracy; the verdict must still be yes, the margin
+  // mu / 4, and the product's own check must pass (a "no" carried a
+  // certificate that the check refuted).
+  for (double mu : {1e-9, 1e-6, 0.3}) {
+    GraspProblem p;
+    const double s = 1 / std::sqrt(3.0);
+    for (const Vec3& v : {Vec3(s, s, s), Vec3(s, -s, -s), Vec3(-s, s, -s), Vec3(-s, -s, s)}) {
+      Contact c;
+      c.model = ContactModel::point_friction;
+      c.position = v;
+      c.frame = frame_from_normal(-v);
+      c.mu = mu;
+      p.contacts.push_back(c);
+    }
+    const GraspResult r = force_closure(p);
+    EXPECT_EQ(r.rank, 6) << mu;
+    EXPECT_EQ(r.force_closure, true) << mu;
+    ASSERT_TRUE(r.margin) << mu;
+    EXPECT_NEAR(*r.margin, mu / 4, 1e-9 * mu) << mu;
+    EXPECT_EQ(check_result(p, r), std::vector<std::string>{}) << mu;
+  }
+}
+
 TEST(ForceClosure, InternalBasisWithoutClosureCertificate) {
   // The paper's grasp with one printed internal direction only: the wrench
   // certificate must be orthogonal to everything G V can produce.
