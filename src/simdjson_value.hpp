@@ -51,9 +51,6 @@ class SimdjsonValue {
       if (field.key == key) found = SimdjsonValue(field.value);
     return found;
   }
-  /// The i-th entry of an array: linear in i, so the reader walks arrays
-  /// with begin() and end() instead.
-  SimdjsonValue operator[](size_t i) const { return SimdjsonValue(e_.get_array().value_unsafe().at(i).value_unsafe()); }
 
   template <typename T>
   T get() const {

@@ -228,7 +228,6 @@ TEST(ProblemIo, SimdjsonValueAnswersAsNlohmannDoes) {
   for (const auto& e : doc["b"]) b.push_back(e.is_null() ? -1 : e.get<double>());
   EXPECT_EQ(b, (std::vector<double>{1, 2.5, -1}));
   EXPECT_EQ(doc["b"].size(), 3u);
-  EXPECT_EQ(doc["b"][1].get<double>(), 2.5);
   int none = 0;
   for (const auto& e : doc["d"]) none += e.is_null() ? 1 : 2;  // not an array: nothing
   EXPECT_EQ(none, 0);

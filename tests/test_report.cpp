@@ -89,7 +89,7 @@ void expect_same_document(const GraspResult& r, const std::string& what, bool sa
 
 }  // namespace
 
-TEST(Report, ResultTextIsItsDocumentsDumpForEveryAnalysisOfTheExamples) {
+TEST(Report, ResultTextReadsBackAsItsDocumentForEveryAnalysisOfTheExamples) {
   for (const char* name : {"paper_ball.json", "paper_ball_closure.json", "paper_ball_last_not_admissible.json",
                            "allegro_sphere_0.2kg.json", "allegro_sphere_2kg.json"}) {
     const GraspProblem p = load_problem(std::string(GRASPLMI_SOURCE_DIR) + "/examples/" + name);
@@ -101,7 +101,7 @@ TEST(Report, ResultTextIsItsDocumentsDumpForEveryAnalysisOfTheExamples) {
   }
 }
 
-TEST(Report, ResultTextIsItsDocumentsDumpForEveryField) {
+TEST(Report, ResultTextReadsBackAsItsDocumentForEveryField) {
   // Every optional field set, and the numbers the format prints specially.
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   GraspResult r;

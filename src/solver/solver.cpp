@@ -143,17 +143,23 @@ struct Solver::Impl {
   /// row rank (as the SVD's count would find it): A = R' Q1', so A_r = Q1',
   /// b_r = R^-T b, multipliers map back by R^-1, and every b is consistent.
   /// False, with nothing written, where it does not.
-  bool reduce_equality_by_qr(MatX& Ar, VecX& br, MatX& null_space) {
+  bool reduce_equality_by_qr(MatX& Ar, VecX& br, std::optional<MatX>& null_space) {
     const MatX& A = problem.A;
     const Eigen::Index me = A.rows();
     if (me > p || !A.allFinite()) return false;
     const Eigen::HouseholderQR<MatX> qr(A.transpose());
     const auto R = qr.matrixQR().topRows(me);
     if (!grasplmi::detail::full_rank_by_bound(R, kEqualityRankTolerance)) return false;
-    // Q's leading columns are the reduced rows, its trailing ones Null(A).
-    const MatX Q = qr.householderQ();
-    Ar = Q.leftCols(me).transpose();
-    null_space = Q.rightCols(p - me);
+    // Q's leading columns are the reduced rows, its trailing ones Null(A):
+    // the whole Q only where the primal-dual method will run on Null(A)
+    // (few free directions), Q1 alone otherwise (p may be thousands).
+    if (detail::runs_reduced(settings.linear_solver, p, static_cast<int>(me))) {
+      const MatX Q = qr.householderQ();
+      Ar = Q.leftCols(me).transpose();
+      null_space = Q.rightCols(p - me);
+    } else {
+      Ar = (qr.householderQ() * MatX::Identity(p, me)).transpose();
+    }
     eq_map = R.triangularView<Eigen::Upper>().solve(MatX::Identity(me, me));
     br.noalias() = eq_map.transpose() * problem.b;
     eq_residual.setZero(me);
@@ -164,18 +170,16 @@ struct Solver::Impl {
   void reduce_equality() {
     const MatX& A = problem.A;
     const int me = static_cast<int>(A.rows());
-    MatX Ar, null_space;
+    MatX Ar;
     VecX br;
-    bool null_space_known = false;
+    std::optional<MatX> null_space;
     if (me == 0) {
       Ar = MatX::Zero(0, p);
       br = VecX::Zero(0);
       eq_map = MatX::Zero(0, 0);
       eq_residual = VecX::Zero(0);
       eq_consistent = true;
-    } else if (reduce_equality_by_qr(Ar, br, null_space)) {
-      null_space_known = true;
-    } else {
+    } else if (!reduce_equality_by_qr(Ar, br, null_space)) {
       Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
       const VecX& sv = svd.singularValues();
       int r = 0;
@@ -188,21 +192,18 @@ struct Solver::Impl {
       eq_residual = problem.b - U * (U.transpose() * problem.b);
       eq_consistent = eq_residual.norm() <= 1e-10 * (1 + problem.b.norm());
     }
+    const MatX* N = null_space ? &*null_space : nullptr;
     if (instances_built && main.form.A().rows() == Ar.rows()) {  // (an update of the same problem's data)
       main.form.A() = Ar;
       main.form.b() = br;
+      main.form.set_null_space(N);
+      if (phase1_formed) {
+        phase1.form.A().leftCols(p) = Ar;
+        phase1.form.b() = br;
+        phase1.form.phase1_null_space(main.form);
+      }
     } else {
-      build_instances(Ar, br);
-    }
-    if (null_space_known) {
-      main.form.set_null_space(null_space);
-    } else {
-      main.form.forget_null_space();
-    }
-    if (phase1_formed) {
-      phase1.form.A().leftCols(p) = Ar;
-      phase1.form.b() = br;
-      phase1.form.phase1_null_space(main.form);
+      build_instances(Ar, br, N);
     }
   }
 
@@ -246,7 +247,8 @@ struct Solver::Impl {
     if (!phase1.eliminated) phase1.prepare_elimination();
   }
 
-  void build_instances(const MatX& Ar, const VecX& br) {
+  /// (null_space: Null(Ar)'s orthonormal basis where the reduction has one)
+  void build_instances(const MatX& Ar, const VecX& br, const MatX* null_space) {
     has_log_det = false;
     for (const auto& b : problem.blocks) has_log_det = has_log_det || b.in_log_det;
     // What these settings can run (run() below): the barrier method needs
@@ -263,6 +265,7 @@ struct Solver::Impl {
     const bool main_pd = !settings.margin_only && !has_log_det && settings.method != Method::barrier;
     const bool phase1_pd = settings.margin_only && settings.method != Method::barrier;
     main.form.setup(p, problem.c, Ar, br, problem.blocks);
+    main.form.set_null_space(null_space);
     instances_built = true;
     ++builds;
     phase1_formed = main.eliminated = phase1.eliminated = false;
@@ -920,13 +923,9 @@ void Solver::update_settings(const Settings& settings) {
   if (rebuild) {  // (sizes what the new settings run; the forms' data stand)
     const MatX Ar = impl_->main.form.A();
     const VecX br = impl_->main.form.b();
-    const bool null_space_known = impl_->main.form.null_space() != nullptr;
-    const MatX null_space = null_space_known ? *impl_->main.form.null_space() : MatX();
-    impl_->build_instances(Ar, br);
-    if (null_space_known) {
-      impl_->main.form.set_null_space(null_space);
-      if (impl_->phase1_formed) impl_->phase1.form.phase1_null_space(impl_->main.form);
-    }
+    const MatX* N = impl_->main.form.null_space();
+    const std::optional<MatX> null_space = N ? std::optional<MatX>(*N) : std::nullopt;
+    impl_->build_instances(Ar, br, null_space ? &*null_space : nullptr);
   }
 }
 

@@ -66,11 +66,11 @@ class StandardForm {
   /// whose leading ones are A's rows; null where it has none (the
   /// primal-dual method's reduced model then forms one itself).
   const MatX* null_space() const { return has_null_space_ ? &null_space_ : nullptr; }
-  void set_null_space(const Eigen::Ref<const MatX>& N) {
-    null_space_ = N;
-    has_null_space_ = true;
+  /// Keeps N as that basis (none where null).
+  void set_null_space(const MatX* N) {
+    has_null_space_ = N != nullptr;
+    if (N) null_space_ = *N;
   }
-  void forget_null_space() { has_null_space_ = false; }
   FormBlock& block(int j) { return blocks_[j]; }
   const FormBlock& block(int j) const { return blocks_[j]; }
   std::vector<FormBlock>& blocks() { return blocks_; }

@@ -108,7 +108,10 @@ bool KktSystem::refine_step(const KktRhs& rhs, KktStep out, VecX& t, double targ
 }
 
 bool runs_reduced(LinearSolver asked, const StandardForm& form) {
-  const int p = form.num_variables(), me = form.num_equalities();
+  return runs_reduced(asked, form.num_variables(), form.num_equalities());
+}
+
+bool runs_reduced(LinearSolver asked, int p, int me) {
   return me > 0 && (asked == LinearSolver::automatic || asked == LinearSolver::dense) && p - me <= kReducedVariables;
 }
 

@@ -123,6 +123,8 @@ class KktSystem {
 /// Whether the method runs on x~ (the equality rows eliminated: few free
 /// directions left, and the dense back end allowed).
 bool runs_reduced(LinearSolver asked, const StandardForm& form);
+/// The same for a form of `variables` and `equalities` rows.
+bool runs_reduced(LinearSolver asked, int variables, int equalities);
 /// The back end for the model's structure: `asked` where it allows it, else
 /// the next general one (LinearSolver's documentation). A dense one has
 /// the model keep its dense U. The block elimination (set up on the model's
