@@ -324,20 +324,31 @@ class Analyses(unittest.TestCase):
 
     def test_batch_answers_each_line_as_it_comes(self):
         # A planner that writes one problem and waits must get its answer
-        # before it closes the input.
+        # before it closes the input, on one worker (which reads, solves and
+        # writes in turn) and on several; also where it has already written
+        # part of the next line, so that the reader waits mid-line.
         with open(os.path.join(EXAMPLES, "paper_ball.json")) as f:
             line = json.dumps(json.load(f)) + "\n"
-        p = subprocess.Popen([EXE, "batch", "-", "--analysis", "closure"], stdin=subprocess.PIPE,
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        try:
-            for _ in range(3):
-                p.stdin.write(line)
+        half = len(line) // 2
+        for threads in ("1", "2"):
+            p = subprocess.Popen([EXE, "batch", "-", "--analysis", "closure", "--threads", threads],
+                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            try:
+                for _ in range(3):
+                    p.stdin.write(line)
+                    p.stdin.flush()
+                    self.assertIn("force_closure", json.loads(p.stdout.readline()), threads)
+                p.stdin.write(line + line[:half])
                 p.stdin.flush()
-                self.assertIn("force_closure", json.loads(p.stdout.readline()))
-        finally:
-            p.stdin.close()
-            p.wait(timeout=30)
-        self.assertEqual(p.returncode, 0)
+                self.assertIn("force_closure", json.loads(p.stdout.readline()), threads)
+                p.stdin.write(line[half:])
+                p.stdin.flush()
+                self.assertIn("force_closure", json.loads(p.stdout.readline()), threads)
+            finally:
+                p.stdin.close()
+                p.wait(timeout=30)
+            self.assertEqual(p.returncode, 0)
+            self.assertEqual(p.stdout.read(), "", threads)
 
     def test_trace_has_every_iterate(self):
         trace = os.path.join(os.environ.get("TMPDIR", "/tmp"), "grasplmi_trace_%d.csv" % os.getpid())
