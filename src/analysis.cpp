@@ -651,15 +651,16 @@ static double strict_margin(const GraspProblem& p) {
 /// method), each of whose main solve runs in `ws` where given (a
 /// GraspSolver's), else in a workspace of its own.
 static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
-  Formulation own_f;
-  Formulation& f = ws ? ws->formulation : own_f;
+  // (a workspace of its own only where the caller keeps none)
+  std::optional<SolverWorkspace> own;
+  SolverWorkspace& w = ws ? *ws : own.emplace();
+  Formulation& f = w.formulation;
   formulate(p, Mode::closure, std::nullopt, f);
   GraspResult r;
   r.analysis = Analysis::closure;
   const detail::GraspMapRank& ga = f.grasp;
   r.rank = ga.rank();
-  SolverWorkspace own;
-  const solver::Result& sr = solve_formulation(p, f, o, true, r, ws ? *ws : own);
+  const solver::Result& sr = solve_formulation(p, f, o, true, r, w);
   const VecX zero = VecX::Zero(6);  // internal forces: F = 0
   const VecX x = f.force(sr.y);
   bool internal_exists = false;
@@ -743,14 +744,15 @@ static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, c
 }
 
 static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
-  Formulation own_f;
-  Formulation& f = ws ? ws->formulation : own_f;
+  // (a workspace of its own only where the caller keeps none)
+  std::optional<SolverWorkspace> own;
+  SolverWorkspace& w = ws ? *ws : own.emplace();
+  Formulation& f = w.formulation;
   formulate(p, Mode::constraints, std::nullopt, f);
   GraspResult r;
   r.analysis = Analysis::feasibility;
   r.rank = f.grasp.rank();
-  SolverWorkspace own;
-  const solver::Result& sr = solve_formulation(p, f, o, true, r, ws ? *ws : own);
+  const solver::Result& sr = solve_formulation(p, f, o, true, r, w);
   const double tol = feasibility_tolerance(p);
   const VecX x = f.force(sr.y);
   switch (sr.info.status) {
@@ -844,8 +846,10 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   if (obj.weights.size() != p.contacts.size())
     throw ProblemError("objective.weights", "expected " + std::to_string(p.contacts.size()) + " weights, got " +
                                                 std::to_string(obj.weights.size()));
-  Formulation own_f;
-  Formulation& f = ws ? ws->formulation : own_f;
+  // (a workspace of its own only where the caller keeps none)
+  std::optional<SolverWorkspace> own;
+  SolverWorkspace& w = ws ? *ws : own.emplace();
+  Formulation& f = w.formulation;
   formulate(p, Mode::constraints, obj, f);
   GraspResult r;
   r.analysis = Analysis::optimize;
@@ -881,8 +885,6 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   // objectives are >= 0 on the cones), with no method to run.
   if (p.wrench.isZero(0) && settled_by_zero_bound(r, p, f, obj, VecX::Zero(f.G.cols()), o)) return r;
   const bool margin_only = obj.type == ObjectiveType::max_margin;
-  SolverWorkspace own;
-  SolverWorkspace& w = ws ? *ws : own;
   solver::Result kept;
   const solver::Result& sr = maxdet ? solve_maxdet(p, f, o, obj, r, w, kept)
                                     : solve_formulation(p, f, o, margin_only, r, w, start ? &*start : nullptr);
@@ -955,20 +957,26 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
   return r;
 }
 
-/// Under `automatic`, a primal-dual answer that did not check out from x
-/// (the analysis withdrew it: numerical_error) is tried again by the barrier
-/// method; the better of the two stands, with both runs' iterations.
+/// Under `automatic`, an answer that did not check out from x (the analysis
+/// withdrew it: numerical_error) or ran out of iterations is tried again by
+/// the other method: the barrier method after the primal-dual one, and the
+/// primal-dual method alone after a barrier run (the solver's own fallback
+/// from a primal-dual run that stopped short to one that claimed more, as
+/// a barrier method's answer in equilibrated units that the original
+/// units refute). The better of the two stands, with both runs' iterations.
 template <typename Analyse>
 GraspResult checked_by_second_method(const GraspProblem& p, const AnalysisOptions& o, Analyse analyse,
                                      SolverWorkspace* ws) {
   GraspResult r = analyse(p, o, ws);
   const solver::Settings s = settings_for(p, o);
   const bool failed = r.status == solver::Status::numerical_error || r.status == solver::Status::max_iterations;
-  if (!failed || r.method != solver::Method::primal_dual || s.method != solver::Method::automatic) return r;
-  AnalysisOptions by_barrier = o;
-  by_barrier.settings = s;
-  by_barrier.settings->method = solver::Method::barrier;
-  GraspResult b = analyse(p, by_barrier, nullptr);
+  const bool ran = r.method == solver::Method::primal_dual || r.method == solver::Method::barrier;
+  if (!failed || !ran || s.method != solver::Method::automatic) return r;
+  AnalysisOptions other = o;
+  other.settings = s;
+  other.settings->method =
+      r.method == solver::Method::primal_dual ? solver::Method::barrier : solver::Method::primal_dual;
+  GraspResult b = analyse(p, other, nullptr);
   b.iterations += r.iterations;
   b.solve_time_us += r.solve_time_us;
   const bool b_failed = b.status == solver::Status::numerical_error || b.status == solver::Status::max_iterations;

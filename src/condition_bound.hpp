@@ -15,23 +15,34 @@ inline constexpr double kConditionBoundSlack = 4;
 
 /// Whether the square upper triangle of `R` (its upper part read; its size
 /// the number of columns) has every singular value above `tolerance` times
-/// the largest, by the bound.
+/// the largest, by the bound; its inverse (upper triangular too) is left in
+/// `inverse`, whose storage is reused, where the diagonal has no zero.
+template <typename Derived, typename Inverse>
+bool full_rank_by_bound(const Eigen::MatrixBase<Derived>& R, double tolerance, Inverse& inverse) {
+  const Eigen::Index n = R.cols();
+  double r_norm2 = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (R(j, j) == 0) return false;
+    for (Eigen::Index i = 0; i <= j; ++i) r_norm2 += R(i, j) * R(i, j);
+  }
+  // R^-1 by back substitution, column by column
+  inverse.setZero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    inverse(j, j) = 1 / R(j, j);
+    for (Eigen::Index i = j - 1; i >= 0; --i) {
+      double s = 0;
+      for (Eigen::Index k = i + 1; k <= j; ++k) s += R(i, k) * inverse(k, j);
+      inverse(i, j) = -s / R(i, i);
+    }
+  }
+  const double bound = std::sqrt(r_norm2) * inverse.norm();
+  return std::isfinite(bound) && kConditionBoundSlack * tolerance * bound < 1;
+}
+
 template <typename Derived>
 bool full_rank_by_bound(const Eigen::MatrixBase<Derived>& R, double tolerance) {
-  using Square = Eigen::Matrix<double, Derived::ColsAtCompileTime, Derived::ColsAtCompileTime>;
-  const Eigen::Index n = R.cols();
-  const Square T = R.topRows(n).template triangularView<Eigen::Upper>();
-  if (!(T.diagonal().array() != 0).all()) return false;
-  // T^-1 by back substitution, column by column (it is upper triangular
-  // too); only its Frobenius norm is wanted.
-  Square X = Square::Zero(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    X(j, j) = 1 / T(j, j);
-    for (Eigen::Index i = j - 1; i >= 0; --i)
-      X(i, j) = -T.row(i).segment(i + 1, j - i).dot(X.col(j).segment(i + 1, j - i)) / T(i, i);
-  }
-  const double bound = T.norm() * X.norm();
-  return std::isfinite(bound) && kConditionBoundSlack * tolerance * bound < 1;
+  Eigen::Matrix<double, Derived::ColsAtCompileTime, Derived::ColsAtCompileTime> inverse;
+  return full_rank_by_bound(R, tolerance, inverse);
 }
 
 }  // namespace grasplmi::detail

@@ -11,6 +11,7 @@
 
 #include "../condition_bound.hpp"
 #include "equilibration.hpp"
+#include "small_dense.hpp"
 #include "methods/barrier.hpp"
 #include "methods/primal_dual.hpp"
 
@@ -126,6 +127,12 @@ struct Solver::Impl {
   MatX eq_map;      // me x r
   VecX eq_residual; // component of b outside Range(A)
   bool eq_consistent = true;
+  MatX eq_rows;     // A_r (r x p)
+  VecX eq_rhs;      // b_r
+  MatX eq_null_space;  // Null(A_r)'s orthonormal basis, where eq_has_null_space
+  bool eq_has_null_space = false;
+  MatX eq_qr, eq_q;  // A' = Q R (householder_qr's storage) and Q's columns
+  VecX eq_tau;
   VecX y, y1, ycb, eq_tmp;
   VecX y_start;  // solve(y_start)'s start (apart from ycb, which the callback overwrites)
   detail::BarrierMethod barrier_method;
@@ -142,26 +149,26 @@ struct Solver::Impl {
   /// The rows reduced through A' = Q R where the bound proves A of full
   /// row rank (as the SVD's count would find it): A = R' Q1', so A_r = Q1',
   /// b_r = R^-T b, multipliers map back by R^-1, and every b is consistent.
-  /// False, with nothing written, where it does not.
-  bool reduce_equality_by_qr(MatX& Ar, VecX& br, std::optional<MatX>& null_space) {
+  /// False, with nothing written, where it does not. Written into kept
+  /// storage: an update of the same problem's data allocates nothing here.
+  bool reduce_equality_by_qr() {
     const MatX& A = problem.A;
-    const Eigen::Index me = A.rows();
+    const int me = static_cast<int>(A.rows());
     if (me > p || !A.allFinite()) return false;
-    const Eigen::HouseholderQR<MatX> qr(A.transpose());
-    const auto R = qr.matrixQR().topRows(me);
-    if (!grasplmi::detail::full_rank_by_bound(R, kEqualityRankTolerance)) return false;
+    eq_qr = A.transpose();
+    eq_tau.resize(me);
+    detail::householder_qr(eq_qr.data(), p, me, eq_tau.data());
+    if (!grasplmi::detail::full_rank_by_bound(eq_qr.topRows(me), kEqualityRankTolerance, eq_map)) return false;
     // Q's leading columns are the reduced rows, its trailing ones Null(A):
     // the whole Q only where the primal-dual method will run on Null(A)
     // (few free directions), Q1 alone otherwise (p may be thousands).
-    if (detail::runs_reduced(settings.linear_solver, p, static_cast<int>(me))) {
-      const MatX Q = qr.householderQ();
-      Ar = Q.leftCols(me).transpose();
-      null_space = Q.rightCols(p - me);
-    } else {
-      Ar = (qr.householderQ() * MatX::Identity(p, me)).transpose();
-    }
-    eq_map = R.triangularView<Eigen::Upper>().solve(MatX::Identity(me, me));
-    br.noalias() = eq_map.transpose() * problem.b;
+    const bool with_null_space = detail::runs_reduced(settings.linear_solver, p, me);
+    eq_q.resize(p, with_null_space ? p : me);
+    detail::householder_q(eq_qr.data(), p, me, eq_tau.data(), eq_q.data(), static_cast<int>(eq_q.cols()));
+    eq_rows = eq_q.leftCols(me).transpose();
+    eq_has_null_space = with_null_space;
+    if (with_null_space) eq_null_space = eq_q.rightCols(p - me);
+    eq_rhs.noalias() = eq_map.transpose() * problem.b;
     eq_residual.setZero(me);
     eq_consistent = true;
     return true;
@@ -170,29 +177,29 @@ struct Solver::Impl {
   void reduce_equality() {
     const MatX& A = problem.A;
     const int me = static_cast<int>(A.rows());
-    MatX Ar;
-    VecX br;
-    std::optional<MatX> null_space;
+    eq_has_null_space = false;
     if (me == 0) {
-      Ar = MatX::Zero(0, p);
-      br = VecX::Zero(0);
-      eq_map = MatX::Zero(0, 0);
-      eq_residual = VecX::Zero(0);
+      eq_rows.setZero(0, p);
+      eq_rhs.setZero(0);
+      eq_map.setZero(0, 0);
+      eq_residual.setZero(0);
       eq_consistent = true;
-    } else if (!reduce_equality_by_qr(Ar, br, null_space)) {
+    } else if (!reduce_equality_by_qr()) {
       Eigen::JacobiSVD<MatX> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
       const VecX& sv = svd.singularValues();
       int r = 0;
       for (int i = 0; i < sv.size(); ++i)
         if (sv[i] > kEqualityRankTolerance * sv[0] && sv[i] > 0) ++r;
       const MatX U = svd.matrixU().leftCols(r);
-      Ar = svd.matrixV().leftCols(r).transpose();
-      br = sv.head(r).cwiseInverse().asDiagonal() * (U.transpose() * problem.b);
+      eq_rows = svd.matrixV().leftCols(r).transpose();
+      eq_rhs = sv.head(r).cwiseInverse().asDiagonal() * (U.transpose() * problem.b);
       eq_map = U * sv.head(r).cwiseInverse().asDiagonal();
       eq_residual = problem.b - U * (U.transpose() * problem.b);
       eq_consistent = eq_residual.norm() <= 1e-10 * (1 + problem.b.norm());
     }
-    const MatX* N = null_space ? &*null_space : nullptr;
+    const MatX& Ar = eq_rows;
+    const VecX& br = eq_rhs;
+    const MatX* N = eq_has_null_space ? &eq_null_space : nullptr;
     if (instances_built && main.form.A().rows() == Ar.rows()) {  // (an update of the same problem's data)
       main.form.A() = Ar;
       main.form.b() = br;
