@@ -666,18 +666,20 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
   bool internal_exists = false;
   // (A margin below zero is attained outside the cones: what x must show is
   // equilibrium and that margin.)
+  const ForceCheck at_x = check_force(p, f, x, zero);
   const auto attains_margin = [&] {
-    const ForceCheck c = check_force(p, f, x, zero);
     const double rel = witness_tolerance(p, sr.info.status);
     const double tol = check_tolerance(p, f, x, rel);
     // (the cone rows' residuals are relative to the margin's own size too)
-    return (p.internal_basis || c.residual <= tol) &&
-           std::abs(c.margin() - sr.info.margin) <= tol + 10 * rel * std::abs(sr.info.margin);
+    return (p.internal_basis || at_x.residual <= tol) &&
+           std::abs(at_x.margin() - sr.info.margin) <= tol + 10 * rel * std::abs(sr.info.margin);
   };
   if (solved(sr.info.status) && attains_margin()) {
-    r.margin = sr.info.margin;
+    // (the margin x attains, not the solver's figure for it: they differ
+    // within the solve's tolerance)
+    r.margin = at_x.margin();
     set_force(r, p, f, x, zero);
-    internal_exists = sr.info.margin > strict_margin(p);
+    internal_exists = *r.margin > strict_margin(p);
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
   } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true)) {
@@ -734,6 +736,16 @@ struct MarginAnswer {
 };
 static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, const solver::Result& sr) {
   MarginAnswer a{f.force(sr.y), sr.info.margin, certified_gap(sr.info)};
+  // The margin that x attains (the smallest lambda_min and slack at x), not
+  // the solver's figure for it: they differ within the solve's tolerance
+  // (optimal_inaccurate's is wide). The gap still bounds the optimum: the
+  // solve's dual bound minus x's margin.
+  const double at_x = check_force(p, f, a.x, p.wrench).margin();
+  if (std::isfinite(at_x)) {
+    const double bound = a.margin + a.gap;
+    a.margin = at_x;
+    a.gap = std::max(bound - at_x, 8 * std::numeric_limits<double>::epsilon() * (1 + std::abs(bound) + std::abs(at_x)));
+  }
   if (a.margin >= 0 || !p.wrench.isZero(0)) return a;
   const VecX zero = VecX::Zero(a.x.size());
   if (!is_witness(p, f, zero, p.wrench, false)) return a;

@@ -1,5 +1,6 @@
 #include "grasplmi/grasp.hpp"
 #include "grasp_columns.hpp"
+#include "householder.hpp"
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -32,15 +33,19 @@ int numerical_rank(const VecX& sv) {
 }
 
 /// Trailing columns of a complete orthogonal factor of A' (rows x k): an
-/// orthonormal basis of Null(A). Full row rank takes plain Householder QR,
-/// which matches LAPACK's geqrf; otherwise column pivoting keeps the leading
-/// columns on Range(A').
+/// orthonormal basis of Null(A). Full row rank takes plain Householder QR
+/// (LAPACK's geqrf's reflectors), its trailing columns alone; otherwise
+/// column pivoting keeps the leading columns on Range(A').
 MatX null_space_of(const MatX& A, int rank) {
   const Eigen::Index n = A.cols();
   if (rank == A.rows()) {
-    Eigen::HouseholderQR<MatX> qr(A.transpose());
-    MatX Q = qr.householderQ() * MatX::Identity(n, n);
-    return Q.rightCols(n - rank);
+    MatX qr = A.transpose();
+    VecX tau(rank);
+    const int rows = static_cast<int>(n);
+    detail::householder_qr(qr.data(), rows, rank, tau.data());
+    MatX N(n, n - rank);
+    detail::householder_q(qr.data(), rows, rank, tau.data(), rank, rows - rank, N.data());
+    return N;
   }
   Eigen::ColPivHouseholderQR<MatX> qr(A.transpose());
   MatX Q = qr.householderQ() * MatX::Identity(n, n);

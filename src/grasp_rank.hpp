@@ -6,7 +6,6 @@
 // proves it at a fraction of the SVD's cost.
 #include "grasplmi/grasp.hpp"
 
-#include <Eigen/QR>
 
 namespace grasplmi::detail {
 
@@ -36,8 +35,10 @@ class GraspMapRank {
   int rank_ = 0;
   bool certified_ = false;
   MatX range_complement_;
-  // G' = Q R, kept where the bound certified rank 6: G# F = Q R^-T F.
-  Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 6>> qr_;
+  // G' = Q R (householder.hpp's factors), kept where the bound certified
+  // rank 6: G# F = Q R^-T F.
+  Eigen::Matrix<double, Eigen::Dynamic, 6> qr_;
+  Eigen::Matrix<double, 6, 1> tau_;
   GraspMapAnalysis svd_;  // the analysis otherwise
 };
 

@@ -87,6 +87,26 @@ std::string number_text(double v) {
   return s.str();
 }
 
+/// A field's path, spelled out only for a message: `base.name`.
+struct FieldPath {
+  const std::string& base;
+  const char* name;
+};
+const std::string& spelled(const std::string& path) { return path; }
+std::string spelled(const char* path) { return path; }
+std::string spelled(const FieldPath& path) { return path.base + "." + path.name; }
+
+/// The member `key` of an object where it has one: a pointer into
+/// nlohmann's document, a handle into simdjson's (one lookup, where
+/// contains() and [] make two).
+const json* member(const json& object, std::string_view key) {
+  const auto it = object.find(key);
+  return it == object.end() ? nullptr : &*it;
+}
+std::optional<detail::SimdjsonValue> member(const detail::SimdjsonValue& object, std::string_view key) {
+  return object.find(key);
+}
+
 /// Walks the document keeping the path of each value for error messages.
 /// J: nlohmann::json or detail::SimdjsonValue (see parse_problem).
 template <typename J>
@@ -95,11 +115,12 @@ class Reader {
   explicit Reader(std::vector<std::string>* warnings) : warnings_(warnings) {}
 
   void known_fields(const J& obj, const std::string& path, std::initializer_list<const char*> known) {
-    for (const auto& member : obj.items()) {
-      const std::string key = member.key();
+    for (const auto& field : obj.items()) {
+      const std::string_view key = field.key();
       bool ok = false;
       for (const char* k : known) ok = ok || key == k;
-      if (!ok && warnings_) warnings_->push_back((path.empty() ? "" : path + ".") + key + ": unknown field, ignored");
+      if (!ok && warnings_)
+        warnings_->push_back((path.empty() ? "" : path + ".") + std::string(key) + ": unknown field, ignored");
     }
   }
 
@@ -119,21 +140,23 @@ class Reader {
     return std::isfinite(v) && std::abs(v) <= limits::kMagnitude;
   }
 
-  double number(const J& j, const std::string& path) {
-    if (!j.is_number()) throw ProblemError(path, "must be a number, got " + describe(j));
+  template <typename Path>
+  double number(const J& j, const Path& path) {
+    if (!j.is_number()) throw ProblemError(spelled(path), "must be a number, got " + describe(j));
     const double v = j.template get<double>();
-    if (!std::isfinite(v)) throw ProblemError(path, "must be a finite number, got " + number_text(v));
+    if (!std::isfinite(v)) throw ProblemError(spelled(path), "must be a finite number, got " + number_text(v));
     if (std::abs(v) > limits::kMagnitude)
-      throw ProblemError(path, "must be at most 1e12 in magnitude (the accepted range), got " + number_text(v));
+      throw ProblemError(spelled(path), "must be at most 1e12 in magnitude (the accepted range), got " + number_text(v));
     return v;
   }
 
   /// A friction coefficient: within [1e-9, 1e9] (beyond, the cone's
   /// arithmetic under- or overflows).
-  double friction(const J& j, const std::string& path, const std::string& why) {
+  template <typename Path>
+  double friction(const J& j, const Path& path, std::string_view why) {
     const double v = positive(j, path, why);
     if (v < limits::kFrictionMin || v > limits::kFrictionMax)
-      throw ProblemError(path, "must be within [1e-9, 1e9] (the accepted range), got " + number_text(v));
+      throw ProblemError(spelled(path), "must be within [1e-9, 1e9] (the accepted range), got " + number_text(v));
     return v;
   }
 
@@ -143,26 +166,32 @@ class Reader {
     return number(j, path);
   }
 
-  double positive(const J& j, const std::string& path, const std::string& why = "") {
+  template <typename Path>
+  double positive(const J& j, const Path& path, std::string_view why = "") {
     const double v = number(j, path);
-    if (!(v > 0)) throw ProblemError(path, "must be > 0" + why + ", got " + number_text(v));
+    if (!(v > 0)) throw ProblemError(spelled(path), "must be > 0" + std::string(why) + ", got " + number_text(v));
     return v;
   }
 
-  VecX vector(const J& j, const std::string& path, Eigen::Index expected = -1) {
-    if (!j.is_array()) throw ProblemError(path, "must be an array of numbers, got " + describe(j));
+  template <typename Path>
+  VecX vector(const J& j, const Path& path, Eigen::Index expected = -1) {
+    if (!j.is_array()) throw ProblemError(spelled(path), "must be an array of numbers, got " + describe(j));
     if (expected >= 0 && static_cast<Eigen::Index>(j.size()) != expected)
-      throw ProblemError(path, "must have " + std::to_string(expected) + " entries, got " + std::to_string(j.size()));
+      throw ProblemError(spelled(path),
+                         "must have " + std::to_string(expected) + " entries, got " + std::to_string(j.size()));
     VecX v(static_cast<Eigen::Index>(j.size()));
     Eigen::Index i = 0;
     for (const auto& e : j) {
-      v[i] = fine_number(e) ? e.template get<double>() : number(e, path + "[" + std::to_string(i) + "]");
+      v[i] = fine_number(e) ? e.template get<double>() : number(e, spelled(path) + "[" + std::to_string(i) + "]");
       ++i;
     }
     return v;
   }
 
-  Vec3 vec3(const J& j, const std::string& path) { return vector(j, path, 3); }
+  template <typename Path>
+  Vec3 vec3(const J& j, const Path& path) {
+    return vector(j, path, 3);
+  }
 
   /// A scalar broadcast to `n`, or an array of `n` with null entries meaning
   /// `null_value`.
@@ -213,62 +242,66 @@ Contact read_contact(Reader<J>& rd, const J& j, const std::string& path) {
   rd.object(j, path);
   rd.known_fields(j, path, {"model", "position", "normal", "tangent", "sphere", "mu", "mu_torsion", "link"});
   Contact c;
-  if (!j.contains("model")) throw ProblemError(path + ".model", "is required");
-  const auto& jm = j["model"];
-  if (!jm.is_string()) throw ProblemError(path + ".model", "must be a string, got " + describe(jm));
-  const auto model = contact_model_from_string(jm.template get<std::string>());
+  const auto jm = member(j, "model");
+  if (!jm) throw ProblemError(path + ".model", "is required");
+  if (!jm->is_string()) throw ProblemError(path + ".model", "must be a string, got " + describe(*jm));
+  const auto model = contact_model_from_string(jm->template get<std::string>());
   if (!model)
-    throw ProblemError(path + ".model", "unknown model \"" + jm.template get<std::string>() +
+    throw ProblemError(path + ".model", "unknown model \"" + jm->template get<std::string>() +
                                             "\"; expected frictionless, point_friction, soft_elliptic or soft_linear");
   c.model = *model;
   const std::string name(to_string(c.model));
 
+  const auto mu = member(j, "mu");
   if (c.model != ContactModel::frictionless) {
-    if (!j.contains("mu")) throw ProblemError(path + ".mu", "is required for " + name);
-    c.mu = rd.friction(j["mu"], path + ".mu", " for " + name);
-  } else if (j.contains("mu")) {
-    rd.number(j["mu"], path + ".mu");
+    if (!mu) throw ProblemError(path + ".mu", "is required for " + name);
+    c.mu = rd.friction(*mu, FieldPath{path, "mu"}, " for " + name);
+  } else if (mu) {
+    rd.number(*mu, FieldPath{path, "mu"});
     rd.warn(path + ".mu: ignored for frictionless");
   }
+  const auto mu_torsion = member(j, "mu_torsion");
   if (has_torsion(c.model)) {
-    if (!j.contains("mu_torsion")) throw ProblemError(path + ".mu_torsion", "is required for " + name);
-    c.mu_torsion = rd.friction(j["mu_torsion"], path + ".mu_torsion", " for " + name);
-  } else if (j.contains("mu_torsion")) {
-    rd.number(j["mu_torsion"], path + ".mu_torsion");
+    if (!mu_torsion) throw ProblemError(path + ".mu_torsion", "is required for " + name);
+    c.mu_torsion = rd.friction(*mu_torsion, FieldPath{path, "mu_torsion"}, " for " + name);
+  } else if (mu_torsion) {
+    rd.number(*mu_torsion, FieldPath{path, "mu_torsion"});
     rd.warn(path + ".mu_torsion: ignored for " + name);
   }
 
-  if (j.contains("link")) {
-    if (!j["link"].is_string() || j["link"].template get<std::string>().empty())
-      throw ProblemError(path + ".link", "must be a link name (a non-empty string), got " + describe(j["link"]));
-    c.link = j["link"].template get<std::string>();
+  if (const auto link = member(j, "link")) {
+    if (!link->is_string() || link->template get<std::string>().empty())
+      throw ProblemError(path + ".link", "must be a link name (a non-empty string), got " + describe(*link));
+    c.link = link->template get<std::string>();
   }
 
-  const bool has_sphere = j.contains("sphere");
-  const bool has_pn = j.contains("position") || j.contains("normal");
-  if (has_sphere && has_pn) throw ProblemError(path, "give either position + normal or sphere, not both");
-  if (has_sphere) {
+  const auto sphere = member(j, "sphere");
+  const auto position = member(j, "position");
+  const auto normal = member(j, "normal");
+  const auto tangent = member(j, "tangent");
+  if (sphere && (position || normal)) throw ProblemError(path, "give either position + normal or sphere, not both");
+  if (sphere) {
     const std::string sp = path + ".sphere";
-    const auto& s = j["sphere"];
+    const auto& s = *sphere;
     rd.object(s, sp);
     rd.known_fields(s, sp, {"radius", "u", "v"});
     for (const char* k : {"radius", "u", "v"})
       if (!s.contains(k)) throw ProblemError(sp + "." + k, "is required");
     const double r = rd.positive(s["radius"], sp + ".radius");
     const double u = rd.number(s["u"], sp + ".u"), v = rd.number(s["v"], sp + ".v");
-    if (j.contains("tangent")) throw ProblemError(path + ".tangent", "cannot be combined with sphere");
+    if (tangent) throw ProblemError(path + ".tangent", "cannot be combined with sphere");
     const SpherePoint p = sphere_contact(r, u, v);
     c.position = p.position;
     c.frame = p.frame;
     c.sphere = Vec3(r, u, v);
   } else {
-    if (!j.contains("position")) throw ProblemError(path + ".position", "is required (or give sphere)");
-    if (!j.contains("normal")) throw ProblemError(path + ".normal", "is required (or give sphere)");
-    c.position = rd.vec3(j["position"], path + ".position");
-    const Vec3 n = rd.vec3(j["normal"], path + ".normal");
+    if (!position) throw ProblemError(path + ".position", "is required (or give sphere)");
+    if (!normal) throw ProblemError(path + ".normal", "is required (or give sphere)");
+    c.position = rd.vec3(*position, FieldPath{path, "position"});
+    const Vec3 n = rd.vec3(*normal, FieldPath{path, "normal"});
     if (!(n.norm() > 1e-12)) throw ProblemError(path + ".normal", "must be a nonzero vector");
     std::optional<Vec3> t;
-    if (j.contains("tangent")) t = rd.vec3(j["tangent"], path + ".tangent");
+    if (tangent) t = rd.vec3(*tangent, FieldPath{path, "tangent"});
     try {
       c.frame = frame_from_normal(n, t);
     } catch (const std::invalid_argument& e) {
@@ -336,8 +369,8 @@ Hand read_urdf_hand(Reader<J>& rd, const J& jh, const std::vector<Contact>& cont
   if (jh.contains("joint_positions")) {
     const auto& jq = jh["joint_positions"];
     rd.object(jq, "hand.joint_positions");
-    for (const auto& member : jq.items()) {
-      const std::string name = member.key();
+    for (const auto& field : jq.items()) {
+      const std::string name(field.key());
       const std::string path = "hand.joint_positions." + name;
       const int j = model->joint_index(name);
       if (j < 0) {
@@ -345,7 +378,7 @@ Hand read_urdf_hand(Reader<J>& rd, const J& jh, const std::vector<Contact>& cont
         for (const auto& name : model->joint_names()) names += (names.empty() ? "" : ", ") + name;
         throw ProblemError(path, "no moving joint of that name in the URDF (its joints: " + names + ")");
       }
-      const double q = rd.number(member.value(), path);
+      const double q = rd.number(field.value(), path);
       if (q < model->lower_limits()[j] || q > model->upper_limits()[j])
         rd.warn(path + ": " + number_text(q) + " is outside the URDF's limits [" + number_text(model->lower_limits()[j]) +
                 ", " + number_text(model->upper_limits()[j]) + "]");

@@ -8,6 +8,7 @@
 #include <simdjson.h>
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -41,6 +42,12 @@ class SimdjsonValue {
   bool empty() const { return size() == 0; }
 
   bool contains(std::string_view key) const { return !(*this)[key].absent(); }
+  /// The member `key` where there is one (the last of that name).
+  std::optional<SimdjsonValue> find(std::string_view key) const {
+    SimdjsonValue v = (*this)[key];
+    if (v.absent()) return std::nullopt;
+    return v;
+  }
   /// The member `key`, the last of that name as nlohmann keeps it (null
   /// where there is none).
   SimdjsonValue operator[](std::string_view key) const {
@@ -92,7 +99,7 @@ class SimdjsonValue {
   /// them (key(), value()).
   struct Member {
     simdjson::dom::key_value_pair field;
-    std::string key() const { return std::string(field.key); }
+    std::string_view key() const { return field.key; }
     SimdjsonValue value() const { return SimdjsonValue(field.value); }
   };
   class MemberIterator {

@@ -212,7 +212,9 @@ TEST(ForceClosure, ThinConesCloseWhereTheirInternalForceIsStrictlyInside) {
     EXPECT_EQ(r.rank, 6) << mu;
     EXPECT_EQ(r.force_closure, true) << mu;
     ASSERT_TRUE(r.margin) << mu;
-    EXPECT_NEAR(*r.margin, mu / 4, 1e-9 * mu) << mu;
+    // (the margin x attains: within the solve's accuracy of the optimum, far
+    // finer than the margin itself)
+    EXPECT_NEAR(*r.margin, mu / 4, 1e-7 * mu + 1e-15) << mu;
     EXPECT_EQ(check_result(p, r), std::vector<std::string>{}) << mu;
   }
 }

@@ -6,8 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstddef>
-#include <limits>
 #include <type_traits>
 
 namespace grasplmi::solver::detail {
@@ -214,55 +212,6 @@ inline void lu_solve(const double* a, int n, const int* piv, double* x) {
   for (int k = n - 1; k >= 0; --k) {
     x[k] /= a[k * n + k];
     for (int i = 0; i < k; ++i) x[i] -= a[k * n + i] * x[k];
-  }
-}
-
-/// In-place Householder QR of the rows x cols column-major a (rows >= cols):
-/// R in its upper triangle; below it, reflector k's vector v (v_k = 1
-/// implied), H_k = I - tau[k] v v', so that a = H_0 ... H_{cols-1} R. Few
-/// columns (the equality rows), where a blocked factorization's set-up
-/// costs more than the arithmetic.
-inline void householder_qr(double* a, int rows, int cols, double* tau) {
-  for (int k = 0; k < cols; ++k) {
-    double* x = a + static_cast<ptrdiff_t>(k) * rows;  // column k
-    const int tail = rows - k - 1;
-    const double alpha = x[k];
-    const double sigma = dot(x + k + 1, x + k + 1, tail);
-    if (!(sigma > std::numeric_limits<double>::min())) {  // nothing to annihilate
-      tau[k] = 0;
-      continue;
-    }
-    const double beta = -std::copysign(std::sqrt(alpha * alpha + sigma), alpha);
-    tau[k] = (beta - alpha) / beta;
-    const double scale = 1 / (alpha - beta);
-    for (int i = k + 1; i < rows; ++i) x[i] *= scale;
-    x[k] = beta;
-    for (int j = k + 1; j < cols; ++j) {
-      double* y = a + static_cast<ptrdiff_t>(j) * rows;
-      const double w = tau[k] * (y[k] + dot(x + k + 1, y + k + 1, tail));
-      y[k] -= w;
-      axpy(-w, x + k + 1, y + k + 1, tail);
-    }
-  }
-}
-
-/// The first q_cols columns (reflectors <= q_cols <= rows) of the
-/// orthogonal factor of householder_qr's a, into the rows x q_cols
-/// column-major Q: H_0 ... H_{r-1} applied to the identity's columns, last
-/// reflector first (each leaves the rows above its own alone).
-inline void householder_q(const double* a, int rows, int reflectors, const double* tau, double* Q, int q_cols) {
-  for (int j = 0; j < q_cols; ++j)
-    for (int i = 0; i < rows; ++i) Q[static_cast<ptrdiff_t>(j) * rows + i] = i == j ? 1.0 : 0.0;
-  for (int k = reflectors - 1; k >= 0; --k) {
-    if (tau[k] == 0) continue;
-    const double* v = a + static_cast<ptrdiff_t>(k) * rows;  // (v_k = 1 implied)
-    const int tail = rows - k - 1;
-    for (int j = k; j < q_cols; ++j) {
-      double* y = Q + static_cast<ptrdiff_t>(j) * rows;
-      const double w = tau[k] * (y[k] + dot(v + k + 1, y + k + 1, tail));
-      y[k] -= w;
-      axpy(-w, v + k + 1, y + k + 1, tail);
-    }
   }
 }
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "../condition_bound.hpp"
+#include "../householder.hpp"
 #include "equilibration.hpp"
-#include "small_dense.hpp"
 #include "methods/barrier.hpp"
 #include "methods/primal_dual.hpp"
 
@@ -157,14 +157,14 @@ struct Solver::Impl {
     if (me > p || !A.allFinite()) return false;
     eq_qr = A.transpose();
     eq_tau.resize(me);
-    detail::householder_qr(eq_qr.data(), p, me, eq_tau.data());
+    grasplmi::detail::householder_qr(eq_qr.data(), p, me, eq_tau.data());
     if (!grasplmi::detail::full_rank_by_bound(eq_qr.topRows(me), kEqualityRankTolerance, eq_map)) return false;
     // Q's leading columns are the reduced rows, its trailing ones Null(A):
     // the whole Q only where the primal-dual method will run on Null(A)
     // (few free directions), Q1 alone otherwise (p may be thousands).
     const bool with_null_space = detail::runs_reduced(settings.linear_solver, p, me);
     eq_q.resize(p, with_null_space ? p : me);
-    detail::householder_q(eq_qr.data(), p, me, eq_tau.data(), eq_q.data(), static_cast<int>(eq_q.cols()));
+    grasplmi::detail::householder_q(eq_qr.data(), p, me, eq_tau.data(), 0, static_cast<int>(eq_q.cols()), eq_q.data());
     eq_rows = eq_q.leftCols(me).transpose();
     eq_has_null_space = with_null_space;
     if (with_null_space) eq_null_space = eq_q.rightCols(p - me);
