@@ -114,12 +114,13 @@ class Reader {
  public:
   explicit Reader(std::vector<std::string>* warnings) : warnings_(warnings) {}
 
-  void known_fields(const J& obj, const std::string& path, std::initializer_list<const char*> known) {
+  void known_fields(const J& obj, const std::string& path, std::initializer_list<std::string_view> known) {
+    if (!warnings_) return;  // (nobody to tell)
     for (const auto& field : obj.items()) {
       const std::string_view key = field.key();
       bool ok = false;
-      for (const char* k : known) ok = ok || key == k;
-      if (!ok && warnings_)
+      for (const std::string_view k : known) ok = ok || key == k;
+      if (!ok)
         warnings_->push_back((path.empty() ? "" : path + ".") + std::string(key) + ": unknown field, ignored");
     }
   }
@@ -594,9 +595,10 @@ GraspProblem parse_problem(std::string_view text, std::vector<std::string>* warn
   simdjson::dom::parser& parser = own_parser ? *own_parser : kept_parser;
   simdjson::dom::element root;
   if (parser.parse(text.data(), text.size()).get(root) == simdjson::SUCCESS) {
+    // (a caller who takes no warnings needs no second reading for them)
     std::vector<std::string> noted;
     try {
-      GraspProblem p = read_problem(detail::SimdjsonValue(root), &noted, base_dir);
+      GraspProblem p = read_problem(detail::SimdjsonValue(root), warnings ? &noted : nullptr, base_dir);
       if (noted.empty()) return p;
     } catch (const ProblemError&) {
     }

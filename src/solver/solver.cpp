@@ -294,13 +294,6 @@ struct Solver::Impl {
     if (phase1_pd) setup_pd(phase1, pd_phase1);
     main_eliminated_at_setup = main.eliminated;
     phase1_eliminated_at_setup = phase1.eliminated;
-    // (Impl lives behind a pointer that moves of Solver swap: this stays valid.)
-    pd_main.observe = [this](const VecX& x, double obj, double gap, double mu) {
-      notify(result.info.iterations, false, x, 0.0, obj, gap, mu);
-    };
-    pd_phase1.observe = [this](const VecX& x, double obj, double gap, double mu) {
-      notify(result.info.iterations, true, x, x[p], obj, gap, mu);
-    };
   }
 
   /// Runs the primal-dual method on one instance, reporting each iterate.
@@ -308,6 +301,14 @@ struct Solver::Impl {
     result.info.method = Method::primal_dual;
     result.info.linear_solver = pd.linear_solver();
     const int before = result.info.iterations;
+    // (iterates reported only where someone listens: each report maps x
+    // back to the form's variables. Impl lives behind a pointer that moves
+    // of Solver swap: `this` stays valid.)
+    pd.observe = nullptr;
+    if (callback)
+      pd.observe = [this, ph1](const VecX& x, double obj, double gap, double mu) {
+        notify(result.info.iterations, ph1, x, ph1 ? x[p] : 0.0, obj, gap, mu);
+      };
     const Status o = pd.solve(I.form, settings, result.info.iterations, result.info.phase_times);
     if (ph1) result.info.phase1_iterations += result.info.iterations - before;
     return o;
