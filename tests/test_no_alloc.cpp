@@ -177,3 +177,34 @@ TEST(NoAllocation, TheCounterCounts) {
   g_counting = false;
   EXPECT_GE(g_allocations.load(), 1);
 }
+
+TEST(NoAllocation, UpdatesOfOneStructureAllocateNothing) {
+  // A batch worker's path: a solver set up on one grasp's closure and then
+  // updated with another of the same structure. The update writes into what
+  // setup allocated, the equality rows' QR included (the SVD, for rows short
+  // of full rank, is the exception: not this grasp's).
+  GraspProblem first = paper();
+  first.internal_basis.reset();
+  GraspProblem second = first;
+  for (size_t i = 0; i < second.contacts.size(); ++i) {
+    Contact& c = second.contacts[i];
+    c.position += Vec3(0.01 * static_cast<double>(i), -0.02, 0.015);
+    c.frame = frame_from_normal(c.frame.n + Vec3(0.03, -0.01 * static_cast<double>(i), 0.02));
+  }
+  const ConicForm a = conic_form(first, Analysis::closure), b = conic_form(second, Analysis::closure);
+  solver::Settings s;
+  s.margin_only = true;
+  solver::Solver solver;
+  solver.setup(a.problem, s);
+  solver.solve();
+  solver.update(b.problem);  // (sizes anything the first update touches lazily)
+  solver.solve();
+  g_allocations = 0;
+  g_counting = true;
+  solver.update(a.problem);
+  const solver::Status status = solver.solve().info.status;
+  g_counting = false;
+  EXPECT_EQ(status, solver::Status::optimal);
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(solver.setups(), 1);
+}

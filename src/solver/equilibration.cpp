@@ -32,18 +32,26 @@ void Equilibration::compute(const Problem& problem, bool margin_only, int passes
 
   // Largest entry of every variable's column of each block, fixed data:
   // block j's from column_max[first[j]] on.
-  std::vector<int> first(nb + 1, 0);
+  // (scratch kept from call to call: an update allocates nothing here)
+  std::vector<int>& first = first_;
+  std::vector<double>& column_max = column_max_;
+  first.assign(nb + 1, 0);
   for (int j = 0; j < nb; ++j) first[j + 1] = first[j] + static_cast<int>(problem.blocks[j].vars.size());
-  std::vector<double> column_max(first[nb]);
+  column_max.resize(first[nb]);
   for (int j = 0; j < nb; ++j) {
     const MatX& coef = problem.blocks[j].coef;
     for (Eigen::Index a = 0; a < coef.cols(); ++a) column_max[first[j] + a] = coef.col(a).cwiseAbs().maxCoeff();
   }
-  const VecX equality_max =
-      problem.A.rows() ? VecX(problem.A.cwiseAbs().colwise().maxCoeff().transpose()) : VecX::Zero(p);
-
-  VecX column_norm(p);
-  std::vector<double> block_norm(nb);
+  VecX& equality_max = equality_max_;
+  if (problem.A.rows()) {
+    equality_max.noalias() = problem.A.cwiseAbs().colwise().maxCoeff().transpose();
+  } else {
+    equality_max.setZero(p);
+  }
+  VecX& column_norm = column_norm_;
+  std::vector<double>& block_norm = block_norm_;
+  column_norm.resize(p);
+  block_norm.resize(nb);
   // Ruiz's test: every column and block at most kConverged from 1 ends the
   // passes (balanced data takes one).
   const auto balanced = [](double norm) { return norm == 0 || std::abs(norm - 1) <= kConverged; };

@@ -46,6 +46,10 @@ class Equilibration {
  private:
   VecX D_;
   std::vector<double> E_;
+  // compute()'s scratch
+  std::vector<int> first_;
+  std::vector<double> column_max_, block_norm_;
+  VecX equality_max_, column_norm_;
   double sigma_ = 1;
   bool uniform_ = true;
 };
