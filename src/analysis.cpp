@@ -1252,13 +1252,30 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   r.rank = s.f.grasp.rank();
   fill_stats(r, *sr);
   const VecX x = s.f.force(sr->y);
+  const ObjectiveType type = s.objective.type;
+  const bool maxdet = type == ObjectiveType::maxdet_cones || type == ObjectiveType::maxdet_all;
   if (solved(sr->info.status)) {
-    set_force(r, p, s.f, x, p.wrench);
-    r.feasible = true;
-    r.objective = objective_value(p, s.objective, x, s.f);
-    r.duality_gap = certified_gap(sr->info);
-    s.last_x = x;
+    // As a single optimization answers: max_margin's x is the closest force,
+    // a "no" where its margin is short of the tolerance; any other answer
+    // stands only where x checks out.
+    const MarginAnswer a = type == ObjectiveType::max_margin ? margin_answer(p, s.f, *sr)
+                                                              : MarginAnswer{x, 0, certified_gap(sr->info)};
+    set_force(r, p, s.f, a.x, p.wrench);
+    s.last_x = a.x;
     s.have_last = true;
+    if (type == ObjectiveType::max_margin) {
+      r.margin = a.margin;
+      if (a.margin < -feasibility_tolerance(p)) {
+        r.feasible = false;
+        r.status = solver::Status::infeasible;
+        r.certificate = farkas(s.f, *sr, static_cast<int>(p.contacts.size()));
+        return r;
+      }
+    }
+    r.feasible = true;
+    r.objective = objective_value(p, s.objective, a.x, s.f);
+    r.duality_gap = a.gap;
+    if (!is_witness(p, s.f, a.x, p.wrench, maxdet, witness_tolerance(p, sr->info.status))) withdraw(r);
   } else if (sr->info.status != solver::Status::infeasible && is_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;

@@ -363,6 +363,34 @@ TEST(GraspProblems, SequenceStartsWarmWhateverTheSettingsSay) {
   }
 }
 
+TEST(GraspProblems, SequenceAnswersAsASingleOptimizationDoes) {
+  // Under max_margin a step whose wrench the bounds cannot hold is a "no"
+  // with its certificate, as force_optimization says, not a "yes" at the
+  // closest force; every step's answer passes the product's own check.
+  GraspProblem p = load("paper_ball.json");
+  p.internal_basis.reset();
+  const Objective obj = objective(ObjectiveType::max_margin, 1.0);
+  GraspSequence seq(p, obj);
+  for (double scale : {1.0, 2.0, 40.0, 1.0}) {
+    GraspProblem q = p;
+    q.wrench *= scale;
+    const GraspResult warm = seq.solve(q);
+    const GraspResult cold = force_optimization(q, obj);
+    EXPECT_EQ(warm.feasible, cold.feasible) << scale;
+    EXPECT_EQ(warm.status, cold.status) << scale;
+    EXPECT_EQ(warm.certificate.has_value(), cold.certificate.has_value()) << scale;
+    ASSERT_TRUE(warm.margin && cold.margin) << scale;
+    EXPECT_NEAR(*warm.margin, *cold.margin, 1e-6 * (1 + std::abs(*cold.margin))) << scale;
+    EXPECT_EQ(check_result(q, warm), std::vector<std::string>{}) << scale;
+  }
+  EXPECT_EQ(force_optimization([&] {
+              GraspProblem q = p;
+              q.wrench *= 40.0;
+              return q;
+            }(), obj).feasible,
+            false);  // (the case above is a "no")
+}
+
 /// A contact of `model` on a sphere of random radius, at a random place,
 /// with random coefficients.
 Contact random_sphere_contact(std::mt19937& rng, ContactModel model) {
