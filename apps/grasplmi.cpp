@@ -237,6 +237,10 @@ int main(int argc, char** argv) {
       "Problem 1, force closure: true iff rank G = 6 and an admissible strictly internal force exists.\n"
       "margin = max lambda_min(P(x)) over admissible internal forces with sum of normal forces 1;\n"
       "a 'no' carries a unit wrench that no admissible cone force can produce.");
+  bool gradient = false;
+  closure->add_flag("--gradient", gradient,
+                    "add the margin's gradient with respect to each contact's position, unit normal, mu and\n"
+                    "mu_torsion (from the solve's multipliers; exact cones, no internal_basis)");
   auto* feasibility = analysis(
       "feasibility",
       "Problem 2, force feasibility: is there an admissible x with G x = F, in the friction cones and\n"
@@ -348,6 +352,7 @@ int main(int argc, char** argv) {
     if (trajectory->parsed()) return run_trajectory_command(problem, objective, weights, steps, step_deg, increments,
                                                             wrench_frame == "world", csv);
     grasplmi::AnalysisOptions options;
+    options.gradient = gradient;
     std::unique_ptr<TraceWriter> writer;
     if (!trace.empty()) {
       writer = std::make_unique<TraceWriter>(trace, problem);

@@ -650,6 +650,153 @@ static double strict_margin(const GraspProblem& p) {
 /// The analyses on the problem as given (no force units, no second
 /// method), each of whose main solve runs in `ws` where given (a
 /// GraspSolver's), else in a workspace of its own.
+namespace {
+constexpr double kGradientTolerance = 1e-13;
+
+/// How a block's slack w (or a dual s) sits in its cone: inside, at the
+/// apex (zero), or on the boundary away from it. `tol` is absolute.
+enum class Place { interior, apex, boundary };
+Place place_in_cone(solver::ConeKind kind, const VecX& w, double tol) {
+  if (kind == solver::ConeKind::nonnegative) return w[0] > tol ? Place::interior : Place::apex;
+  const double r = w.tail(w.size() - 1).norm();
+  if (std::abs(w[0]) + r <= tol) return Place::apex;
+  return w[0] - r > tol ? Place::interior : Place::boundary;
+}
+
+/// Whether the columns of M are independent (by a pivoted QR, relative
+/// tolerance 1e-8 of the largest pivot).
+bool full_column_rank(const MatX& M) {
+  if (M.cols() == 0) return true;
+  if (M.rows() < M.cols()) return false;
+  Eigen::ColPivHouseholderQR<MatX> qr(M);
+  qr.setThreshold(1e-8);
+  return qr.rank() == M.cols();
+}
+
+/// Whether the closure margin is differentiable at the solve's answer:
+/// each block strictly complementary (slack w = B_j(y) - t e_j and dual s_j
+/// not both on the boundary of their cones, unless both on it away from the
+/// apex, as a second-order cone allows), the solution unique (no direction
+/// (dy, dt) with A dy = 0 that keeps every active slack on its face: zero at
+/// an apex, on its ray on a boundary) and its multipliers unique (no
+/// nonzero (y_eq, s) on the dual faces with sum coef_j' s_j + A' y_eq = 0
+/// and sum e_j' s_j = 0). The three together are the conditions under which
+/// the solution and its multipliers are smooth in the data (Alizadeh,
+/// Haeberly and Overton's nondegeneracy).
+bool margin_differentiable(const Formulation& f, const solver::Result& sr) {
+  const solver::Problem& P = f.problem;
+  const int nvar = P.num_variables, me = static_cast<int>(P.A.rows());
+  const double t = sr.info.margin;
+  std::vector<VecX> w(P.blocks.size());
+  double w_scale = 0, s_scale = 0;
+  for (size_t j = 0; j < P.blocks.size(); ++j) {
+    const solver::Block& b = P.blocks[j];
+    w[j] = b.offset;
+    for (size_t a = 0; a < b.vars.size(); ++a) w[j] += sr.y[b.vars[a]] * b.coef.col(static_cast<Eigen::Index>(a));
+    w[j][0] -= t;
+    w_scale = std::max(w_scale, w[j].cwiseAbs().maxCoeff());
+    s_scale = std::max(s_scale, sr.s[j].cwiseAbs().maxCoeff());
+  }
+  const double w_tol = 1e-6 * std::max(w_scale, 1e-300), s_tol = 1e-6 * std::max(s_scale, 1e-300);
+  // The faces' directions: columns of the primal test's rows, and the dual's.
+  std::vector<VecX> primal_rows;  // each a row over (dy, dt)
+  std::vector<VecX> dual_columns;  // each a column over (y rows, t row)
+  for (int k = 0; k < me; ++k) {
+    VecX row = VecX::Zero(nvar + 1);
+    row.head(nvar) = P.A.row(k).transpose();
+    primal_rows.push_back(row);
+    VecX col = VecX::Zero(nvar + 1);
+    col.head(nvar) = P.A.row(k).transpose();
+    dual_columns.push_back(col);
+  }
+  for (size_t j = 0; j < P.blocks.size(); ++j) {
+    const solver::Block& b = P.blocks[j];
+    if (b.kind == solver::ConeKind::semidefinite) return false;  // (no grasp block is one)
+    const Place pw = place_in_cone(b.kind, w[j], w_tol), ps = place_in_cone(b.kind, sr.s[j], s_tol);
+    const bool strict = (pw == Place::interior && ps == Place::apex) || (pw == Place::apex && ps == Place::interior) ||
+                        (pw == Place::boundary && ps == Place::boundary);
+    if (!strict) return false;
+    if (pw == Place::interior) continue;  // (its dual is 0: no face to move on)
+    const int q = static_cast<int>(w[j].size());
+    // The block's rows of d w = coef dy - e dt, over (dy, dt).
+    MatX dw = MatX::Zero(q, nvar + 1);
+    for (size_t a = 0; a < b.vars.size(); ++a) dw.col(b.vars[a]) += b.coef.col(static_cast<Eigen::Index>(a));
+    dw(0, nvar) = -1;
+    if (pw == Place::apex) {  // w must stay 0; s moves over the whole cone
+      for (int r = 0; r < q; ++r) primal_rows.push_back(dw.row(r).transpose());
+      for (int r = 0; r < q; ++r) dual_columns.push_back(dw.row(r).transpose());
+    } else {  // w stays on its ray; s moves along its own ray (w reflected)
+      const VecX hat = w[j].normalized();
+      const MatX off_ray = MatX::Identity(q, q) - hat * hat.transpose();
+      const MatX rows = off_ray * dw;
+      for (int r = 0; r < q; ++r) primal_rows.push_back(rows.row(r).transpose());
+      VecX s_hat = w[j];
+      s_hat.tail(q - 1) = -s_hat.tail(q - 1);
+      dual_columns.push_back(dw.transpose() * s_hat.normalized());
+    }
+  }
+  MatX primal(primal_rows.size(), nvar + 1), dual(nvar + 1, dual_columns.size());
+  for (size_t r = 0; r < primal_rows.size(); ++r) primal.row(static_cast<Eigen::Index>(r)) = primal_rows[r].transpose();
+  for (size_t c = 0; c < dual_columns.size(); ++c) dual.col(static_cast<Eigen::Index>(c)) = dual_columns[c];
+  return full_column_rank(primal) && full_column_rank(dual);
+}
+
+/// The closure margin's gradient at the answer x (format: GraspGradient).
+/// With u the multipliers of G x = 0 (moment rows in moment units) and s_j
+/// the cones' duals, d margin = u' (dG x) + sum_j s_j' (d map_j) x_i: the
+/// derivative of the Lagrangian of max t s.t. G x = 0, sum n = 1,
+/// map_j x_i - t e_j in K_j at the solution, in the physical force x.
+GraspGradient closure_gradient(const GraspProblem& p, const Formulation& f, const solver::Result& sr, const VecX& x) {
+  const int k = static_cast<int>(p.contacts.size());
+  GraspGradient g;
+  g.position = MatX::Zero(k, 3);
+  g.normal = MatX::Zero(k, 3);
+  const double none = std::numeric_limits<double>::quiet_NaN();  // (no such coefficient)
+  g.mu = VecX::Zero(k);
+  g.mu_torsion = VecX::Zero(k);
+  for (int i = 0; i < k; ++i) {
+    if (p.contacts[i].model == ContactModel::frictionless) g.mu[i] = none;
+    if (!has_torsion(p.contacts[i].model)) g.mu_torsion[i] = none;
+  }
+  const VecX u = f.equilibrium_multipliers(sr.y_eq);
+  const Vec3 u_force = u.head<3>(), u_moment = u.segment<3>(3);
+  for (int i = 0; i < k; ++i) {
+    const Contact& c = p.contacts[i];
+    const auto xi = x.segment(f.offsets[i], c.size());
+    const Vec3& n = c.frame.n;
+    const Vec3 force = c.model == ContactModel::frictionless ? Vec3(xi[0] * n)
+                                                              : Vec3(xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n);
+    const double torsion = has_torsion(c.model) ? xi[3] : 0.0;
+    // A shift dp: G_i x_i gains (0, dp x f).
+    g.position.row(i) = force.cross(u_moment).transpose();
+    // A turn dw of the contact frame: f gains dw x f, the torsion axis dw x n.
+    const Vec3 turn = force.cross(u_force) + force.cross(u_moment.cross(c.position)) + torsion * n.cross(u_moment);
+    // A unit normal's change dn (orthogonal to n) is the turn n x dn.
+    g.normal.row(i) = turn.cross(n).transpose();
+  }
+  // The cones' maps: their duals against each map's derivative at x_i.
+  std::vector<int> piece(k, 0);
+  for (size_t j = 0; j < f.tags.size(); ++j) {
+    const BlockTag& tag = f.tags[j];
+    if (tag.kind != BlockTag::cone_piece) continue;
+    const int i = tag.contact;
+    const Contact& c = p.contacts[i];
+    const FrictionCone cone(c);
+    const int pj = piece[i]++;
+    const auto xi = x.segment(f.offsets[i], c.size());
+    MatX d(cone.piece_size(pj), cone.wrench_size());
+    cone.piece_map_derivative(pj, false, d);
+    g.mu[i] += sr.s[j].dot(d * xi);
+    if (has_torsion(c.model)) {
+      cone.piece_map_derivative(pj, true, d);
+      g.mu_torsion[i] += sr.s[j].dot(d * xi);
+    }
+  }
+  g.differentiable = margin_differentiable(f, sr);
+  return g;
+}
+}  // namespace
+
 static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
   // (a workspace of its own only where the caller keeps none)
   std::optional<SolverWorkspace> own;
@@ -680,6 +827,16 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
     r.margin = at_x.margin();
     set_force(r, p, f, x, zero);
     internal_exists = *r.margin > strict_margin(p);
+    // A "yes" is x's to show; a "no" the dual bound's to prove (the solve's
+    // margin plus its certified gap, at most the threshold). Between them,
+    // within the solve's accuracy of the threshold, there is no verdict.
+    if (!internal_exists && sr.info.margin + certified_gap(sr.info) > strict_margin(p)) {
+      r.status = solver::Status::numerical_error;
+      r.margin.reset();
+      clear_force(r);
+    } else if (o.gradient) {
+      r.gradient = closure_gradient(p, f, sr, x);
+    }
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
   } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true)) {
@@ -731,25 +888,26 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
 /// the solve's dual bound minus 0.
 struct MarginAnswer {
   VecX x;
-  double margin;
-  double gap;
+  double margin;  // the margin x attains
+  double gap;     // bounds the distance from `margin` to the optimum
+  double bound;   // a proven upper bound on the optimum: the solve's margin plus its certified gap
 };
 static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, const solver::Result& sr) {
-  MarginAnswer a{f.force(sr.y), sr.info.margin, certified_gap(sr.info)};
+  const double solved_margin = sr.info.margin, gap = certified_gap(sr.info);
+  MarginAnswer a{f.force(sr.y), solved_margin, gap, solved_margin + gap};
   // The margin that x attains (the smallest lambda_min and slack at x), not
   // the solver's figure for it: they differ within the solve's tolerance
-  // (optimal_inaccurate's is wide). The gap still bounds the optimum: the
-  // solve's dual bound minus x's margin.
+  // (optimal_inaccurate's is wide), and the gap grows by that difference.
+  // A "no" is the bound's to prove, not x's margin's.
   const double at_x = check_force(p, f, a.x, p.wrench).margin();
   if (std::isfinite(at_x)) {
-    const double bound = a.margin + a.gap;
     a.margin = at_x;
-    a.gap = std::max(bound - at_x, 8 * std::numeric_limits<double>::epsilon() * (1 + std::abs(bound) + std::abs(at_x)));
+    a.gap = gap + std::abs(at_x - solved_margin);
   }
   if (a.margin >= 0 || !p.wrench.isZero(0)) return a;
   const VecX zero = VecX::Zero(a.x.size());
   if (!is_witness(p, f, zero, p.wrench, false)) return a;
-  a.gap = std::max(a.margin + a.gap, 0.0) + 8 * std::numeric_limits<double>::epsilon();
+  a.gap = std::max(a.bound, 0.0) + 8 * std::numeric_limits<double>::epsilon();
   a.margin = 0;
   a.x = zero;
   return a;
@@ -777,9 +935,14 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
       r.margin = a.margin;
       r.duality_gap = a.gap;
       set_force(r, p, f, a.x, p.wrench);
-      r.feasible = a.margin >= -tol;
-      if (r.feasible == false) r.status = solver::Status::infeasible;
-      if (r.feasible == true && !is_witness(p, f, a.x, p.wrench, false, witness_tolerance(p, sr.info.status))) withdraw(r);
+      if (a.bound < -tol && a.margin < -tol) {  // proven: no force reaches -tol
+        r.feasible = false;
+        r.status = solver::Status::infeasible;
+      } else if (is_witness(p, f, a.x, p.wrench, false, witness_tolerance(p, sr.info.status))) {
+        r.feasible = true;
+      } else {
+        withdraw(r);  // neither proven: no verdict
+      }
       break;
     }
     case solver::Status::infeasible:  // A y = b itself inconsistent: no x at all
@@ -908,12 +1071,12 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     case solver::Status::optimal:
     case solver::Status::optimal_inaccurate:
     {
-      const MarginAnswer a = margin_only ? margin_answer(p, f, sr) : MarginAnswer{x, 0, certified_gap(sr.info)};
+      const MarginAnswer a = margin_only ? margin_answer(p, f, sr) : MarginAnswer{x, 0, certified_gap(sr.info), 0};
       set_force(r, p, f, a.x, p.wrench);
       if (margin_only) {
         r.margin = a.margin;
-        r.feasible = a.margin >= -tol;
-        if (r.feasible == false) {  // x is the closest force: the margin's
+        if (a.bound < -tol && a.margin < -tol) {  // proven "no"; x is the closest force: the margin's
+          r.feasible = false;
           r.status = solver::Status::infeasible;
           r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
           break;
@@ -983,7 +1146,10 @@ GraspResult checked_by_second_method(const GraspProblem& p, const AnalysisOption
   const solver::Settings s = settings_for(p, o);
   const bool failed = r.status == solver::Status::numerical_error || r.status == solver::Status::max_iterations;
   const bool ran = r.method == solver::Method::primal_dual || r.method == solver::Method::barrier;
-  if (!failed || !ran || s.method != solver::Method::automatic) return r;
+  // (log-det objectives run the barrier method under either setting: no second method)
+  const bool log_det = r.objective_type && (*r.objective_type == ObjectiveType::maxdet_cones ||
+                                            *r.objective_type == ObjectiveType::maxdet_all);
+  if (!failed || !ran || log_det || s.method != solver::Method::automatic) return r;
   AnalysisOptions other = o;
   other.settings = s;
   other.settings->method =
@@ -992,7 +1158,10 @@ GraspResult checked_by_second_method(const GraspProblem& p, const AnalysisOption
   b.iterations += r.iterations;
   b.solve_time_us += r.solve_time_us;
   const bool b_failed = b.status == solver::Status::numerical_error || b.status == solver::Status::max_iterations;
-  return b_failed ? r : b;
+  if (!b_failed) return b;
+  r.iterations = b.iterations;  // (both runs')
+  r.solve_time_us = b.solve_time_us;
+  return r;
 }
 
 /// The force scale a problem is solved in: its wrench's size (else its
@@ -1100,7 +1269,19 @@ static GraspResult optimization_in(const GraspProblem& p, const std::optional<Ob
 }
 
 static GraspResult closure_in(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
-  return checked_by_second_method(p, o, closure_as_given, ws);
+  if (o.gradient && p.linearize > 0)
+    throw ProblemError("linearize", "no gradient with linearized cones: a pyramid's margin depends on the tangent frames");
+  if (o.gradient && p.internal_basis)
+    throw ProblemError("internal_basis", "no gradient with an internal_basis: it is data apart from the contacts");
+  if (!o.gradient) return checked_by_second_method(p, o, closure_as_given, ws);
+  // A gradient is as exact as the multipliers: at the default 1e-9 a few 1e-6
+  // relative, so the solve runs to 1e-13 (or the caller's tighter tolerances).
+  AnalysisOptions exact = o;
+  solver::Settings s = settings_for(p, o);
+  s.abstol = std::min(s.abstol, kGradientTolerance);
+  s.reltol = std::min(s.reltol, kGradientTolerance);
+  exact.settings = s;
+  return checked_by_second_method(p, exact, closure_as_given, ws);
 }
 
 namespace {
@@ -1259,7 +1440,7 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
     // a "no" where its margin is short of the tolerance; any other answer
     // stands only where x checks out.
     const MarginAnswer a = type == ObjectiveType::max_margin ? margin_answer(p, s.f, *sr)
-                                                              : MarginAnswer{x, 0, certified_gap(sr->info)};
+                                                              : MarginAnswer{x, 0, certified_gap(sr->info), 0};
     set_force(r, p, s.f, a.x, p.wrench);
     s.last_x = a.x;
     s.have_last = true;

@@ -172,7 +172,15 @@ bool solve_line(GraspSolver& solver, const BatchOptions& o, const std::string& t
 class ResultWriter {
  public:
   explicit ResultWriter(std::ostream& out) : out_(out) { text_.reserve(2 * kPiece); }
-  ~ResultWriter() { flush(); }
+  // (the normal path flushes; leaving by an exception, what is held is
+  // written where the stream still takes it, and a second exception is
+  // not let out of the unwinding)
+  ~ResultWriter() {
+    try {
+      flush();
+    } catch (...) {
+    }
+  }
   void add(const std::string& result) {
     text_ += result;
     text_ += '\n';
@@ -213,6 +221,7 @@ BatchSummary run_serial(std::istream& in, std::ostream& out, const BatchOptions&
     ++summary.lines;
     if (o.progress) o.progress(summary.lines, fraction_read(o, bytes_read));
   }
+  writer.flush();
   return summary;
 }
 
@@ -312,6 +321,8 @@ BatchSummary run_parallel(std::istream& in, std::ostream& out, const BatchOption
       if (o.progress) o.progress(summary.lines, fraction);
       lock.lock();
     }
+    lock.unlock();
+    writer.flush();
   }
   reader.join();
   for (auto& t : pool) t.join();

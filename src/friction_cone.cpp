@@ -88,6 +88,35 @@ void FrictionCone::piece_map(int j, Eigen::Ref<MatX> m) const {
   }
 }
 
+void FrictionCone::piece_map_derivative(int j, bool torsion, Eigen::Ref<MatX> m) const {
+  m.setZero();
+  switch (model) {
+    case ContactModel::frictionless: break;
+    case ContactModel::point_friction:
+      if (!torsion) m(0, 2) = 1;
+      break;
+    case ContactModel::soft_elliptic:
+      if (torsion) {
+        m(3, 3) = -1.0 / (mu_torsion * mu_torsion);
+      } else {
+        m(1, 0) = m(2, 1) = -1.0 / (mu * mu);
+      }
+      break;
+    case ContactModel::soft_linear:
+      if (j == 0) break;
+      {
+        const double sign = j == 1 ? 1.0 : -1.0;
+        if (torsion) {
+          m(0, 3) = -sign * mu / (mu_torsion * mu_torsion);
+        } else {
+          m(0, 2) = 1;
+          m(0, 3) = sign / mu_torsion;
+        }
+      }
+      break;
+  }
+}
+
 std::vector<ConePiece> FrictionCone::pieces() const {
   std::vector<ConePiece> out;
   for (int j = 0; j < piece_count(); ++j) {

@@ -95,6 +95,28 @@ std::string result_json(const GraspResult& r, int indent) {
     w.key("force_closure");
     optional_boolean(r.force_closure);
   }
+  if (r.gradient) {
+    // (an entry for a coefficient that the contact's model does not have is NaN: null)
+    const GraspGradient& g = *r.gradient;
+    const auto rows = [&](const MatX& m) {
+      w.begin_array();
+      for (Eigen::Index i = 0; i < m.rows(); ++i) w.numbers(VecX(m.row(i).transpose()));
+      w.end_array();
+    };
+    w.key("gradient");
+    w.begin_object();
+    w.key("differentiable");
+    w.boolean(g.differentiable);
+    w.key("mu");
+    w.numbers(g.mu);
+    w.key("mu_torsion");
+    w.numbers(g.mu_torsion);
+    w.key("normal");
+    rows(g.normal);
+    w.key("position");
+    rows(g.position);
+    w.end_object();
+  }
   w.key("iterations");
   w.integer(r.iterations);
   if (!optimize || r.margin) {

@@ -15,7 +15,7 @@ add_executable(solver_tests test_solver.cpp)
 target_link_libraries(solver_tests PRIVATE grasplmi GTest::gtest_main sdp lapack blas m)
 gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(grasp_tests test_grasp_problems.cpp test_report.cpp)
+add_executable(grasp_tests test_grasp_problems.cpp test_report.cpp test_gradient.cpp)
 target_link_libraries(grasp_tests PRIVATE grasplmi GTest::gtest_main nlohmann_json::nlohmann_json sdp lapack blas m)
 target_compile_definitions(grasp_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(grasp_tests DISCOVERY_TIMEOUT 60)

@@ -44,6 +44,26 @@ struct Certificate {
 /// What was analysed.
 enum class Analysis { closure, feasibility, optimize };
 
+/// The derivatives of the closure margin with respect to the grasp's data,
+/// from the solve's multipliers alone (the envelope theorem: the margin's
+/// derivative is its Lagrangian's at the solution; docs/design.md,
+/// "Gradients"). Exact cones only.
+struct GraspGradient {
+  MatX position;    ///< k x 3: d margin / d p_i
+  /// k x 3: d margin / d n_i for a change of the unit normal n_i, which stays
+  /// in its tangent plane (each row is orthogonal to n_i; the normal's length
+  /// changes nothing)
+  MatX normal;
+  VecX mu;          ///< k: d margin / d mu_i (NaN, null in JSON, for frictionless contacts)
+  VecX mu_torsion;  ///< k: d margin / d mu_torsion_i (NaN, null in JSON, for models without torsion)
+  /// Whether the margin is differentiable there: strict complementarity at
+  /// the solution, and a unique solution with unique multipliers (rank
+  /// tests on the active cones' faces). Where false, the numbers are the
+  /// derivative of the Lagrangian at the solution found: one subgradient,
+  /// not a derivative.
+  bool differentiable = false;
+};
+
 /// The result of any of the three problems (the format's result table and its
 /// section "Answers without exceptions"): an empty optional is a value that
 /// was not computed (null in JSON), never a placeholder.
@@ -76,6 +96,8 @@ struct GraspResult {
   /// or a fallback after a solve that stopped short)
   bool equilibrated = false;
   std::optional<ObjectiveType> objective_type;
+  /// Where AnalysisOptions::gradient asked and a margin was found.
+  std::optional<GraspGradient> gradient;
 };
 
 /// What a trace sees at every interior-point iterate.
@@ -92,6 +114,10 @@ using TraceCallback = std::function<void(const TraceRow&)>;
 struct AnalysisOptions {
   TraceCallback trace;                 ///< every iterate, Phase I included
   std::optional<solver::Settings> settings;  ///< overrides the problem file's `solver`
+  /// force_closure: the margin's gradient with the answer (GraspResult::gradient;
+  /// a ProblemError for linearized cones or an internal_basis, whose margins
+  /// depend on the frames or on data given apart from the contacts)
+  bool gradient = false;
 };
 
 /// Problem 1: force closure. `force_closure` iff rank G = 6 and an

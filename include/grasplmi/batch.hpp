@@ -38,7 +38,7 @@ struct BatchOptions {
   std::string base_dir;                ///< for relative URDF paths
   int linearize = 0;                   ///< > 0: every problem with N-facet pyramids
   std::optional<size_t> input_size;    ///< bytes, when known, for the progress fraction
-  BatchProgress progress;              ///< called after each result written
+  BatchProgress progress;              ///< called after each result is handed to the output
   size_t window = 0;                   ///< lines in flight at most; 0: 64 per worker
 };
 

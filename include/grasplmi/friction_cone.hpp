@@ -58,6 +58,10 @@ struct FrictionCone {
   ConePiece::Kind piece_kind(int j) const;
   int piece_size(int j) const;
   void piece_map(int j, Eigen::Ref<MatX> m) const;
+  /// The derivative of piece j's map with respect to `mu` (or, where
+  /// `torsion`, `mu_torsion`), the same shape: the maps are rational in the
+  /// coefficients, so a margin's gradient needs no finite difference.
+  void piece_map_derivative(int j, bool torsion, Eigen::Ref<MatX> m) const;
   /// The weighted tangential norm `||x_it||_w` of eq. (4) scaled to force
   /// units: the smallest normal force that would hold `x_i`'s friction.
   double weighted_tangential(const Eigen::Ref<const VecX>& x) const;
