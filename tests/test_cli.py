@@ -322,6 +322,28 @@ class Analyses(unittest.TestCase):
         for i, l in enumerate(lines[:-1]):
             self.assertIn("feasible", json.loads(l), i)
 
+    def test_closure_gradient(self):
+        # The margin's gradient by name and shape, the answer otherwise as
+        # without it (and checked), a null for a coefficient the model lacks,
+        # and a refusal naming the field where it cannot be given.
+        r = self.analyse("closure", "paper_ball_closure.json", "--gradient")
+        plain = self.analyse("closure", "paper_ball_closure.json")
+        self.assertNotIn("gradient", plain)
+        self.assertAlmostEqual(r["margin"], plain["margin"], delta=1e-8)
+        g = r["gradient"]
+        self.assertEqual(sorted(g), ["differentiable", "mu", "mu_torsion", "normal", "position"])
+        k = len(r["contacts"])
+        self.assertEqual([len(g["position"]), len(g["normal"]), len(g["mu"]), len(g["mu_torsion"])], [k] * 4)
+        with open(os.path.join(EXAMPLES, "paper_ball_closure.json")) as f:
+            models = [c["model"] for c in json.load(f)["contacts"]]
+        for model, mu, mu_t in zip(models, g["mu"], g["mu_torsion"]):
+            self.assertEqual(mu is None, model == "frictionless", model)
+            self.assertEqual(mu_t is None, model not in ("soft_elliptic", "soft_linear"), model)
+        rc, out, err = run(["closure", os.path.join(EXAMPLES, "paper_ball_closure.json"), "--gradient", "--linearize", "8"])
+        self.assertEqual(rc, 2)
+        self.assertEqual(out, "")
+        self.assertIn("linearize", err)
+
     def test_batch_answers_each_line_as_it_comes(self):
         # A planner that writes one problem and waits must get its answer
         # before it closes the input, on one worker (which reads, solves and
