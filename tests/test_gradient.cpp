@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "grasplmi/analysis.hpp"
+#include "test_grasps.hpp"
 
 using namespace grasplmi;
 
@@ -160,16 +161,7 @@ TEST(Gradient, FlaggedNotDifferentiableWhereTheMarginIsNot) {
   // cone's slack is at its apex (no tangential force) and the margin,
   // mu n - |t| at t = 0, has a kink: its finite difference in mu_1 is not
   // the Lagrangian's derivative. The flag must say so.
-  GraspProblem p;
-  const double s = 1 / std::sqrt(3.0);
-  for (const Vec3& v : {Vec3(s, s, s), Vec3(s, -s, -s), Vec3(-s, s, -s), Vec3(-s, -s, s)}) {
-    Contact c;
-    c.model = ContactModel::point_friction;
-    c.position = v;
-    c.frame = frame_from_normal(-v);
-    c.mu = 0.3;
-    p.contacts.push_back(c);
-  }
+  const GraspProblem p = test_grasps::tetrahedron(0.3);
   AnalysisOptions o;
   o.gradient = true;
   const GraspResult r = force_closure(p, o);

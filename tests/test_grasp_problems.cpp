@@ -16,6 +16,7 @@
 #include "grasplmi/analysis.hpp"
 #include "grasplmi/batch.hpp"
 #include "grasplmi/check.hpp"
+#include "test_grasps.hpp"
 
 using namespace grasplmi;
 
@@ -198,16 +199,7 @@ TEST(ForceClosure, ThinConesCloseWhereTheirInternalForceIsStrictlyInside) {
   // mu / 4, and the product's own check must pass (a "no" carried a
   // certificate that the check refuted).
   for (double mu : {1e-9, 1e-6, 0.3}) {
-    GraspProblem p;
-    const double s = 1 / std::sqrt(3.0);
-    for (const Vec3& v : {Vec3(s, s, s), Vec3(s, -s, -s), Vec3(-s, s, -s), Vec3(-s, -s, s)}) {
-      Contact c;
-      c.model = ContactModel::point_friction;
-      c.position = v;
-      c.frame = frame_from_normal(-v);
-      c.mu = mu;
-      p.contacts.push_back(c);
-    }
+    const GraspProblem p = test_grasps::tetrahedron(mu);
     const GraspResult r = force_closure(p);
     EXPECT_EQ(r.rank, 6) << mu;
     EXPECT_EQ(r.force_closure, true) << mu;
