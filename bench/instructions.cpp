@@ -10,10 +10,12 @@
 // its shape (a new GraspSolver each: formulation, setup and solve from
 // nothing). `paper_trajectory` is the trajectory of section V.C, a call
 // one run (the start and 100 warm-started steps), its solves counted apart
-// by instructions.sh.
+// by instructions.sh. `k4_closure`, `k16_closure` and `k64_closure` are the
+// closure of those grasps, with `gradient` the margin's gradient too.
 //
-//   bench_instructions PROBLEM CALLS [solve | reuse | cold]     PROBLEM: paper_min_normal |
-//     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal | paper_trajectory
+//   bench_instructions PROBLEM CALLS [solve | reuse | cold | gradient]     PROBLEM: paper_min_normal |
+//     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal | paper_trajectory |
+//     k4_closure | k16_closure | k64_closure
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -54,8 +56,9 @@ GraspProblem sphere_grasp(int k) {
 
 int main(int argc, char** argv) {
   const std::string mode = argc == 4 ? argv[3] : "";
-  if ((argc != 3 && argc != 4) || (argc == 4 && mode != "solve" && mode != "reuse" && mode != "cold")) {
-    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS [solve | reuse | cold]\n");
+  if ((argc != 3 && argc != 4) ||
+      (argc == 4 && mode != "solve" && mode != "reuse" && mode != "cold" && mode != "gradient")) {
+    std::fprintf(stderr, "usage: bench_instructions PROBLEM CALLS [solve | reuse | cold | gradient]\n");
     return 2;
   }
   const bool solve_only = mode == "solve";
@@ -71,6 +74,19 @@ int main(int argc, char** argv) {
       failed += run_trajectory(paper, paper.objective_or_default(), TrajectorySetup{}).failed_steps;
     return failed == 0 ? 0 : 1;
   }
+  if (name == "k4_closure" || name == "k16_closure" || name == "k64_closure") {
+    if (!mode.empty() && mode != "gradient") return 2;
+    const GraspProblem grasp = sphere_grasp(std::atoi(name.c_str() + 1));
+    AnalysisOptions options;
+    options.gradient = mode == "gradient";
+    int answered = 0;
+    for (int i = 0; i < calls; ++i) {
+      const GraspResult r = force_closure(grasp, options);
+      answered += r.margin && (r.gradient.has_value() == options.gradient);
+    }
+    return answered == calls ? 0 : 1;
+  }
+  if (mode == "gradient") return 2;
   if (name.rfind("paper_", 0) == 0) {
     p = example_files::load("paper_ball.json");
     const std::string objective = name.substr(6);

@@ -49,3 +49,16 @@ one=$(count paper_trajectory 2 ""); one_solves=$(solves)
 two=$(count paper_trajectory 4 ""); two_solves=$(solves)
 awk -v w=$(( (two - one) / 2 )) -v s=$(( (two_solves - one_solves) / 2 )) 'BEGIN {
   printf "\ntrajectory (paper_ball.json, 100 steps): %d instructions a run, its solves %d: %.2fx\n", w, s, w / s }'
+
+echo
+echo "| closure | instructions per call | with its gradient | ratio |"
+echo "|---|---:|---:|---:|"
+for problem in k4_closure k16_closure k64_closure; do
+  per=()
+  for mode in "" gradient; do
+    one=$(count "$problem" "$n" "$mode")
+    two=$(count "$problem" $((2 * n)) "$mode")
+    per+=($(( (two - one) / n )))
+  done
+  awk -v p="$problem" -v a="${per[0]}" -v b="${per[1]}" 'BEGIN { printf "| %s | %d | %d | %.2fx |\n", p, a, b, b / a }'
+done
