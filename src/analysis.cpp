@@ -187,6 +187,14 @@ void formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>&
       A.topLeftCorner(6, f.r) = f.G;
     } else {
       A.topLeftCorner(6, f.r).noalias() = f.G * f.V;
+      // Entries within G V's rounding of zero are zero: with a basis in
+      // Null(G), G V is rounding noise, which a relative rank test would
+      // count as full rank (and the basis' forces as pinned to 0).
+      const double noise = 8 * std::numeric_limits<double>::epsilon() * f.m * f.G.cwiseAbs().maxCoeff() *
+                           f.V.cwiseAbs().maxCoeff();
+      for (Eigen::Index j = 0; j < f.r; ++j)
+        for (int i = 0; i < 6; ++i)
+          if (std::abs(A(i, j)) <= noise) A(i, j) = 0;
     }
     if (!closure) b.head(6) = p.wrench;
   }
@@ -570,19 +578,40 @@ double feasibility_tolerance(const GraspProblem& p) { return 1e-9 * (1 + p.wrenc
 
 /// The contact-force direction of a solver ray (no offset x0).
 VecX force_direction(const Formulation& f, const VecX& ray) {
-  VecX d = f.identity ? VecX(ray.head(f.m)) : VecX(f.V * ray.head(f.r));
+  // (in forces: the solver's torsions are in units of their mu_torsion)
+  VecX d = f.identity ? VecX(ray.head(f.m).cwiseProduct(f.unit)) : VecX(f.V * ray.head(f.r));
   if (d.norm() > 0) d /= d.norm();
   return d;
+}
+
+/// Whether the unit force direction d is one along which an answer may go
+/// on for ever: G d = 0, and d in every cone and on the right side of every
+/// bound and limit row (their linear parts), within rounding.
+bool is_ray(const GraspProblem& p, const Formulation& f, const VecX& d) {
+  constexpr double tol = 1e-7;
+  if (!(d.norm() > 0.5) || !d.allFinite()) return false;
+  if ((f.G * d).cwiseAbs().maxCoeff() > tol * (1 + f.G.cwiseAbs().maxCoeff())) return false;
+  for (size_t i = 0; i < p.contacts.size(); ++i) {
+    const auto di = d.segment(f.offsets[i], p.contacts[i].size());
+    const double m = p.linearize > 0 ? (linearized_cone(p.contacts[i], p.linearize) * di).minCoeff()
+                                     : FrictionCone(p.contacts[i]).margin(di);
+    if (m < -tol) return false;
+  }
+  const VecX zero = VecX::Zero(d.size());
+  for (int j = 0; j < f.slacks.size(); ++j)
+    if (f.slacks.row_value(j, d) - f.slacks.row_value(j, zero) < -tol) return false;
+  return true;
 }
 
 /// An unbounded answer: its x, where it checks out (strictly, for an
 /// unbounded margin), with the ray; else no answer.
 void take_unbounded(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
                     const VecX& x, bool strict) {
-  if (is_witness(p, f, x, p.wrench, strict)) {
+  const VecX ray = force_direction(f, sr.ray);
+  if (is_witness(p, f, x, p.wrench, strict) && is_ray(p, f, ray)) {
     r.feasible = true;
     set_force(r, p, f, x, p.wrench);
-    r.ray = force_direction(f, sr.ray);
+    r.ray = ray;
   } else {
     r.status = solver::Status::numerical_error;
   }
@@ -839,10 +868,13 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
     }
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
-  } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true)) {
+  } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true) &&
+             is_ray(p, f, force_direction(f, sr.ray))) {
     set_force(r, p, f, x, zero);  // margin null; the witness is strictly internal
     r.ray = force_direction(f, sr.ray);
     internal_exists = true;
+  } else if (sr.info.status == solver::Status::unbounded) {
+    r.status = solver::Status::numerical_error;  // a witness or ray that does not check out
   }
   // (infeasible: no internal force has sum n_i = 1; failed solves: nothing
   // computed. Both leave margin and x null.)
@@ -867,13 +899,20 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
           f.equilibrium_multipliers(sr.info.status == solver::Status::infeasible ? sr.certificate.y_eq : sr.y_eq);
       Vec6 u = y_eq.head(6);
       if (u.norm() > 0) c.wrench = Vec6(u.normalized());
-    } else if (p.internal_basis) {
-      // With an internal basis every admissible force is x = V z; a unit
-      // wrench orthogonal to G V (it exists: V has fewer than 6 columns
-      // when the closure test fails) is out of reach of all of them.
+    }
+    if (!c.wrench && !f.identity) {
+      // Every admissible force is x = V z (an internal basis, or an
+      // admissible one whose equilibrium rows vanish: a basis in Null(G)); a
+      // unit wrench orthogonal to G V, where G V is short of rank 6, is out
+      // of reach of all of them.
       const MatX GV = f.G * f.V;
       Eigen::JacobiSVD<MatX> svd(GV, Eigen::ComputeFullU);
-      c.wrench = Vec6(svd.matrixU().col(5));
+      const VecX& sv = svd.singularValues();
+      const double largest = sv.size() ? sv[0] : 0.0;
+      const bool short_of_6 = sv.size() < 6 || !(sv[5] > kRankTolerance * std::max(largest, 1e-300)) ||
+                              largest <= 64 * std::numeric_limits<double>::epsilon() * f.G.cwiseAbs().maxCoeff() *
+                                             (1 + f.V.cwiseAbs().maxCoeff());
+      if (short_of_6) c.wrench = Vec6(svd.matrixU().col(5));
     }
     if (c.wrench) r.certificate = c;
   }
@@ -1047,7 +1086,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
       if (feas.feasible == true) feas.status = solver::Status::numerical_error;
       feas.margin.reset();
       feas.duality_gap.reset();
-      feas.certificate.reset();
+      // (a "no" keeps its Farkas certificate: it proves the optimization's too)
       if (feas.feasible != true) clear_force(feas);
       return feas;
     }

@@ -935,3 +935,90 @@ TEST(Checker, EveryAnalysisOfTheExamplesHoldsAndDefectsAreFound) {
   EXPECT_FALSE(check_result(no, refuted).empty());
   EXPECT_EQ(check_result(p, std::string("{not json")).size(), 1u);
 }
+
+TEST(GraspProblems, AnAdmissibleBasisInNullGIsTheGraspWithoutOne) {
+  // A basis of Null(G) admits every internal force and nothing else: G V is
+  // rounding noise, which must count as zero rows (not as full rank, which
+  // pinned every force to 0). Closure and feasibility answer as without the
+  // basis, and a closure "no" carries a wrench that its check accepts.
+  for (const char* name : {"paper_ball_closure.json", "paper_ball.json"}) {
+    GraspProblem p = load(name);
+    p.internal_basis.reset();
+    p.admissible_basis = analyze_grasp_map(grasp_map(p.contacts), true).null_space;
+    GraspProblem plain = p;
+    plain.admissible_basis.reset();
+    const GraspResult a = force_closure(p), b = force_closure(plain);
+    ASSERT_TRUE(a.margin && b.margin) << name;
+    EXPECT_NEAR(*a.margin, *b.margin, 1e-7) << name;
+    EXPECT_EQ(a.force_closure, b.force_closure) << name;
+    EXPECT_EQ(check_result(p, a), std::vector<std::string>{}) << name;
+    // (zero wrench: the internal forces' margin within the upper bounds)
+    GraspProblem squeeze = p, squeeze_plain = plain;
+    squeeze.wrench.setZero();
+    squeeze_plain.wrench.setZero();
+    squeeze.force_bounds = squeeze_plain.force_bounds =
+        ForceBounds{VecX::Constant(p.wrench_size(), -std::numeric_limits<double>::infinity()), VecX::Constant(p.wrench_size(), 1.0)};
+    const GraspResult f = force_feasibility(squeeze), g = force_feasibility(squeeze_plain);
+    ASSERT_TRUE(f.margin && g.margin) << name;
+    EXPECT_NEAR(*f.margin, *g.margin, 1e-7) << name;
+    EXPECT_GT(*f.margin, 0.01) << name;  // (not the zero force's 0)
+    EXPECT_EQ(check_result(squeeze, f), std::vector<std::string>{}) << name;
+  }
+  // Where the closure fails: six contacts, two of them frictionless, all on
+  // one side of a 5 cm ball.
+  GraspProblem p;
+  const Vec3 at[] = {Vec3(0.011, -0.036, 0.033), Vec3(-0.028, -0.039, -0.014), Vec3(-0.026, 0.013, 0.041),
+                     Vec3(-0.048, 0.001, 0.013), Vec3(-0.025, 0.033, -0.028), Vec3(-0.015, 0.048, -0.003)};
+  const Vec3 normal[] = {Vec3(-0.225, 0.721, -0.656), Vec3(0.568, 0.773, 0.281), Vec3(0.51, -0.269, -0.817),
+                         Vec3(0.966, -0.021, -0.259), Vec3(0.495, -0.662, 0.562), Vec3(0.302, -0.952, 0.054)};
+  for (int i = 0; i < 6; ++i) {
+    Contact c;
+    c.model = i < 2 ? ContactModel::frictionless : ContactModel::point_friction;
+    c.position = at[i];
+    c.frame = frame_from_normal(normal[i]);
+    c.mu = 0.5;
+    p.contacts.push_back(c);
+  }
+  p.admissible_basis = analyze_grasp_map(grasp_map(p.contacts), true).null_space;
+  const GraspResult r = force_closure(p);
+  ASSERT_EQ(r.force_closure, false);
+  EXPECT_TRUE(r.certificate && r.certificate->wrench);
+  EXPECT_EQ(check_result(p, r), std::vector<std::string>{});
+}
+
+TEST(GraspProblems, AnUnboundedAnswersRayIsAForceDirection) {
+  // Soft contacts, whose torsions the solver counts in units of mu_torsion:
+  // the ray must be turned back into forces (G ray = 0), as x is.
+  GraspProblem p;
+  const Vec3 at[] = {Vec3(-0.03, 0.02, 0.004), Vec3(0.03, -0.03, 0.04), Vec3(0.02, 0.02, -0.002)};
+  const Vec3 normal[] = {Vec3(-0.196, 0.981, 0.0059), Vec3(0.7035, -0.7035, -0.1005), Vec3(-0.609, -0.609, 0.508)};
+  for (int i = 0; i < 3; ++i) {
+    Contact c;
+    c.model = ContactModel::soft_linear;
+    c.position = at[i];
+    c.frame = frame_from_normal(normal[i]);
+    c.mu = 0.5;
+    c.mu_torsion = 0.5;
+    p.contacts.push_back(c);
+  }
+  const GraspResult r = force_feasibility(p);
+  ASSERT_EQ(r.status, solver::Status::unbounded);
+  ASSERT_TRUE(r.ray);
+  EXPECT_LT((grasp_map(p.contacts) * *r.ray).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_EQ(check_result(p, r), std::vector<std::string>{});
+}
+
+TEST(GraspProblems, MinMaxForceByTheBarrierMethodCertifiesItsNo) {
+  // min_max_force under the barrier method decides feasibility first; its
+  // "no" keeps that decision's certificate (it was dropped).
+  GraspProblem p = load("paper_ball.json");
+  p.internal_basis.reset();
+  p.wrench *= 40.0;
+  AnalysisOptions o;
+  o.settings = solver::Settings{};
+  o.settings->method = solver::Method::barrier;
+  const GraspResult r = force_optimization(p, Objective{ObjectiveType::min_max_force, {1, 1, 1, 1}}, o);
+  ASSERT_EQ(r.feasible, false);
+  EXPECT_TRUE(r.certificate);
+  EXPECT_EQ(check_result(p, r), std::vector<std::string>{});
+}
