@@ -99,7 +99,9 @@ void Checker::check_subspace(const VecX& x, double tol) {
   VecX rest;
   if (p_.internal_basis && analysis_ != Analysis::closure) {
     V = *p_.internal_basis;
-    rest = x - G_.completeOrthogonalDecomposition().solve(VecX(F_));
+    // (G# F with the format's rank rule, singular values above 1e-9 of the
+    // largest: a near-singular G's full inverse is another x0)
+    rest = x - analyze_grasp_map(G_, false).least_norm_force(VecX(F_));
   } else if (p_.admissible_basis) {
     V = *p_.admissible_basis;
     rest = x;

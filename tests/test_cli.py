@@ -437,6 +437,21 @@ class Checker(unittest.TestCase):
     def check(self, command, path, result):
         return checked(path, json.dumps(result), "--analysis", command)
 
+    def test_a_near_singular_grasp_maps_least_norm_force_follows_the_rank_rule(self):
+        # G's smallest singular values below 1e-9 of the largest: rank 5 by
+        # the format's rule, so x0 = G# F is the rank-5 pseudo-inverse's, and
+        # both checkers must take that x0 (the full inverse's is another),
+        # then still refute an x moved off x0 + span(V).
+        path = os.path.join(SRC, "tests", "checker", "near_rank_deficient.json")
+        for command in ("feasibility", "optimize"):
+            rc, out, err = run([command, path])
+            self.assertEqual(rc, 0, err)
+            r = json.loads(out)
+            self.assertIsNotNone(r["x"], command)
+            self.assertEqual(self.check(command, path, r)[0], 0, command)
+            r["x"][1] += 0.5
+            self.assertNotEqual(self.check(command, path, r)[0], 0, command)
+
     def answer(self, command, path, *extra):
         rc, out, err = run([command, path] + list(extra))
         self.assertEqual(rc, 0, err)

@@ -181,7 +181,7 @@ class Checker:
     def check_subspace(self, x, tol):
         if "internal_basis" in self.p and self.command != "closure":
             V = np.asarray(self.p["internal_basis"], dtype=float).reshape(self.m, -1)
-            x0 = np.linalg.pinv(self.G) @ self.F
+            x0 = np.linalg.pinv(self.G, rcond=1e-9) @ self.F  # (the format's rank rule)
             rest = x - x0
         elif "admissible_basis" in self.p:
             V = np.asarray(self.p["admissible_basis"], dtype=float).reshape(self.m, -1)
