@@ -868,13 +868,15 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
     }
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
-  } else if (sr.info.status == solver::Status::unbounded && is_witness(p, f, x, zero, true) &&
-             is_ray(p, f, force_direction(f, sr.ray))) {
-    set_force(r, p, f, x, zero);  // margin null; the witness is strictly internal
-    r.ray = force_direction(f, sr.ray);
-    internal_exists = true;
   } else if (sr.info.status == solver::Status::unbounded) {
-    r.status = solver::Status::numerical_error;  // a witness or ray that does not check out
+    const VecX ray = force_direction(f, sr.ray);
+    if (is_witness(p, f, x, zero, true) && is_ray(p, f, ray)) {
+      set_force(r, p, f, x, zero);  // margin null; the witness is strictly internal
+      r.ray = ray;
+      internal_exists = true;
+    } else {
+      r.status = solver::Status::numerical_error;  // a witness or ray that does not check out
+    }
   }
   // (infeasible: no internal force has sum n_i = 1; failed solves: nothing
   // computed. Both leave margin and x null.)
@@ -950,6 +952,34 @@ static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, c
   a.margin = 0;
   a.x = zero;
   return a;
+}
+
+/// An optimum's answer at the solve's point, for optimize and a sequence's
+/// steps alike: under max_margin x is the closest force, a "no" (with its
+/// certificate) where the dual bound proves it; any other answer stands only
+/// where x checks out (else it is withdrawn). Returns the force it is at.
+static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
+                           const Objective& obj) {
+  const bool margin_only = obj.type == ObjectiveType::max_margin;
+  const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
+  const double tol = feasibility_tolerance(p);
+  const MarginAnswer a =
+      margin_only ? margin_answer(p, f, sr) : MarginAnswer{f.force(sr.y), 0, certified_gap(sr.info), 0};
+  set_force(r, p, f, a.x, p.wrench);
+  if (margin_only) {
+    r.margin = a.margin;
+    if (a.bound < -tol && a.margin < -tol) {
+      r.feasible = false;
+      r.status = solver::Status::infeasible;
+      r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+      return a.x;
+    }
+  }
+  r.feasible = true;
+  r.objective = objective_value(p, obj, a.x, f);
+  r.duality_gap = a.gap;
+  if (!is_witness(p, f, a.x, p.wrench, maxdet, witness_tolerance(p, sr.info.status))) withdraw(r);
+  return a.x;
 }
 
 static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
@@ -1104,32 +1134,15 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
                                     : solve_formulation(p, f, o, margin_only, r, w, start ? &*start : nullptr);
   r.iterations += feasibility_iterations;  // both phases, as the trace shows them
   r.solve_time_us += feasibility_time;
-  const double tol = feasibility_tolerance(p);
   const VecX x = f.force(sr.y);
   switch (sr.info.status) {
     case solver::Status::optimal:
     case solver::Status::optimal_inaccurate:
     {
-      const MarginAnswer a = margin_only ? margin_answer(p, f, sr) : MarginAnswer{x, 0, certified_gap(sr.info), 0};
-      set_force(r, p, f, a.x, p.wrench);
-      if (margin_only) {
-        r.margin = a.margin;
-        if (a.bound < -tol && a.margin < -tol) {  // proven "no"; x is the closest force: the margin's
-          r.feasible = false;
-          r.status = solver::Status::infeasible;
-          r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
-          break;
-        }
-      }
-      r.feasible = true;
-      r.objective = objective_value(p, obj, a.x, f);
-      r.duality_gap = a.gap;
-      if (!is_witness(p, f, a.x, p.wrench, maxdet, witness_tolerance(p, sr.info.status))) {
-        withdraw(r);
-        // (a maxdet optimum that does not check out: rounding let the
-        // barrier method into constraints with no interior)
-        if (maxdet) settled_without_interior(r, p, f, o);
-      }
+      answer_optimum(r, p, f, sr, obj);
+      // (a maxdet optimum that does not check out: rounding let the barrier
+      // method into constraints with no interior)
+      if (maxdet && r.status == solver::Status::numerical_error) settled_without_interior(r, p, f, o);
       break;
     }
     case solver::Status::unbounded:
@@ -1472,30 +1485,9 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   r.rank = s.f.grasp.rank();
   fill_stats(r, *sr);
   const VecX x = s.f.force(sr->y);
-  const ObjectiveType type = s.objective.type;
-  const bool maxdet = type == ObjectiveType::maxdet_cones || type == ObjectiveType::maxdet_all;
   if (solved(sr->info.status)) {
-    // As a single optimization answers: max_margin's x is the closest force,
-    // a "no" where its margin is short of the tolerance; any other answer
-    // stands only where x checks out.
-    const MarginAnswer a = type == ObjectiveType::max_margin ? margin_answer(p, s.f, *sr)
-                                                              : MarginAnswer{x, 0, certified_gap(sr->info), 0};
-    set_force(r, p, s.f, a.x, p.wrench);
-    s.last_x = a.x;
+    s.last_x = answer_optimum(r, p, s.f, *sr, s.objective);  // (as a single optimization answers)
     s.have_last = true;
-    if (type == ObjectiveType::max_margin) {
-      r.margin = a.margin;
-      if (a.margin < -feasibility_tolerance(p)) {
-        r.feasible = false;
-        r.status = solver::Status::infeasible;
-        r.certificate = farkas(s.f, *sr, static_cast<int>(p.contacts.size()));
-        return r;
-      }
-    }
-    r.feasible = true;
-    r.objective = objective_value(p, s.objective, a.x, s.f);
-    r.duality_gap = a.gap;
-    if (!is_witness(p, s.f, a.x, p.wrench, maxdet, witness_tolerance(p, sr->info.status))) withdraw(r);
   } else if (sr->info.status != solver::Status::infeasible && is_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;
