@@ -644,11 +644,18 @@ Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts)
 }  // namespace
 
 std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x) {
+  Eigen::Index m = 0;
+  for (const Contact& c : contacts) m += c.size();
+  if (x.size() != m)
+    throw std::invalid_argument("contact_forces: x has " + std::to_string(x.size()) + " entries, the contacts " +
+                                std::to_string(m));
   std::vector<ContactForce> out;
-  const auto off = wrench_offsets(contacts);
+  out.reserve(contacts.size());
+  Eigen::Index at = 0;
   for (size_t i = 0; i < contacts.size(); ++i) {
     const FrictionCone cone(contacts[i]);
-    const auto xi = x.segment(off[i], contacts[i].size());
+    const auto xi = x.segment(at, contacts[i].size());
+    at += contacts[i].size();
     ContactForce c;
     c.normal = xi[normal_index(contacts[i].model)];
     if (contacts[i].model != ContactModel::frictionless) c.tangential = std::hypot(xi[0], xi[1]);
@@ -1463,13 +1470,11 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   GraspSequence::Impl& s = *sequence.impl_;
   Formulation& next = s.next;
   formulate(p, Mode::constraints, s.objective, next, analysed);
-  if (next.problem.num_variables != s.f.problem.num_variables || next.problem.A.rows() != s.f.problem.A.rows() ||
-      next.problem.blocks.size() != s.f.problem.blocks.size())
+  try {
+    s.solver.update_data(next.problem);
+  } catch (const std::invalid_argument&) {
     throw ProblemError("", "GraspSequence: the problem's shape changed; start a new sequence");
-  s.solver.update_linear_cost(next.problem.c);
-  s.solver.update_equality(next.problem.A, next.problem.b);
-  for (size_t j = 0; j < next.problem.blocks.size(); ++j)
-    s.solver.update_block(static_cast<int>(j), next.problem.blocks[j].coef, next.problem.blocks[j].offset);
+  }
   std::swap(s.f, s.next);
   const solver::Result* sr;
   if (s.have_last) {

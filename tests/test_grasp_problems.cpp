@@ -335,6 +335,26 @@ TEST(GraspProblems, SequenceWarmStartsMatchColdSolves) {
   }
 }
 
+TEST(GraspProblems, SequenceRefusesAnotherShapeAndGoesOn) {
+  GraspProblem p = load("paper_ball.json");
+  p.internal_basis.reset();
+  const Objective obj = objective(ObjectiveType::min_normal, 1.0);
+  GraspSequence seq(p, obj);
+  const double first = seq.solve(p).objective.value();
+  GraspProblem fewer = p;
+  fewer.contacts.pop_back();
+  fewer.force_bounds.reset();
+  EXPECT_THROW(seq.solve(fewer), ProblemError);
+  GraspProblem other_model = p;
+  other_model.contacts[3].model = ContactModel::soft_elliptic;
+  other_model.contacts[3].mu_torsion = 0.5;
+  other_model.force_bounds.reset();
+  EXPECT_THROW(seq.solve(other_model), ProblemError);
+  const GraspResult& again = seq.solve(p);  // (the refused problems left the sequence as it was)
+  ASSERT_EQ(again.status, solver::Status::optimal);
+  EXPECT_NEAR(again.objective.value(), first, 1e-8 * (1 + std::abs(first)));
+}
+
 TEST(GraspProblems, SequenceStartsWarmWhateverTheSettingsSay) {
   // Settings of the user's that leave out warm-start parts: a sequence
   // still starts each step from the last, under the automatic method.

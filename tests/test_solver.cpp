@@ -467,6 +467,35 @@ TEST(Solver, BadlyScaledDataIsSolvedInEquilibratedUnits) {
   ASSERT_EQ(updated.info.status, fresh.info.status);
   EXPECT_NEAR(updated.info.primal_objective, fresh.info.primal_objective, 1e-7 * (1 + std::abs(fresh.info.primal_objective)));
 
+  // update_data writes all of it at once, as those calls one by one do, on
+  // an equilibrated solver and on one that is not; another structure is
+  // refused and changes nothing.
+  for (const Problem* start : {&S, &P}) {
+    Problem moved = *start;
+    moved.c = -start->c;
+    for (Block& b : moved.blocks) b.offset *= 1.5;
+    Solver by_parts, at_once;
+    by_parts.setup(*start);
+    at_once.setup(*start);
+    by_parts.update_linear_cost(moved.c);
+    by_parts.update_equality(moved.A, moved.b);
+    for (size_t j = 0; j < moved.blocks.size(); ++j)
+      by_parts.update_block(static_cast<int>(j), moved.blocks[j].coef, moved.blocks[j].offset);
+    at_once.update_data(moved);
+    const Result& one = by_parts.solve();
+    const Result& other = at_once.solve();
+    ASSERT_EQ(one.info.status, other.info.status);
+    EXPECT_EQ(one.info.equilibrated, start == &S);
+    EXPECT_EQ(one.info.iterations, other.info.iterations);
+    EXPECT_NEAR((one.y - other.y).cwiseAbs().maxCoeff(), 0, 1e-12 * (1 + one.y.cwiseAbs().maxCoeff()));
+    EXPECT_NEAR(other.info.primal_objective, solve(moved).info.primal_objective,
+                1e-7 * (1 + std::abs(other.info.primal_objective)));
+    Problem other_structure = moved;
+    other_structure.blocks.pop_back();
+    EXPECT_THROW(at_once.update_data(other_structure), std::invalid_argument);
+    EXPECT_EQ(at_once.problem().c, moved.c);
+  }
+
   // A margin is the given units' margin: column scaling leaves it as it is,
   // one factor on every block multiplies it.
   Settings margin;

@@ -913,6 +913,29 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
   impl_->pd_phase1.data_changed();
 }
 
+void Solver::update_data(const Problem& problem) {
+  Impl& I = *impl_;
+  if (!I.same_structure(problem)) throw std::invalid_argument("update_data: structure differs from setup");
+  I.problem.c = problem.c;
+  I.problem.A = problem.A;
+  I.problem.b = problem.b;
+  for (size_t j = 0; j < problem.blocks.size(); ++j) {
+    I.problem.blocks[j].coef = problem.blocks[j].coef;
+    I.problem.blocks[j].offset = problem.blocks[j].offset;
+  }
+  if (I.equilibrated_first) {
+    I.scaling.apply(I.problem, I.scaled_problem);
+    I.scaled_problem.b = I.problem.b;  // (the equality rows are not scaled)
+    I.scaled->update_data(I.scaled_problem);
+    return;
+  }
+  I.reduce_equality();
+  I.main.form.c() = I.problem.c;
+  for (size_t j = 0; j < problem.blocks.size(); ++j) I.write_block(static_cast<int>(j));
+  I.pd_main.data_changed();
+  I.pd_phase1.data_changed();
+}
+
 void Solver::update_settings(const Settings& settings) {
   settings.validate();
   const Settings& old = impl_->settings;

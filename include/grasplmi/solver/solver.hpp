@@ -56,6 +56,11 @@ class Solver {
   void update_linear_cost(const Eigen::Ref<const VecX>& c);
   void update_equality(const Eigen::Ref<const MatX>& A, const Eigen::Ref<const VecX>& b);
   void update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen::Ref<const VecX>& offset);
+  /// All of them at once: `c`, `A`, `b` and every block's coefficients and
+  /// offset from a problem of the structure set up, as the calls above one
+  /// by one would leave the solver (the equilibration chosen at setup kept),
+  /// in one pass. Throws std::invalid_argument on another structure.
+  void update_data(const Problem& problem);
   /// The solver as setup(problem, its settings) would leave it, for a
   /// problem of the structure set up (sizes, blocks' kinds, sizes, variables
   /// and log-det weights): the data are written in place into what setup
