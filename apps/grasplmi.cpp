@@ -255,6 +255,14 @@ int main(int argc, char** argv) {
                        "min_normal | maxdet_cones | maxdet_all | min_max_force | max_margin (overrides the file)");
   optimize->add_option("--weights", weights,
                        "weights d_i on the normal forces: one number, or one per contact separated by commas");
+  feasibility->add_flag("--gradient", gradient,
+                        "add the margin's gradient with respect to each contact's position, unit normal, mu and\n"
+                        "mu_torsion, the wrench, the force bounds and the joints' effort limits (from the solve's\n"
+                        "multipliers; exact cones, no internal_basis)");
+  optimize->add_flag("--gradient", gradient,
+                     "add the optimal objective's gradient with respect to each contact's position, unit normal,\n"
+                     "mu and mu_torsion, the wrench, the force bounds and the joints' effort limits (from the\n"
+                     "solve's multipliers; exact cones, no internal_basis)");
 
   auto* trajectory = app.add_subcommand(
       "trajectory",

@@ -709,93 +709,100 @@ bool full_column_rank(const MatX& M) {
   return qr.rank() == M.cols();
 }
 
-/// Whether the closure margin is differentiable at the solve's answer:
-/// each block strictly complementary (slack w = B_j(y) - t e_j and dual s_j
-/// not both on the boundary of their cones, unless both on it away from the
-/// apex, as a second-order cone allows), the solution unique (no direction
-/// (dy, dt) with A dy = 0 that keeps every active slack on its face: zero at
-/// an apex, on its ray on a boundary) and its multipliers unique (no
-/// nonzero (y_eq, s) on the dual faces with sum coef_j' s_j + A' y_eq = 0
-/// and sum e_j' s_j = 0). The three together are the conditions under which
-/// the solution and its multipliers are smooth in the data (Alizadeh,
-/// Haeberly and Overton's nondegeneracy).
-bool margin_differentiable(const Formulation& f, const solver::Result& sr) {
+/// Whether the answer's value is differentiable at the solve's answer: each
+/// block strictly complementary (slack w and dual s_j not both on the
+/// boundary of their cones, unless both on it away from the apex, as a
+/// second-order cone allows), the solution unique (no direction with A dy =
+/// 0 that keeps every active slack on its face: zero at an apex, on its ray
+/// on a boundary) and its multipliers unique (no nonzero (y_eq, s) on the
+/// dual faces with sum coef_j' s_j + A' y_eq = 0). The three together are
+/// the conditions under which the solution and its multipliers are smooth in
+/// the data (Alizadeh, Haeberly and Overton's nondegeneracy). For a margin
+/// (`margin`: max t with B_j(y) - t e_j in K_j) the slacks are less t and
+/// the directions take dt too. A log-det block's slack is inside its cone
+/// and its dual is fixed by it; its objective makes the solution unique.
+bool value_differentiable(const Formulation& f, const solver::Result& sr, bool margin) {
   const solver::Problem& P = f.problem;
-  const int nvar = P.num_variables, me = static_cast<int>(P.A.rows());
-  const double t = sr.info.margin;
+  const int me = static_cast<int>(P.A.rows());
+  const int n = P.num_variables + (margin ? 1 : 0);  // (dy, and dt for a margin)
+  bool log_det = false;
   std::vector<VecX> w(P.blocks.size());
   double w_scale = 0, s_scale = 0;
   for (size_t j = 0; j < P.blocks.size(); ++j) {
     const solver::Block& b = P.blocks[j];
+    log_det = log_det || b.in_log_det;
     w[j] = b.offset;
     for (size_t a = 0; a < b.vars.size(); ++a) w[j] += sr.y[b.vars[a]] * b.coef.col(static_cast<Eigen::Index>(a));
-    w[j][0] -= t;
+    if (margin) w[j][0] -= sr.info.margin;
     w_scale = std::max(w_scale, w[j].cwiseAbs().maxCoeff());
     s_scale = std::max(s_scale, sr.s[j].cwiseAbs().maxCoeff());
   }
   const double w_tol = 1e-6 * std::max(w_scale, 1e-300), s_tol = 1e-6 * std::max(s_scale, 1e-300);
-  // The faces' directions: columns of the primal test's rows, and the dual's.
-  std::vector<VecX> primal_rows;  // each a row over (dy, dt)
-  std::vector<VecX> dual_columns;  // each a column over (y rows, t row)
+  // The faces' directions: rows of the primal test, columns of the dual's.
+  std::vector<VecX> primal_rows, dual_columns;
   for (int k = 0; k < me; ++k) {
-    VecX row = VecX::Zero(nvar + 1);
-    row.head(nvar) = P.A.row(k).transpose();
+    VecX row = VecX::Zero(n);
+    row.head(P.num_variables) = P.A.row(k).transpose();
     primal_rows.push_back(row);
-    VecX col = VecX::Zero(nvar + 1);
-    col.head(nvar) = P.A.row(k).transpose();
-    dual_columns.push_back(col);
+    dual_columns.push_back(row);
   }
   for (size_t j = 0; j < P.blocks.size(); ++j) {
     const solver::Block& b = P.blocks[j];
     if (b.kind == solver::ConeKind::semidefinite) return false;  // (no grasp block is one)
+    if (b.in_log_det) continue;
     const Place pw = place_in_cone(b.kind, w[j], w_tol), ps = place_in_cone(b.kind, sr.s[j], s_tol);
     const bool strict = (pw == Place::interior && ps == Place::apex) || (pw == Place::apex && ps == Place::interior) ||
                         (pw == Place::boundary && ps == Place::boundary);
     if (!strict) return false;
     if (pw == Place::interior) continue;  // (its dual is 0: no face to move on)
     const int q = static_cast<int>(w[j].size());
-    // The block's rows of d w = coef dy - e dt, over (dy, dt).
-    MatX dw = MatX::Zero(q, nvar + 1);
+    MatX dw = MatX::Zero(q, n);  // the block's rows of d w over (dy, dt)
     for (size_t a = 0; a < b.vars.size(); ++a) dw.col(b.vars[a]) += b.coef.col(static_cast<Eigen::Index>(a));
-    dw(0, nvar) = -1;
+    if (margin) dw(0, n - 1) = -1;
     if (pw == Place::apex) {  // w must stay 0; s moves over the whole cone
       for (int r = 0; r < q; ++r) primal_rows.push_back(dw.row(r).transpose());
       for (int r = 0; r < q; ++r) dual_columns.push_back(dw.row(r).transpose());
     } else {  // w stays on its ray; s moves along its own ray (w reflected)
       const VecX hat = w[j].normalized();
-      const MatX off_ray = MatX::Identity(q, q) - hat * hat.transpose();
-      const MatX rows = off_ray * dw;
+      const MatX rows = (MatX::Identity(q, q) - hat * hat.transpose()) * dw;
       for (int r = 0; r < q; ++r) primal_rows.push_back(rows.row(r).transpose());
       VecX s_hat = w[j];
       s_hat.tail(q - 1) = -s_hat.tail(q - 1);
       dual_columns.push_back(dw.transpose() * s_hat.normalized());
     }
   }
-  MatX primal(primal_rows.size(), nvar + 1), dual(nvar + 1, dual_columns.size());
+  MatX primal(primal_rows.size(), n), dual(n, dual_columns.size());
   for (size_t r = 0; r < primal_rows.size(); ++r) primal.row(static_cast<Eigen::Index>(r)) = primal_rows[r].transpose();
   for (size_t c = 0; c < dual_columns.size(); ++c) dual.col(static_cast<Eigen::Index>(c)) = dual_columns[c];
-  return full_column_rank(primal) && full_column_rank(dual);
+  return (log_det || full_column_rank(primal)) && full_column_rank(dual);
 }
 
-/// The closure margin's gradient at the answer x (format: GraspGradient).
-/// With u the multipliers of G x = 0 (moment rows in moment units) and s_j
-/// the cones' duals, d margin = u' (dG x) + sum_j s_j' (d map_j) x_i: the
-/// derivative of the Lagrangian of max t s.t. G x = 0, sum n = 1,
-/// map_j x_i - t e_j in K_j at the solution, in the physical force x.
-GraspGradient closure_gradient(const GraspProblem& p, const Formulation& f, const solver::Result& sr, const VecX& x) {
+/// The gradient of the answer's value at its force x (format:
+/// GraspGradient). The value is the optimum of a Lagrangian L = (objective
+/// or t) + sign (u' (G x - F) + sum_j s_j' B_j(x)) with u the multipliers of
+/// G x = F (moment rows in moment units) and s_j the blocks' duals; its
+/// derivative in a datum is L's at the solution: sign (u' (dG x - dF) +
+/// sum_j s_j' dB_j x). `sign` is +1 for a margin (max t, the solver's duals
+/// of the margin problem) and -1 for an objective minimized. A log-det
+/// block's dual is the solver's w B_j^-1, so maxdet objectives take the
+/// same sum. `constraints`: whether the value depends on F, the bounds and
+/// the limits (not the closure's, whose forces are internal and unbounded).
+GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const solver::Result& sr, const VecX& x,
+                              double sign, bool margin, bool constraints) {
   const int k = static_cast<int>(p.contacts.size());
   GraspGradient g;
   g.position = MatX::Zero(k, 3);
   g.normal = MatX::Zero(k, 3);
-  const double none = std::numeric_limits<double>::quiet_NaN();  // (no such coefficient)
+  const double none = std::numeric_limits<double>::quiet_NaN();  // (no such datum)
   g.mu = VecX::Zero(k);
   g.mu_torsion = VecX::Zero(k);
   for (int i = 0; i < k; ++i) {
     if (p.contacts[i].model == ContactModel::frictionless) g.mu[i] = none;
     if (!has_torsion(p.contacts[i].model)) g.mu_torsion[i] = none;
   }
-  const VecX u = f.equilibrium_multipliers(sr.y_eq);
+  const VecX u = sign * f.equilibrium_multipliers(sr.y_eq);
   const Vec3 u_force = u.head<3>(), u_moment = u.segment<3>(3);
+  if (constraints) g.wrench = -u.head(6);
   for (int i = 0; i < k; ++i) {
     const Contact& c = p.contacts[i];
     const auto xi = x.segment(f.offsets[i], c.size());
@@ -810,10 +817,44 @@ GraspGradient closure_gradient(const GraspProblem& p, const Formulation& f, cons
     // A unit normal's change dn (orthogonal to n) is the turn n x dn.
     g.normal.row(i) = turn.cross(n).transpose();
   }
-  // The cones' maps: their duals against each map's derivative at x_i.
+  // The slack rows' sources, in effort_slacks' order: the joints' finite
+  // tau_min (slack tau_h - tau_min), their finite tau_max (tau_max - tau_h),
+  // the finite lower bounds (x_l - lower_l), the finite upper ones.
+  struct Source {
+    VecX* entry;
+    int index;
+    double slope;  // d slack / d datum
+  };
+  std::vector<Source> sources;
+  const int joints = p.hand ? p.hand->joints() : 0;
+  if (p.hand && constraints) {
+    g.tau_min = VecX::Constant(joints, none);
+    g.tau_max = VecX::Constant(joints, none);
+    for (int j = 0; j < joints; ++j)
+      if (std::isfinite(p.hand->tau_min[j])) sources.push_back({&g.tau_min, j, -1});
+    for (int j = 0; j < joints; ++j)
+      if (std::isfinite(p.hand->tau_max[j])) sources.push_back({&g.tau_max, j, 1});
+  }
+  if (p.force_bounds && constraints) {
+    const int m = f.m;
+    g.force_lower = VecX::Constant(m, none);
+    g.force_upper = VecX::Constant(m, none);
+    for (int l = 0; l < m; ++l)
+      if (std::isfinite(p.force_bounds->lower[l])) sources.push_back({&g.force_lower, l, -1});
+    for (int l = 0; l < m; ++l)
+      if (std::isfinite(p.force_bounds->upper[l])) sources.push_back({&g.force_upper, l, 1});
+  }
+  for (Source& src : sources) (*src.entry)[src.index] = 0;
+  // The cones' maps: their duals against each map's derivative at x_i; the
+  // slack rows' duals against their offsets' slopes.
   std::vector<int> piece(k, 0);
   for (size_t j = 0; j < f.tags.size(); ++j) {
     const BlockTag& tag = f.tags[j];
+    if (tag.kind == BlockTag::limit_row) {
+      const Source& src = sources.at(tag.row);
+      (*src.entry)[src.index] += sign * sr.s[j][0] * src.slope;
+      continue;
+    }
     if (tag.kind != BlockTag::cone_piece) continue;
     const int i = tag.contact;
     const Contact& c = p.contacts[i];
@@ -822,13 +863,13 @@ GraspGradient closure_gradient(const GraspProblem& p, const Formulation& f, cons
     const auto xi = x.segment(f.offsets[i], c.size());
     MatX d(cone.piece_size(pj), cone.wrench_size());
     cone.piece_map_derivative(pj, false, d);
-    g.mu[i] += sr.s[j].dot(d * xi);
+    g.mu[i] += sign * sr.s[j].dot(d * xi);
     if (has_torsion(c.model)) {
       cone.piece_map_derivative(pj, true, d);
-      g.mu_torsion[i] += sr.s[j].dot(d * xi);
+      g.mu_torsion[i] += sign * sr.s[j].dot(d * xi);
     }
   }
-  g.differentiable = margin_differentiable(f, sr);
+  g.differentiable = value_differentiable(f, sr, margin);
   return g;
 }
 }  // namespace
@@ -871,7 +912,7 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
       r.margin.reset();
       clear_force(r);
     } else if (o.gradient) {
-      r.gradient = closure_gradient(p, f, sr, x);
+      r.gradient = answer_gradient(p, f, sr, x, 1, true, false);
     }
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
@@ -939,6 +980,7 @@ struct MarginAnswer {
   double margin;  // the margin x attains
   double gap;     // bounds the distance from `margin` to the optimum
   double bound;   // a proven upper bound on the optimum: the solve's margin plus its certified gap
+  bool zero_force = false;  // raised to x = 0's margin (not the solve's point)
 };
 static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, const solver::Result& sr) {
   const double solved_margin = sr.info.margin, gap = certified_gap(sr.info);
@@ -958,6 +1000,7 @@ static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, c
   a.gap = std::max(a.bound, 0.0) + 8 * std::numeric_limits<double>::epsilon();
   a.margin = 0;
   a.x = zero;
+  a.zero_force = true;
   return a;
 }
 
@@ -966,7 +1009,7 @@ static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, c
 /// certificate) where the dual bound proves it; any other answer stands only
 /// where x checks out (else it is withdrawn). Returns the force it is at.
 static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
-                           const Objective& obj) {
+                           const Objective& obj, bool gradient = false) {
   const bool margin_only = obj.type == ObjectiveType::max_margin;
   const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
   const double tol = feasibility_tolerance(p);
@@ -985,7 +1028,12 @@ static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulat
   r.feasible = true;
   r.objective = objective_value(p, obj, a.x, f);
   r.duality_gap = a.gap;
-  if (!is_witness(p, f, a.x, p.wrench, maxdet, witness_tolerance(p, sr.info.status))) withdraw(r);
+  if (!is_witness(p, f, a.x, p.wrench, maxdet, witness_tolerance(p, sr.info.status))) {
+    withdraw(r);
+  } else if (gradient && !a.zero_force) {
+    // (max_margin's objective is minus the margin of its margin problem)
+    r.gradient = answer_gradient(p, f, sr, a.x, -1, margin_only, true);
+  }
   return a.x;
 }
 
@@ -1019,6 +1067,8 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
       } else {
         withdraw(r);  // neither proven: no verdict
       }
+      // (not at the zero force's margin, which the solve's multipliers are not of)
+      if (o.gradient && r.margin && !a.zero_force) r.gradient = answer_gradient(p, f, sr, a.x, 1, true, true);
       break;
     }
     case solver::Status::infeasible:  // A y = b itself inconsistent: no x at all
@@ -1146,7 +1196,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     case solver::Status::optimal:
     case solver::Status::optimal_inaccurate:
     {
-      answer_optimum(r, p, f, sr, obj);
+      answer_optimum(r, p, f, sr, obj, o.gradient);
       // (a maxdet optimum that does not check out: rounding let the barrier
       // method into constraints with no interior)
       if (maxdet && r.status == solver::Status::numerical_error) settled_without_interior(r, p, f, o);
@@ -1276,6 +1326,18 @@ static GraspResult from_force_units(GraspResult r, const GraspProblem& p, double
   if (r.objective) *r.objective = maxdet ? *r.objective - log_det_size * std::log(s) : *r.objective * s;
   if (r.duality_gap && !maxdet) *r.duality_gap *= s;
   if (r.certificate) r.certificate->value *= s;
+  if (r.gradient) {
+    // The value is kappa times the scaled problem's (plus a constant): its
+    // derivatives in the geometry and the coefficients kappa times theirs,
+    // in the forces' data (F, bounds, limits, all divided by s) kappa / s.
+    const double kappa = maxdet ? 1.0 : s;
+    GraspGradient& g = *r.gradient;
+    g.position *= kappa;
+    g.normal *= kappa;
+    g.mu *= kappa;
+    g.mu_torsion *= kappa;
+    for (VecX* data : {&g.wrench, &g.force_lower, &g.force_upper, &g.tau_min, &g.tau_max}) *data *= kappa / s;
+  }
   return r;
 }
 
@@ -1293,7 +1355,26 @@ static AnalysisOptions traced_in_units(const AnalysisOptions& o, double s, bool 
   return scaled;
 }
 
-static GraspResult feasibility_in(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
+/// The options an analysis runs under: where a gradient is asked, the
+/// problem checked for one and the solve tightened. A gradient is as exact
+/// as the multipliers: at the default 1e-9 a few 1e-6 relative, so the solve
+/// runs to 1e-13 (or the caller's tighter tolerances).
+static AnalysisOptions options_for_gradient(const GraspProblem& p, const AnalysisOptions& o) {
+  if (!o.gradient) return o;
+  if (p.linearize > 0)
+    throw ProblemError("linearize", "no gradient with linearized cones: a pyramid's value depends on the tangent frames");
+  if (p.internal_basis)
+    throw ProblemError("internal_basis", "no gradient with an internal_basis: it is data apart from the contacts");
+  AnalysisOptions exact = o;
+  solver::Settings s = settings_for(p, o);
+  s.abstol = std::min(s.abstol, kGradientTolerance);
+  s.reltol = std::min(s.reltol, kGradientTolerance);
+  exact.settings = s;
+  return exact;
+}
+
+static GraspResult feasibility_in(const GraspProblem& p, const AnalysisOptions& o_in, SolverWorkspace* ws) {
+  const AnalysisOptions o = options_for_gradient(p, o_in);
   const double s = force_scale(p);
   if (s == 1.0) return checked_by_second_method(p, o, feasibility_as_given, ws);
   return from_force_units(
@@ -1302,7 +1383,8 @@ static GraspResult feasibility_in(const GraspProblem& p, const AnalysisOptions& 
 }
 
 static GraspResult optimization_in(const GraspProblem& p, const std::optional<Objective>& objective_in,
-                                   const AnalysisOptions& o, SolverWorkspace* ws) {
+                                   const AnalysisOptions& o_in, SolverWorkspace* ws) {
+  const AnalysisOptions o = options_for_gradient(p, o_in);
   const auto optimize_as_given = [&objective_in](const GraspProblem& q, const AnalysisOptions& oq,
                                                  SolverWorkspace* wq) {
     return optimization_as_given(q, objective_in, oq, wq);
@@ -1328,19 +1410,7 @@ static GraspResult optimization_in(const GraspProblem& p, const std::optional<Ob
 }
 
 static GraspResult closure_in(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
-  if (o.gradient && p.linearize > 0)
-    throw ProblemError("linearize", "no gradient with linearized cones: a pyramid's margin depends on the tangent frames");
-  if (o.gradient && p.internal_basis)
-    throw ProblemError("internal_basis", "no gradient with an internal_basis: it is data apart from the contacts");
-  if (!o.gradient) return checked_by_second_method(p, o, closure_as_given, ws);
-  // A gradient is as exact as the multipliers: at the default 1e-9 a few 1e-6
-  // relative, so the solve runs to 1e-13 (or the caller's tighter tolerances).
-  AnalysisOptions exact = o;
-  solver::Settings s = settings_for(p, o);
-  s.abstol = std::min(s.abstol, kGradientTolerance);
-  s.reltol = std::min(s.reltol, kGradientTolerance);
-  exact.settings = s;
-  return checked_by_second_method(p, exact, closure_as_given, ws);
+  return checked_by_second_method(p, options_for_gradient(p, o), closure_as_given, ws);
 }
 
 namespace {

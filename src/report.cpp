@@ -107,6 +107,15 @@ std::string result_json(const GraspResult& r, int indent) {
     w.begin_object();
     w.key("differentiable");
     w.boolean(g.differentiable);
+    if (g.force_lower.size()) {
+      w.key("force_bounds");
+      w.begin_object();
+      w.key("lower");
+      w.numbers(g.force_lower);
+      w.key("upper");
+      w.numbers(g.force_upper);
+      w.end_object();
+    }
     w.key("mu");
     w.numbers(g.mu);
     w.key("mu_torsion");
@@ -115,6 +124,16 @@ std::string result_json(const GraspResult& r, int indent) {
     rows(g.normal);
     w.key("position");
     rows(g.position);
+    if (g.tau_min.size()) {
+      w.key("tau_max");
+      w.numbers(g.tau_max);
+      w.key("tau_min");
+      w.numbers(g.tau_min);
+    }
+    if (g.wrench.size()) {
+      w.key("wrench");
+      w.numbers(g.wrench);
+    }
     w.end_object();
   }
   w.key("iterations");

@@ -344,6 +344,45 @@ class Analyses(unittest.TestCase):
         self.assertEqual(out, "")
         self.assertIn("linearize", err)
 
+    def test_feasibility_and_optimize_gradient(self):
+        # The value's gradient in the data of the problem file: named keys,
+        # the answer as without it, and one entry against a central
+        # difference through the command line itself.
+        import tempfile
+        with open(os.path.join(EXAMPLES, "paper_ball.json")) as f:
+            base = json.load(f)
+        del base["internal_basis"]
+        with tempfile.TemporaryDirectory() as tmp:
+            def value(command, key, wrench, *extra):
+                data = dict(base, wrench=wrench)
+                path = os.path.join(tmp, "p.json")
+                with open(path, "w") as f:
+                    json.dump(data, f)
+                rc, out, err = run([command, path] + list(extra))
+                self.assertEqual(rc, 0, err)
+                weights = list(extra[extra.index("--weights"):][:2]) if "--weights" in extra else []
+                rc, faults = checked(path, out, *weights)
+                self.assertEqual(rc, 0, faults)
+                r = json.loads(out)
+                return r[key], r
+            for command, key, extra in (("feasibility", "margin", ()),
+                                        ("optimize", "objective", ("--objective", "min_normal", "--weights", "1"))):
+                v, r = value(command, key, base["wrench"], "--gradient", *extra)
+                plain, _ = value(command, key, base["wrench"], *extra)
+                self.assertAlmostEqual(v, plain, delta=1e-7)
+                g = r["gradient"]
+                self.assertEqual(sorted(g), ["differentiable", "force_bounds", "mu", "mu_torsion", "normal", "position",
+                                             "wrench"], command)
+                self.assertEqual(len(g["wrench"]), 6)
+                self.assertEqual([len(g["force_bounds"]["lower"]), len(g["force_bounds"]["upper"])], [9, 9])
+                h = 1e-5
+                up, down = list(base["wrench"]), list(base["wrench"])
+                up[2] += h
+                down[2] -= h
+                numeric = (value(command, key, up, *extra)[0] - value(command, key, down, *extra)[0]) / (2 * h)
+                self.assertTrue(g["differentiable"], command)
+                self.assertAlmostEqual(g["wrench"][2], numeric, delta=1e-5 * abs(numeric) + 1e-6)
+
     def test_batch_answers_each_line_as_it_comes(self):
         # A planner that writes one problem and waits must get its answer
         # before it closes the input, on one worker (which reads, solves and

@@ -1,9 +1,14 @@
-// The closure margin's gradient (GraspGradient): against central finite
-// differences of the margin itself on random grasps of every contact model,
-// and against the identities that rigid motions of the whole grasp give.
+// The gradients of the answers' values (GraspGradient): the closure margin,
+// the feasibility margin and every objective's optimum, against central
+// finite differences of the value itself on random grasps of every contact
+// model, and against the identities that rigid motions of the whole grasp
+// give.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -68,6 +73,17 @@ void turn_normal(Contact& c, const Vec3& t, double angle) {
   c.frame = frame_from_normal(std::cos(angle) * c.frame.n + std::sin(angle) * t);
 }
 
+/// The whole frame turned by `angle` about n x t, carrying n toward the
+/// tangent t: the tangents follow the normal by the smallest rotation, as
+/// the gradient's normal rows assume (bounds on tangential components see
+/// the tangents, so a frame built anew from the normal would differ).
+void turn_frame(Contact& c, const Vec3& t, double angle) {
+  const Eigen::AngleAxisd turn(angle, c.frame.n.cross(t).normalized());
+  c.frame.t1 = turn * c.frame.t1;
+  c.frame.t2 = turn * c.frame.t2;
+  c.frame.n = turn * c.frame.n;
+}
+
 }  // namespace
 
 TEST(Gradient, ClosureMarginAgreesWithFiniteDifferencesForEveryModel) {
@@ -127,6 +143,199 @@ TEST(Gradient, ClosureMarginAgreesWithFiniteDifferencesForEveryModel) {
   EXPECT_GT(compared, 60);
 }
 
+namespace {
+
+/// What an analysis answers, as a number: the margin of closure and
+/// feasibility, the optimal objective of optimize.
+struct Valued {
+  Analysis analysis;
+  std::optional<Objective> objective;
+  GraspResult run(const GraspProblem& p, const AnalysisOptions& o) const {
+    switch (analysis) {
+      case Analysis::closure: return force_closure(p, o);
+      case Analysis::feasibility: return force_feasibility(p, o);
+      case Analysis::optimize: break;
+    }
+    return force_optimization(p, objective, o);
+  }
+  double value(const GraspProblem& p) const {
+    const GraspResult r = run(p, tight());
+    const std::optional<double> v = analysis == Analysis::optimize ? r.objective : r.margin;
+    // (a solve that stopped short of 1e-13 still serves where its gap is
+    // far below what a difference of step 1e-5 resolves)
+    const bool close = r.status == solver::Status::optimal ||
+                       (r.status == solver::Status::optimal_inaccurate && r.duality_gap && *r.duality_gap < 1e-11);
+    if (!v || !close) throw std::runtime_error("no value: " + std::string(solver::to_string(r.status)));
+    return *v;
+  }
+  template <typename Change>
+  double difference(const GraspProblem& p, double h, Change change) const {
+    GraspProblem up = p, down = p;
+    change(up, h);
+    change(down, -h);
+    return (value(up) - value(down)) / (2 * h);
+  }
+};
+
+}  // namespace
+
+TEST(Gradient, FeasibilityMarginAndEveryOptimumAgreeWithFiniteDifferences) {
+  // A wrench to hold within force bounds, some of which the optimum of a
+  // max-norm or margin objective presses against; every datum's derivative
+  // against the central difference of the value.
+  const std::vector<std::pair<Valued, const char*>> cases = {
+      {{Analysis::feasibility, std::nullopt}, "feasibility"},
+      {{Analysis::optimize, Objective{ObjectiveType::min_normal, {1.0, 2.0, 0.5, 1.5}}}, "min_normal"},
+      {{Analysis::optimize, Objective{ObjectiveType::maxdet_cones, {0.3, 0.2, 0.4, 0.3}}}, "maxdet_cones"},
+      {{Analysis::optimize, Objective{ObjectiveType::maxdet_all, {0.3, 0.2, 0.4, 0.3}}}, "maxdet_all"},
+      {{Analysis::optimize, Objective{ObjectiveType::min_max_force, {1.0, 1.0, 1.0, 1.0}}}, "min_max_force"},
+      {{Analysis::optimize, Objective{ObjectiveType::max_margin, {1.0, 1.0, 1.0, 1.0}}}, "max_margin"},
+  };
+  std::mt19937 rng(19);
+  std::normal_distribution<double> N(0, 1);
+  const double h = 1e-5;
+  for (const auto& [valued, name] : cases) {
+    GraspProblem p;
+    GraspResult r;
+    AnalysisOptions o;
+    o.gradient = true;
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      p = random_grasp(rng, {ContactModel::point_friction, ContactModel::soft_elliptic, ContactModel::soft_linear,
+                             ContactModel::point_friction});
+      for (int a = 0; a < 6; ++a) p.wrench[a] = 0.4 * N(rng);
+      const int m = p.wrench_size();
+      p.force_bounds = ForceBounds{VecX::Constant(m, -1.5), VecX::Constant(m, 2.0)};
+      r = valued.run(p, o);
+      if (r.gradient && r.gradient->differentiable && r.status == solver::Status::optimal) break;
+    }
+    ASSERT_TRUE(r.gradient && r.gradient->differentiable) << name;
+    const GraspGradient& g = *r.gradient;
+    int compared = 0, nonzero = 0;
+    const auto expect_close = [&](double analytic, double numeric, const std::string& what) {
+      EXPECT_NEAR(analytic, numeric, 1e-5 * std::abs(numeric) + 1e-8) << name << ": " << what;
+      ++compared;
+      nonzero += std::abs(numeric) > 1e-6;
+    };
+    for (size_t i = 0; i < p.contacts.size(); ++i) {
+      const std::string of = " of contact " + std::to_string(i);
+      for (int a = 0; a < 3; ++a)
+        expect_close(g.position(i, a),
+                     valued.difference(p, h, [&](GraspProblem& q, double d) { q.contacts[i].position[a] += d; }),
+                     "position" + of);
+      const Contact& c = p.contacts[i];
+      for (const Vec3& t : {c.frame.t1, c.frame.t2})
+        expect_close(g.normal.row(i).dot(t),
+                     valued.difference(p, h, [&](GraspProblem& q, double d) { turn_frame(q.contacts[i], t, d); }),
+                     "normal" + of);
+      expect_close(g.mu[i], valued.difference(p, h, [&](GraspProblem& q, double d) { q.contacts[i].mu += d; }),
+                   "mu" + of);
+      if (has_torsion(c.model))
+        expect_close(g.mu_torsion[i],
+                     valued.difference(p, h, [&](GraspProblem& q, double d) { q.contacts[i].mu_torsion += d; }),
+                     "mu_torsion" + of);
+    }
+    ASSERT_EQ(g.wrench.size(), 6);
+    for (int a = 0; a < 6; ++a)
+      expect_close(g.wrench[a], valued.difference(p, h, [&](GraspProblem& q, double d) { q.wrench[a] += d; }),
+                   "wrench " + std::to_string(a));
+    ASSERT_EQ(g.force_lower.size(), p.wrench_size());
+    for (int l = 0; l < p.wrench_size(); ++l) {
+      expect_close(g.force_lower[l],
+                   valued.difference(p, h, [&](GraspProblem& q, double d) { q.force_bounds->lower[l] += d; }),
+                   "lower bound " + std::to_string(l));
+      expect_close(g.force_upper[l],
+                   valued.difference(p, h, [&](GraspProblem& q, double d) { q.force_bounds->upper[l] += d; }),
+                   "upper bound " + std::to_string(l));
+    }
+    EXPECT_GT(compared, 50) << name;
+    EXPECT_GT(nonzero, 20) << name;  // (a gradient of zeros would pass the rest)
+  }
+}
+
+TEST(Gradient, EffortLimitsAgreeWithFiniteDifferences) {
+  // Two joints whose efforts tau = J' x + tau_ext the grasp must keep within
+  // limits (joint 0 unlimited below: its entry NaN); under max_margin and
+  // min_max_force the limits press, and their derivatives are the rows'
+  // multipliers.
+  std::mt19937 rng(29);
+  std::normal_distribution<double> N(0, 1);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const Valued& valued : {Valued{Analysis::optimize, Objective{ObjectiveType::max_margin, {1, 1, 1, 1}}},
+                               Valued{Analysis::feasibility, std::nullopt}}) {
+    GraspProblem p;
+    GraspResult r;
+    AnalysisOptions o;
+    o.gradient = true;
+    int pressing = 0;
+    for (int attempt = 0; attempt < 30 && !pressing; ++attempt) {
+      p = random_grasp(rng, std::vector<ContactModel>(4, ContactModel::point_friction));
+      for (int a = 0; a < 6; ++a) p.wrench[a] = 0.4 * N(rng);
+      Hand h;
+      h.jacobian = MatX::Zero(12, 2);
+      for (int l = 0; l < 12; ++l)
+        for (int j = 0; j < 2; ++j) h.jacobian(l, j) = 0.1 * N(rng);
+      h.tau_min = Eigen::Vector2d(-inf, -0.3);
+      h.tau_max = Eigen::Vector2d(0.2, 0.25);
+      h.tau_ext = Eigen::Vector2d(0.02, -0.01);
+      p.hand = h;
+      r = valued.run(p, o);
+      if (!(r.gradient && r.gradient->differentiable && r.status == solver::Status::optimal)) continue;
+      for (const VecX* v : {&r.gradient->tau_min, &r.gradient->tau_max})
+        for (Eigen::Index j = 0; j < v->size(); ++j) pressing += std::isfinite((*v)[j]) && std::abs((*v)[j]) > 1e-4;
+    }
+    ASSERT_GT(pressing, 0);
+    const GraspGradient& g = *r.gradient;
+    ASSERT_EQ(g.tau_min.size(), 2);
+    EXPECT_TRUE(std::isnan(g.tau_min[0]));
+    EXPECT_EQ(g.force_lower.size(), 0);  // (no bounds given)
+    const double h = 1e-5;
+    EXPECT_NEAR(g.tau_min[1], valued.difference(p, h, [](GraspProblem& q, double d) { q.hand->tau_min[1] += d; }),
+                1e-5 * std::abs(g.tau_min[1]) + 1e-8);
+    for (int j = 0; j < 2; ++j)
+      EXPECT_NEAR(g.tau_max[j], valued.difference(p, h, [j](GraspProblem& q, double d) { q.hand->tau_max[j] += d; }),
+                  1e-5 * std::abs(g.tau_max[j]) + 1e-8)
+          << j;
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(g.position(1, a),
+                  valued.difference(p, h, [a](GraspProblem& q, double d) { q.contacts[1].position[a] += d; }),
+                  1e-5 * std::abs(g.position(1, a)) + 1e-8);
+  }
+}
+
+TEST(Gradient, ScaledForcesGiveTheProblemsOwnDerivatives) {
+  // A wrench of 1e5: the analyses solve in force units of its size and map
+  // the answer back, the gradient with it (kappa, kappa / s; analysis.cpp's
+  // from_force_units). Against the same grasp at a unit wrench, scaled: the
+  // margin and min_normal are homogeneous of degree 1 in (F, bounds).
+  std::mt19937 rng(23);
+  const GraspProblem unit = [&] {
+    GraspProblem p = random_grasp(rng, std::vector<ContactModel>(4, ContactModel::point_friction));
+    p.wrench << 0.3, -0.2, 0.5, 0.05, -0.1, 0.02;
+    p.force_bounds = ForceBounds{VecX::Constant(12, -3), VecX::Constant(12, 3)};
+    return p;
+  }();
+  const double scale = 1e5;
+  GraspProblem big = unit;
+  big.wrench *= scale;
+  big.force_bounds->lower *= scale;
+  big.force_bounds->upper *= scale;
+  AnalysisOptions o;
+  o.gradient = true;
+  for (const Valued& valued : {Valued{Analysis::feasibility, std::nullopt},
+                               Valued{Analysis::optimize, Objective{ObjectiveType::min_normal, {1, 1, 1, 1}}}}) {
+    const GraspResult a = valued.run(unit, o), b = valued.run(big, o);
+    ASSERT_TRUE(a.gradient && b.gradient);
+    const GraspGradient &ga = *a.gradient, &gb = *b.gradient;
+    const double size = ga.position.cwiseAbs().maxCoeff();
+    ASSERT_GT(size, 1e-3);
+    EXPECT_LT((gb.position / scale - ga.position).cwiseAbs().maxCoeff(), 1e-6 * size);
+    EXPECT_LT((gb.normal / scale - ga.normal).cwiseAbs().maxCoeff(), 1e-6 * size);
+    EXPECT_LT((gb.mu / scale - ga.mu).cwiseAbs().maxCoeff(), 1e-6 * size);
+    EXPECT_LT((gb.wrench - ga.wrench).cwiseAbs().maxCoeff(), 1e-6 * (1 + ga.wrench.cwiseAbs().maxCoeff()));
+    EXPECT_LT((gb.force_upper - ga.force_upper).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
 TEST(Gradient, RigidMotionsOfTheWholeGraspChangeNothing) {
   // The margin does not see where the grasp is or how it is turned: moved
   // by d, the change sum_i g_p,i . d vanishes; turned by w, so does
@@ -183,5 +392,7 @@ TEST(Gradient, RefusedWhereTheMarginDependsOnMoreThanTheContacts) {
   GraspProblem based = p;
   based.internal_basis = MatX::Identity(12, 6);
   EXPECT_THROW(force_closure(based, o), ProblemError);
+  EXPECT_THROW(force_feasibility(linear, o), ProblemError);
+  EXPECT_THROW(force_optimization(based, Objective{ObjectiveType::min_normal, {1, 1, 1, 1}}, o), ProblemError);
   EXPECT_FALSE(force_closure(p).gradient);  // (only where asked for)
 }

@@ -44,19 +44,28 @@ struct Certificate {
 /// What was analysed.
 enum class Analysis { closure, feasibility, optimize };
 
-/// The derivatives of the closure margin with respect to the grasp's data,
-/// from the solve's multipliers alone (the envelope theorem: the margin's
-/// derivative is its Lagrangian's at the solution; docs/design.md,
-/// "Gradients"). Exact cones only.
+/// The derivatives of an answer's scalar with respect to the grasp's data:
+/// of the margin (closure, feasibility) or of the optimal objective
+/// (optimize), from the solve's multipliers alone (the envelope theorem: the
+/// value's derivative is its Lagrangian's at the solution; docs/design.md,
+/// "Gradients"). Exact cones only. NaN (null in JSON) marks an entry with no
+/// such datum: mu of a frictionless contact, an infinite bound.
 struct GraspGradient {
-  MatX position;    ///< k x 3: d margin / d p_i
-  /// k x 3: d margin / d n_i for a change of the unit normal n_i, which stays
+  MatX position;    ///< k x 3: d value / d p_i
+  /// k x 3: d value / d n_i for a change of the unit normal n_i, which stays
   /// in its tangent plane (each row is orthogonal to n_i; the normal's length
-  /// changes nothing)
+  /// changes nothing), the tangents turned with it by the smallest rotation
+  /// (which exact cones do not see; bounds on tangential components do)
   MatX normal;
-  VecX mu;          ///< k: d margin / d mu_i (NaN, null in JSON, for frictionless contacts)
-  VecX mu_torsion;  ///< k: d margin / d mu_torsion_i (NaN, null in JSON, for models without torsion)
-  /// Whether the margin is differentiable there: strict complementarity at
+  VecX mu;          ///< k: d value / d mu_i
+  VecX mu_torsion;  ///< k: d value / d mu_torsion_i (models with torsion)
+  VecX wrench;      ///< 6: d value / d F (empty for closure, which has no F)
+  /// m each: d value / d force_bounds.lower and .upper (empty without bounds)
+  VecX force_lower, force_upper;
+  /// n each: d value / d tau_min and tau_max of a hand's joints (empty
+  /// without a hand)
+  VecX tau_min, tau_max;
+  /// Whether the value is differentiable there: strict complementarity at
   /// the solution, and a unique solution with unique multipliers (rank
   /// tests on the active cones' faces). Where false, the numbers are the
   /// derivative of the Lagrangian at the solution found: one subgradient,
@@ -96,7 +105,7 @@ struct GraspResult {
   /// or a fallback after a solve that stopped short)
   bool equilibrated = false;
   std::optional<ObjectiveType> objective_type;
-  /// Where AnalysisOptions::gradient asked and a margin was found.
+  /// Where AnalysisOptions::gradient asked and the margin or objective was found.
   std::optional<GraspGradient> gradient;
 };
 
@@ -114,9 +123,12 @@ using TraceCallback = std::function<void(const TraceRow&)>;
 struct AnalysisOptions {
   TraceCallback trace;                 ///< every iterate, Phase I included
   std::optional<solver::Settings> settings;  ///< overrides the problem file's `solver`
-  /// force_closure: the margin's gradient with the answer (GraspResult::gradient;
-  /// a ProblemError for linearized cones or an internal_basis, whose margins
-  /// depend on the frames or on data given apart from the contacts)
+  /// The gradient of the answer's margin (closure, feasibility) or optimal
+  /// objective (optimize) with the answer (GraspResult::gradient, where the
+  /// answer has that value), its solve run to 1e-13 so that the multipliers
+  /// are as exact. A ProblemError for linearized cones or an internal_basis,
+  /// whose values depend on the frames or on data given apart from the
+  /// contacts.
   bool gradient = false;
 };
 

@@ -24,7 +24,7 @@ import numpy as np
 from . import _core
 
 __all__ = [
-    "ProblemError", "Contact", "Problem", "Result", "ContactForce", "Trajectory",
+    "ProblemError", "Contact", "Problem", "Result", "ContactForce", "Gradient", "Trajectory",
     "load", "make_problem", "inspect", "closure", "feasibility", "optimize", "trajectory", "batch",
     "OBJECTIVES", "MODELS",
 ]
@@ -209,6 +209,47 @@ class ContactForce:
     force: np.ndarray  # x_i, the contact's wrench intensities
 
 
+def _numbers(values) -> np.ndarray:
+    """A JSON list of numbers as an array, its nulls NaN."""
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+
+@dataclass
+class Gradient:
+    """The derivatives of the answer's value (closure and feasibility: the
+    margin; optimize: the optimal objective) with respect to the problem's
+    data, from the solve's multipliers: ``position`` and ``normal`` (k x 3;
+    each normal row lies in the tangent plane, the tangents turning with the
+    normal), ``mu`` and ``mu_torsion`` (k), ``wrench`` (6; None for closure),
+    ``force_lower`` and ``force_upper`` (m; None without bounds), ``tau_min``
+    and ``tau_max`` (one per joint; None without a hand). NaN where the datum
+    does not exist (mu of a frictionless contact, an infinite bound).
+    ``differentiable`` is False where the value has no derivative there:
+    the numbers are then one subgradient."""
+
+    position: np.ndarray
+    normal: np.ndarray
+    mu: np.ndarray
+    mu_torsion: np.ndarray
+    differentiable: bool
+    wrench: Optional[np.ndarray] = None
+    force_lower: Optional[np.ndarray] = None
+    force_upper: Optional[np.ndarray] = None
+    tau_min: Optional[np.ndarray] = None
+    tau_max: Optional[np.ndarray] = None
+
+    @classmethod
+    def from_dict(cls, g: dict) -> "Gradient":
+        bounds = g.get("force_bounds")
+        optional = lambda key: _numbers(g[key]) if key in g else None  # noqa: E731
+        return cls(position=np.array(g["position"], dtype=float).reshape(-1, 3),
+                   normal=np.array(g["normal"], dtype=float).reshape(-1, 3), mu=_numbers(g["mu"]),
+                   mu_torsion=_numbers(g["mu_torsion"]), differentiable=bool(g["differentiable"]),
+                   wrench=optional("wrench"), force_lower=_numbers(bounds["lower"]) if bounds else None,
+                   force_upper=_numbers(bounds["upper"]) if bounds else None, tau_min=optional("tau_min"),
+                   tau_max=optional("tau_max"))
+
+
 class Result:
     """What an analysis found. Attributes follow the format's result keys
     (``status``, ``feasible``, ``force_closure``, ``rank``, ``margin``, ``x``,
@@ -219,7 +260,8 @@ class Result:
     ``method`` the interior-point method that answered; ``feasible`` and
     ``force_closure`` are None where a failed solve reached no verdict;
     ``contacts`` holds a :class:`ContactForce` per contact and ``forces`` the
-    pieces of ``x`` (both empty when no ``x`` was found)."""
+    pieces of ``x`` (both empty when no ``x`` was found); ``gradient``, where
+    ``gradient=True`` asked and the value was found, a :class:`Gradient`."""
 
     def __init__(self, data: dict, problem: Problem):
         self._data = data
@@ -246,6 +288,7 @@ class Result:
             ContactForce(c["normal"], c["tangential"], c["torsion"], c["weighted_tangential"], c["cone_margin"], f)
             for c, f in zip(data["contacts"] or [], self.forces)
         ]
+        self.gradient = Gradient.from_dict(data["gradient"]) if "gradient" in data else None
 
     @property
     def ok(self) -> bool:
@@ -279,21 +322,24 @@ def _load(problem: ProblemLike, linearize: Optional[int], method: Optional[str] 
 
 
 def closure(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None,
-            method: Optional[str] = None) -> Result:
+            method: Optional[str] = None, gradient: bool = False) -> Result:
     """Problem 1, force closure. ``trace(iteration, phase1, x, objective,
     gap)`` sees every interior-point iterate; ``linearize=N`` solves the
     N-facet pyramid LP instead (the command line's ``--linearize N``);
     ``method``: ``"automatic"`` (default), ``"primal_dual"`` or ``"barrier"``
-    (the command line's ``--method``)."""
+    (the command line's ``--method``); ``gradient=True`` adds the margin's
+    :class:`Gradient` (exact cones, no internal basis; the command line's
+    ``--gradient``)."""
     p = _load(problem, linearize, method)
-    return Result(json.loads(_call(_core.closure, p._core, trace)), p)
+    return Result(json.loads(_call(_core.closure, p._core, trace, bool(gradient))), p)
 
 
 def feasibility(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None,
-                method: Optional[str] = None) -> Result:
-    """Problem 2, force feasibility (cones, effort limits, force bounds)."""
+                method: Optional[str] = None, gradient: bool = False) -> Result:
+    """Problem 2, force feasibility (cones, effort limits, force bounds);
+    ``gradient=True`` adds the margin's :class:`Gradient`."""
     p = _load(problem, linearize, method)
-    return Result(json.loads(_call(_core.feasibility, p._core, trace)), p)
+    return Result(json.loads(_call(_core.feasibility, p._core, trace, bool(gradient))), p)
 
 
 def _weights(weights) -> list:
@@ -305,12 +351,15 @@ def _weights(weights) -> list:
 
 
 def optimize(problem: ProblemLike, objective: Optional[str] = None, weights=None,
-             trace: Optional[TraceFn] = None, linearize: Optional[int] = None, method: Optional[str] = None) -> Result:
+             trace: Optional[TraceFn] = None, linearize: Optional[int] = None, method: Optional[str] = None,
+             gradient: bool = False) -> Result:
     """Problem 3, force optimization. ``objective``: one of
     :data:`OBJECTIVES` (default: the problem's, else ``maxdet_all``);
-    ``weights``: the d_i, one number or one per contact."""
+    ``weights``: the d_i, one number or one per contact; ``gradient=True``
+    adds the optimal objective's :class:`Gradient`."""
     p = _load(problem, linearize, method)
-    return Result(json.loads(_call(_core.optimize, p._core, objective or "", _weights(weights), trace)), p)
+    return Result(json.loads(_call(_core.optimize, p._core, objective or "", _weights(weights), trace,
+                                   bool(gradient))), p)
 
 
 @dataclass

@@ -24,8 +24,9 @@ using PyTrace = std::function<void(int, bool, const VecX&, double, double)>;
 
 /// A Python trace callback, called with the GIL held (the solve runs
 /// without it).
-AnalysisOptions options_with_trace(const std::optional<PyTrace>& trace) {
+AnalysisOptions options_with_trace(const std::optional<PyTrace>& trace, bool gradient) {
   AnalysisOptions o;
+  o.gradient = gradient;
   if (trace) {
     o.trace = [trace](const TraceRow& row) {
       py::gil_scoped_acquire gil;
@@ -36,8 +37,8 @@ AnalysisOptions options_with_trace(const std::optional<PyTrace>& trace) {
 }
 
 std::string solve(const GraspProblem& p, Analysis analysis, const std::optional<Objective>& objective,
-                  const std::optional<PyTrace>& trace) {
-  const AnalysisOptions options = options_with_trace(trace);
+                  const std::optional<PyTrace>& trace, bool gradient) {
+  const AnalysisOptions options = options_with_trace(trace, gradient);
   GraspResult r;
   {
     py::gil_scoped_release nogil;
@@ -167,15 +168,16 @@ PYBIND11_MODULE(_core, m) {
   m.def("to_json", [](const GraspProblem& p) { return problem_to_json(p); });
   m.def("inspect", [](const GraspProblem& p) { return inspect_json(p); });
 
-  m.def("closure", [](const GraspProblem& p, std::optional<PyTrace> trace) {
-    return solve(p, Analysis::closure, std::nullopt, trace);
+  m.def("closure", [](const GraspProblem& p, std::optional<PyTrace> trace, bool gradient) {
+    return solve(p, Analysis::closure, std::nullopt, trace, gradient);
   });
-  m.def("feasibility", [](const GraspProblem& p, std::optional<PyTrace> trace) {
-    return solve(p, Analysis::feasibility, std::nullopt, trace);
+  m.def("feasibility", [](const GraspProblem& p, std::optional<PyTrace> trace, bool gradient) {
+    return solve(p, Analysis::feasibility, std::nullopt, trace, gradient);
   });
   m.def("optimize", [](const GraspProblem& p, const std::string& objective, const std::vector<double>& weights,
-                       std::optional<PyTrace> trace) {
-    return solve(p, Analysis::optimize, choose_objective(p, objective, weights, "objective", "weights"), trace);
+                       std::optional<PyTrace> trace, bool gradient) {
+    return solve(p, Analysis::optimize, choose_objective(p, objective, weights, "objective", "weights"), trace,
+                 gradient);
   });
 
   m.def(

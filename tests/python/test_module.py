@@ -268,3 +268,31 @@ def test_pinch_holds_the_weight_with_a_printed_force():
     G = np.array(grasplmi.inspect(p)["grasp_map"])
     assert np.abs(G @ r.x - np.array([0, 0, -1, 0, 0, 0])).max() < 1e-12
     assert r.ray is not None and np.abs(G @ r.ray).max() < 1e-9
+
+
+def test_gradient_keyword_equals_the_command_line_and_gives_arrays(tmp_path):
+    with open(PAPER) as f:
+        data = json.load(f)
+    del data["internal_basis"]  # (no gradient with one: it is data apart from the contacts)
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(data))
+    k, m = len(data["contacts"]), 9
+    for name, call, args in (("closure", lambda: grasplmi.closure(str(path), gradient=True), ()),
+                             ("feasibility", lambda: grasplmi.feasibility(str(path), gradient=True), ()),
+                             ("optimize", lambda: grasplmi.optimize(str(path), "min_normal", 1, gradient=True),
+                              ("--objective", "min_normal", "--weights", "1"))):
+        r = call()
+        same_as_cli(r, name, str(path), "--gradient", *args)
+        g = r.gradient
+        assert isinstance(g, grasplmi.Gradient), name
+        assert g.position.shape == (k, 3) and g.normal.shape == (k, 3) and g.mu.shape == (k,)
+        # every normal row in its tangent plane; NaN for the frictionless contacts' mu
+        for c, row in zip(data["contacts"], g.normal):
+            assert np.isnan(g.mu[data["contacts"].index(c)]) == (c["model"] == "frictionless")
+        assert (g.wrench is None) == (name == "closure")
+        assert (g.force_lower is None) == (name == "closure") and g.tau_min is None
+        if g.force_lower is not None:
+            assert g.force_lower.shape == (m,) and g.force_upper.shape == (m,)
+    assert grasplmi.closure(str(path)).gradient is None
+    with pytest.raises(grasplmi.ProblemError, match="internal_basis"):
+        grasplmi.feasibility(PAPER, gradient=True)
