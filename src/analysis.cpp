@@ -826,25 +826,18 @@ GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const
     double slope;  // d slack / d datum
   };
   std::vector<Source> sources;
-  const int joints = p.hand ? p.hand->joints() : 0;
-  if (p.hand && constraints) {
-    g.tau_min = VecX::Constant(joints, none);
-    g.tau_max = VecX::Constant(joints, none);
-    for (int j = 0; j < joints; ++j)
-      if (std::isfinite(p.hand->tau_min[j])) sources.push_back({&g.tau_min, j, -1});
-    for (int j = 0; j < joints; ++j)
-      if (std::isfinite(p.hand->tau_max[j])) sources.push_back({&g.tau_max, j, 1});
-  }
-  if (p.force_bounds && constraints) {
-    const int m = f.m;
-    g.force_lower = VecX::Constant(m, none);
-    g.force_upper = VecX::Constant(m, none);
-    for (int l = 0; l < m; ++l)
-      if (std::isfinite(p.force_bounds->lower[l])) sources.push_back({&g.force_lower, l, -1});
-    for (int l = 0; l < m; ++l)
-      if (std::isfinite(p.force_bounds->upper[l])) sources.push_back({&g.force_upper, l, 1});
-  }
-  for (Source& src : sources) (*src.entry)[src.index] = 0;
+  // (a lower limit's rows, then the upper one's: 0 where finite, NaN where not)
+  const auto rows_of = [&](const VecX& lower, const VecX& upper, VecX& d_lower, VecX& d_upper) {
+    d_lower = VecX::Constant(lower.size(), none);
+    d_upper = VecX::Constant(upper.size(), none);
+    for (Eigen::Index l = 0; l < lower.size(); ++l)
+      if (std::isfinite(lower[l])) sources.push_back({&d_lower, static_cast<int>(l), -1}), d_lower[l] = 0;
+    for (Eigen::Index l = 0; l < upper.size(); ++l)
+      if (std::isfinite(upper[l])) sources.push_back({&d_upper, static_cast<int>(l), 1}), d_upper[l] = 0;
+  };
+  if (p.hand && constraints) rows_of(p.hand->tau_min, p.hand->tau_max, g.tau_min, g.tau_max);
+  if (p.force_bounds && constraints)
+    rows_of(p.force_bounds->lower, p.force_bounds->upper, g.force_lower, g.force_upper);
   // The cones' maps: their duals against each map's derivative at x_i; the
   // slack rows' duals against their offsets' slopes.
   std::vector<int> piece(k, 0);

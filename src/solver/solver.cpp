@@ -229,6 +229,17 @@ struct Solver::Impl {
     return true;
   }
 
+  /// The data of P, a problem of the structure set up, into `problem`.
+  void take_data(const Problem& P) {
+    problem.c = P.c;
+    problem.A = P.A;
+    problem.b = P.b;
+    for (size_t j = 0; j < P.blocks.size(); ++j) {
+      problem.blocks[j].coef = P.blocks[j].coef;
+      problem.blocks[j].offset = P.blocks[j].offset;
+    }
+  }
+
   /// Block j's data, as they stand in `problem`, into the forms.
   void write_block(int j) {
     const Block& b = problem.blocks[j];
@@ -836,13 +847,7 @@ void Solver::update(const Problem& problem) {
   }
   Impl::validate_problem(problem);  // (before a byte is written: a rejected problem changes nothing)
   const auto t0 = Clock::now();
-  I.problem.c = problem.c;
-  I.problem.A = problem.A;
-  I.problem.b = problem.b;
-  for (size_t j = 0; j < problem.blocks.size(); ++j) {
-    I.problem.blocks[j].coef = problem.blocks[j].coef;
-    I.problem.blocks[j].offset = problem.blocks[j].offset;
-  }
+  I.take_data(problem);
   if (I.settings.equilibrate) {
     I.scaling.compute(I.problem, I.settings.margin_only);
     if (I.scaling.spread() > kScaledFirst) {  // (as setup would: solved in equilibrated units)
@@ -916,13 +921,7 @@ void Solver::update_block(int j, const Eigen::Ref<const MatX>& coef, const Eigen
 void Solver::update_data(const Problem& problem) {
   Impl& I = *impl_;
   if (!I.same_structure(problem)) throw std::invalid_argument("update_data: structure differs from setup");
-  I.problem.c = problem.c;
-  I.problem.A = problem.A;
-  I.problem.b = problem.b;
-  for (size_t j = 0; j < problem.blocks.size(); ++j) {
-    I.problem.blocks[j].coef = problem.blocks[j].coef;
-    I.problem.blocks[j].offset = problem.blocks[j].offset;
-  }
+  I.take_data(problem);
   if (I.equilibrated_first) {
     I.scaling.apply(I.problem, I.scaled_problem);
     I.scaled_problem.b = I.problem.b;  // (the equality rows are not scaled)
