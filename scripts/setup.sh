@@ -23,6 +23,7 @@ packages=(
   python3-cvxopt                     # independent answers for the corpus of hard instances (generate.py)
   python3-dev pybind11-dev           # the Python module
   python3-pytest python3-matplotlib  # its tests, and the pictures
+  python3-torch                      # grasplmi.torch: the margins as autograd functions
 )
 
 missing=()
