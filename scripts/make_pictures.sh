@@ -14,3 +14,4 @@ $plot trajectory examples/paper_ball.json -o "$out/trajectory.png"
 $plot grasp examples/paper_ball.json -o "$out/grasp_paper.png"
 $plot grasp examples/allegro_sphere_0.2kg.json --analysis feasibility -o "$out/grasp_allegro_0.2kg.png"
 $plot grasp examples/allegro_sphere_2kg.json --analysis feasibility -o "$out/grasp_allegro_2kg.png"
+/usr/bin/python3 examples/refine_grasp.py --picture "$out/refine_grasp.png" > /dev/null
