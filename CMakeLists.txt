@@ -50,6 +50,7 @@ add_library(grasplmi
   src/problem_io.cpp
   src/report.cpp
   src/analysis.cpp
+  src/face_rank.cpp
   src/batch.cpp
   src/check.cpp
   src/trajectory.cpp

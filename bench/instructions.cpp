@@ -10,12 +10,12 @@
 // its shape (a new GraspSolver each: formulation, setup and solve from
 // nothing). `paper_trajectory` is the trajectory of section V.C, a call
 // one run (the start and 100 warm-started steps), its solves counted apart
-// by instructions.sh. `k4_closure`, `k16_closure` and `k64_closure` are the
+// by instructions.sh. `k4_closure`, `k16_closure`, `k64_closure` and `k256_closure` are the
 // closure of those grasps, with `gradient` the margin's gradient too.
 //
 //   bench_instructions PROBLEM CALLS [solve | reuse | cold | gradient]     PROBLEM: paper_min_normal |
 //     paper_min_max_force | paper_maxdet_all | k16_min_normal | k1000_min_normal | paper_trajectory |
-//     k4_closure | k16_closure | k64_closure
+//     k4_closure | k16_closure | k64_closure | k256_closure
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
       failed += run_trajectory(paper, paper.objective_or_default(), TrajectorySetup{}).failed_steps;
     return failed == 0 ? 0 : 1;
   }
-  if (name == "k4_closure" || name == "k16_closure" || name == "k64_closure") {
+  if (name == "k4_closure" || name == "k16_closure" || name == "k64_closure" || name == "k256_closure") {
     if (!mode.empty() && mode != "gradient") return 2;
     const GraspProblem grasp = sphere_grasp(std::atoi(name.c_str() + 1));
     AnalysisOptions options;

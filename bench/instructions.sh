@@ -53,12 +53,14 @@ awk -v w=$(( (two - one) / 2 )) -v s=$(( (two_solves - one_solves) / 2 )) 'BEGIN
 echo
 echo "| closure | instructions per call | with its gradient | ratio |"
 echo "|---|---:|---:|---:|"
-for problem in k4_closure k16_closure k64_closure; do
+for problem in k4_closure k16_closure k64_closure k256_closure; do
+  calls=$n
+  [ "$problem" = k256_closure ] && calls=2  # (each call is ~10^7 instructions already)
   per=()
   for mode in "" gradient; do
-    one=$(count "$problem" "$n" "$mode")
-    two=$(count "$problem" $((2 * n)) "$mode")
-    per+=($(( (two - one) / n )))
+    one=$(count "$problem" "$calls" "$mode")
+    two=$(count "$problem" $((2 * calls)) "$mode")
+    per+=($(( (two - one) / calls )))
   done
   awk -v p="$problem" -v a="${per[0]}" -v b="${per[1]}" 'BEGIN { printf "| %s | %d | %d | %.2fx |\n", p, a, b, b / a }'
 done

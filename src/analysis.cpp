@@ -6,6 +6,7 @@
 // x = G# F + V z and no equality rows (eq. 32).
 #include "grasplmi/analysis.hpp"
 #include "grasp_columns.hpp"
+#include "face_rank.hpp"
 #include "grasp_rank.hpp"
 #include "sequence_access.hpp"
 
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 namespace grasplmi {
 
@@ -699,16 +701,6 @@ Place place_in_cone(solver::ConeKind kind, const VecX& w, double tol) {
   return w[0] - r > tol ? Place::interior : Place::boundary;
 }
 
-/// Whether the columns of M are independent (by a pivoted QR, relative
-/// tolerance 1e-8 of the largest pivot).
-bool full_column_rank(const MatX& M) {
-  if (M.cols() == 0) return true;
-  if (M.rows() < M.cols()) return false;
-  Eigen::ColPivHouseholderQR<MatX> qr(M);
-  qr.setThreshold(1e-8);
-  return qr.rank() == M.cols();
-}
-
 /// Whether the answer's value is differentiable at the solve's answer: each
 /// block strictly complementary (slack w and dual s_j not both on the
 /// boundary of their cones, unless both on it away from the apex, as a
@@ -723,7 +715,6 @@ bool full_column_rank(const MatX& M) {
 /// and its dual is fixed by it; its objective makes the solution unique.
 bool value_differentiable(const Formulation& f, const solver::Result& sr, bool margin) {
   const solver::Problem& P = f.problem;
-  const int me = static_cast<int>(P.A.rows());
   const int n = P.num_variables + (margin ? 1 : 0);  // (dy, and dt for a margin)
   bool log_det = false;
   std::vector<VecX> w(P.blocks.size());
@@ -738,14 +729,22 @@ bool value_differentiable(const Formulation& f, const solver::Result& sr, bool m
     s_scale = std::max(s_scale, sr.s[j].cwiseAbs().maxCoeff());
   }
   const double w_tol = 1e-6 * std::max(w_scale, 1e-300), s_tol = 1e-6 * std::max(s_scale, 1e-300);
-  // The faces' directions: rows of the primal test, columns of the dual's.
-  std::vector<VecX> primal_rows, dual_columns;
-  for (int k = 0; k < me; ++k) {
-    VecX row = VecX::Zero(n);
-    row.head(P.num_variables) = P.A.row(k).transpose();
-    primal_rows.push_back(row);
-    dual_columns.push_back(row);
-  }
+  MatX A = MatX::Zero(P.A.rows(), n);
+  A.leftCols(P.num_variables) = P.A;
+  // The active faces: rows that a direction (dy, dt) must keep at 0, and
+  // the directions their multipliers may take, each over the block's
+  // variables (and t).
+  std::vector<detail::SparseVector> primal_rows, dual_columns;
+  const auto over_block = [&](const solver::Block& b, const VecX& entries_per_var, double on_t) {
+    detail::SparseVector v;
+    v.index = b.vars;
+    v.value.assign(entries_per_var.data(), entries_per_var.data() + entries_per_var.size());
+    if (margin && on_t != 0) {
+      v.index.push_back(n - 1);
+      v.value.push_back(on_t);
+    }
+    return v;
+  };
   for (size_t j = 0; j < P.blocks.size(); ++j) {
     const solver::Block& b = P.blocks[j];
     if (b.kind == solver::ConeKind::semidefinite) return false;  // (no grasp block is one)
@@ -756,25 +755,35 @@ bool value_differentiable(const Formulation& f, const solver::Result& sr, bool m
     if (!strict) return false;
     if (pw == Place::interior) continue;  // (its dual is 0: no face to move on)
     const int q = static_cast<int>(w[j].size());
-    MatX dw = MatX::Zero(q, n);  // the block's rows of d w over (dy, dt)
-    for (size_t a = 0; a < b.vars.size(); ++a) dw.col(b.vars[a]) += b.coef.col(static_cast<Eigen::Index>(a));
-    if (margin) dw(0, n - 1) = -1;
+    // d w = coef dy - e_0 dt: row r over the block's variables is coef's row r.
     if (pw == Place::apex) {  // w must stay 0; s moves over the whole cone
-      for (int r = 0; r < q; ++r) primal_rows.push_back(dw.row(r).transpose());
-      for (int r = 0; r < q; ++r) dual_columns.push_back(dw.row(r).transpose());
+      for (int r = 0; r < q; ++r) {
+        primal_rows.push_back(over_block(b, b.coef.row(r).transpose(), r == 0 ? -1.0 : 0.0));
+        dual_columns.push_back(primal_rows.back());
+      }
     } else {  // w stays on its ray; s moves along its own ray (w reflected)
       const VecX hat = w[j].normalized();
-      const MatX rows = (MatX::Identity(q, q) - hat * hat.transpose()) * dw;
-      for (int r = 0; r < q; ++r) primal_rows.push_back(rows.row(r).transpose());
+      const MatX off_ray = MatX::Identity(q, q) - hat * hat.transpose();
+      const MatX rows = off_ray * b.coef;
+      for (int r = 0; r < q; ++r) primal_rows.push_back(over_block(b, rows.row(r).transpose(), -off_ray(r, 0)));
       VecX s_hat = w[j];
       s_hat.tail(q - 1) = -s_hat.tail(q - 1);
-      dual_columns.push_back(dw.transpose() * s_hat.normalized());
+      s_hat.normalize();
+      dual_columns.push_back(over_block(b, b.coef.transpose() * s_hat, -s_hat[0]));
     }
   }
-  MatX primal(primal_rows.size(), n), dual(n, dual_columns.size());
-  for (size_t r = 0; r < primal_rows.size(); ++r) primal.row(static_cast<Eigen::Index>(r)) = primal_rows[r].transpose();
-  for (size_t c = 0; c < dual_columns.size(); ++c) dual.col(static_cast<Eigen::Index>(c)) = dual_columns[c];
-  return (log_det || full_column_rank(primal)) && full_column_rank(dual);
+  // The variables every contact's blocks share: t and min_max_force's bound;
+  // with a basis, every one (each block depends on all of them).
+  std::vector<int> shared;
+  if (!f.identity) {
+    shared.resize(n);
+    std::iota(shared.begin(), shared.end(), 0);
+  } else {
+    if (margin) shared.push_back(n - 1);
+    if (f.extra >= 0) shared.push_back(f.extra);
+  }
+  return (log_det || detail::full_column_rank(A, primal_rows, n, shared)) &&
+         detail::independent_columns(A, dual_columns, n, shared);
 }
 
 /// The gradient of the answer's value at its force x (format:

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "grasplmi/analysis.hpp"
+#include "../src/face_rank.hpp"  // (private: the differentiability's rank tests, against dense ones below)
 #include "test_grasps.hpp"
 
 using namespace grasplmi;
@@ -395,4 +396,60 @@ TEST(Gradient, RefusedWhereTheMarginDependsOnMoreThanTheContacts) {
   EXPECT_THROW(force_feasibility(linear, o), ProblemError);
   EXPECT_THROW(force_optimization(based, Objective{ObjectiveType::min_normal, {1, 1, 1, 1}}, o), ProblemError);
   EXPECT_FALSE(force_closure(p).gradient);  // (only where asked for)
+}
+
+TEST(Gradient, BlockwiseRankTestsAgreeWithDenseOnes) {
+  // Faces of the shape an optimum has: groups of a few variables (a
+  // contact's), rows over one group and the shared margin t (and a shared
+  // bound variable), and dense equality rows. Some groups get too few rows,
+  // some rows repeat scaled (dependent multipliers): the blockwise tests
+  // must say what one dense pivoted QR of the whole says, either way.
+  std::mt19937 rng(31);
+  std::normal_distribution<double> N(0, 1);
+  std::uniform_int_distribution<int> coin(0, 9);
+  int cases = 0, primal_true = 0, primal_false = 0, dual_true = 0, dual_false = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int groups = 2 + trial % 40, size = 3 + trial % 2;
+    const bool bound_variable = trial % 3 == 0;
+    const int n = groups * size + 1 + (bound_variable ? 1 : 0), t = groups * size;
+    std::vector<detail::SparseVector> rows;
+    for (int g = 0; g < groups; ++g) {
+      // (some groups short of rows, some with more than their variables;
+      // every other trial none with more, and no copies)
+      const bool sparse = trial % 2 == 1;
+      const int draw = coin(rng), count = draw < 2 ? 1 : draw < 6 || sparse ? size - 1 : size + draw % 2;
+      for (int r = 0; r < count; ++r) {
+        detail::SparseVector v;
+        for (int a = 0; a < size; ++a) {
+          v.index.push_back(g * size + a);
+          v.value.push_back(N(rng));
+        }
+        if (coin(rng) < 7) v.index.push_back(t), v.value.push_back(-1.0);
+        if (bound_variable && coin(rng) < 3) v.index.push_back(t + 1), v.value.push_back(1.0);
+        rows.push_back(v);
+        if (!sparse && coin(rng) == 0) {  // a scaled copy: dependent
+          detail::SparseVector copy = v;
+          for (double& x : copy.value) x *= 2.5;
+          rows.push_back(copy);
+        }
+      }
+    }
+    MatX A = MatX::Zero(6 + trial % 2, n);
+    A.leftCols(t) = MatX::Random(A.rows(), t);
+    std::vector<int> shared{t};
+    if (bound_variable) shared.push_back(t + 1);
+    const bool primal = detail::full_column_rank(A, rows, n, shared);
+    const bool dual = detail::independent_columns(A, rows, n, shared);
+    EXPECT_EQ(primal, detail::full_column_rank_dense(A, rows, n)) << "trial " << trial;
+    EXPECT_EQ(dual, detail::independent_columns_dense(A, rows, n)) << "trial " << trial;
+    ++cases;
+    (primal ? primal_true : primal_false)++;
+    (dual ? dual_true : dual_false)++;
+  }
+  EXPECT_EQ(cases, 300);
+  // (both answers, many times each: a test that always said one would pass the rest)
+  EXPECT_GT(primal_true, 20);
+  EXPECT_GT(primal_false, 20);
+  EXPECT_GT(dual_true, 20);
+  EXPECT_GT(dual_false, 20);
 }
