@@ -314,6 +314,7 @@ int main(int argc, char** argv) {
   check->add_option("--analysis", check_analysis, "closure | feasibility | optimize (default: read from the result)")
       ->check(CLI::IsMember({"closure", "feasibility", "optimize"}));
   check->add_option("--weights", weights, "the weights the result was computed with, where given apart from FILE");
+  add_linearize(check);  // (the pyramids the result was computed with, where given apart from FILE)
 
   try {
     app.parse(argc, argv);

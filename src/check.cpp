@@ -44,9 +44,24 @@ class Checker {
     const double xs = x.size() ? x.cwiseAbs().maxCoeff() : 0.0;
     return 1e-7 * (1 + F_.cwiseAbs().maxCoeff() + G_.cwiseAbs().maxCoeff() * xs);
   }
+  /// Contact i's cone as the problem solves it: the exact cone, or under
+  /// `linearize` its pyramid, whose facets' slacks are then its LMI rows
+  /// (the margin the smallest, the log det their logs' sum).
+  double piece_margin(size_t i, const VecX& x) const {
+    if (p_.linearize > 0) return (linearized_cone(p_.contacts[i], p_.linearize) * piece(x, i)).minCoeff();
+    return FrictionCone(p_.contacts[i]).margin(piece(x, i));
+  }
+  double piece_log_det(size_t i, const VecX& x) const {
+    if (p_.linearize == 0) return FrictionCone(p_.contacts[i]).log_det(piece(x, i));
+    const VecX facets = linearized_cone(p_.contacts[i], p_.linearize) * piece(x, i);
+    double sum = 0;
+    for (Eigen::Index j = 0; j < facets.size(); ++j)
+      sum += facets[j] > 0 ? std::log(facets[j]) : -std::numeric_limits<double>::infinity();
+    return sum;
+  }
   double cone_margin(const VecX& x) const {
     double m = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < p_.contacts.size(); ++i) m = std::min(m, FrictionCone(p_.contacts[i]).margin(piece(x, i)));
+    for (size_t i = 0; i < p_.contacts.size(); ++i) m = std::min(m, piece_margin(i, x));
     return m;
   }
   double margin_at(const VecX& x, bool with_limits) const {
@@ -140,7 +155,7 @@ std::optional<double> Checker::objective_at(const VecX& x) const {
     const auto xi = piece(x, i);
     linear += weights_[i] * xi[normal_index(p_.contacts[i].model)];
     max_norm = std::max(max_norm, xi.norm());
-    log_det += FrictionCone(p_.contacts[i]).log_det(xi);
+    log_det += piece_log_det(i, x);
   }
   switch (type) {
     case ObjectiveType::min_normal: return linear;

@@ -383,6 +383,40 @@ class Analyses(unittest.TestCase):
                 self.assertTrue(g["differentiable"], command)
                 self.assertAlmostEqual(g["wrench"][2], numeric, delta=1e-5 * abs(numeric) + 1e-6)
 
+    def test_checkers_take_the_pyramids_of_a_linearized_answer(self):
+        # An answer of --linearize N holds for the pyramids: both checkers
+        # take them with --linearize N (or the file's "linearize"), where the
+        # exact cones' log dets and margins would refute it, and still refute
+        # a figure that is not x's.
+        import tempfile
+        with open(os.path.join(EXAMPLES, "paper_ball.json")) as f:
+            base = json.load(f)
+        del base["internal_basis"]
+        base["contacts"][3].update(model="soft_linear", mu_torsion=0.5)  # (every model)
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "p.json")
+            with open(path, "w") as f:
+                json.dump(base, f)
+            for extra in (("feasibility",), ("optimize", "--objective", "maxdet_all"),
+                          ("optimize", "--objective", "max_margin"), ("closure",)):
+                rc, out, err = run(list(extra[:1]) + [path, "--linearize", "6"] + list(extra[1:]))
+                self.assertEqual(rc, 0, err)
+                rc, faults = checked(path, out, "--linearize", "6")
+                self.assertEqual(rc, 0, (extra, faults))
+                r = json.loads(out)
+                key = "objective" if extra[0] == "optimize" else "margin"
+                r[key] += 1e-3
+                rc, faults = checked(path, json.dumps(r), "--linearize", "6")
+                self.assertEqual(rc, 1, extra)
+            rc, out, _ = run(["optimize", path, "--linearize", "6", "--objective", "maxdet_all"])
+            rc, faults = checked(path, out)  # (the exact cones' log det is another objective)
+            self.assertEqual(rc, 1)
+            self.assertIn("objective", faults)
+            with open(path, "w") as f:
+                json.dump(dict(base, linearize=6), f)
+            rc, faults = checked(path, out)  # (the file's own "linearize")
+            self.assertEqual(rc, 0, faults)
+
     def test_batch_answers_each_line_as_it_comes(self):
         # A planner that writes one problem and waits must get its answer
         # before it closes the input, on one worker (which reads, solves and

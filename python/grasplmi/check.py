@@ -102,6 +102,30 @@ def log_det_cone(c, xi):
     return math.log(n) + math.log(d) + math.log(d * d - t2) + math.log(s) + math.log(s * s - t2)
 
 
+def linearized_cone(c, facets):
+    """The rows L of the contact's inscribed pyramid of `facets` facets (L x_i >= 0), scaled like
+    the LMI block's eigenvalues, as the format describes them (docs/problem-format.md)."""
+    model = c["model"]
+    if model == "frictionless":
+        return np.ones((1, 1))
+    soft, linear = model in ("soft_elliptic", "soft_linear"), model == "soft_linear"
+    mu, apothem = c["mu"], math.cos(math.pi / facets)
+    t_scale = 1 / (mu * apothem) if model == "soft_elliptic" else 1 / apothem
+    n_coef = 1.0 if model == "soft_elliptic" else mu
+    rows = []
+    for k in range(facets):
+        phi = 2 * math.pi * (k + 0.5) / facets  # the facet's outward normal in (t1, t2)
+        base = [-math.cos(phi) * t_scale, -math.sin(phi) * t_scale, n_coef]
+        if not soft:
+            rows.append(base)
+            continue
+        tau = mu / c["mu_torsion"] if linear else 1 / c["mu_torsion"]
+        rows += [base + [-tau], base + [tau]]
+    if linear:
+        rows.append([0, 0, 1, 0])
+    return np.array(rows, dtype=float)
+
+
 def slacks(problem, x):
     """Every row of T(x), in the format's order: effort lower limits, effort
     upper limits, force lower bounds, force upper bounds."""
@@ -151,8 +175,9 @@ def cone_pieces(c):
 
 
 class Checker:
-    def __init__(self, command, problem, result, weights=None):
+    def __init__(self, command, problem, result, weights=None, linearize=None):
         self.command, self.p, self.r = command, problem, result
+        self.facets = linearize if linearize else int(problem.get("linearize") or 0)
         self.weights = weights
         self.faults = []
         self.contacts = problem["contacts"]
@@ -169,8 +194,17 @@ class Checker:
             yield c, x[at:at + SIZES[c["model"]]]
             at += SIZES[c["model"]]
 
+    def piece_margin(self, c, xi):
+        """The contact's cone margin as the problem solves it (under linearize, the pyramid's)."""
+        return float(np.min(linearized_cone(c, self.facets) @ xi)) if self.facets else cone_margin(c, xi)
+
+    def piece_log_det(self, c, xi):
+        if not self.facets:
+            return log_det_cone(c, xi)
+        return sum(math.log(v) for v in linearized_cone(c, self.facets) @ xi)
+
     def margin_at(self, x, with_limits):
-        cones = min(cone_margin(c, xi) for c, xi in self.pieces(x))
+        cones = min(self.piece_margin(c, xi) for c, xi in self.pieces(x))
         rows = slacks(self.p, x) if with_limits else []
         return min([cones] + rows)
 
@@ -246,7 +280,7 @@ class Checker:
         if kind == "max_margin":
             return -self.margin_at(x, True)
         try:
-            ld = sum(log_det_cone(c, xi) for c, xi in self.pieces(x))
+            ld = sum(self.piece_log_det(c, xi) for c, xi in self.pieces(x))
             if kind == "maxdet_all":
                 ld += sum(math.log(v) for v in slacks(self.p, x))
         except ValueError:
@@ -290,7 +324,7 @@ class Checker:
         cert = self.r.get("certificate")
         if not isinstance(cert, dict) or "y" not in cert:
             return self.fault("a feasibility 'no' should carry certificate.y, cone_duals, limit_duals, value")
-        if "internal_basis" in self.p or self.p.get("linearize") or "urdf" in (self.p.get("hand") or {}):
+        if "internal_basis" in self.p or self.facets or "urdf" in (self.p.get("hand") or {}):
             return  # (checked here only for the plain and admissible-basis forms)
         y = np.asarray(cert["y"], dtype=float)
         lam = np.asarray(cert.get("limit_duals", []), dtype=float)
@@ -446,7 +480,12 @@ def main(argv=None):
     parser.add_argument("--analysis", choices=("closure", "feasibility", "optimize"),
                         help="default: read from the result")
     parser.add_argument("--weights", help="weights d_i as given to grasplmi optimize: one number or comma-separated")
+    parser.add_argument("--linearize", type=int, help="the pyramids' facets the result was computed with (grasplmi's "
+                        "--linearize N), where not in the problem file")
     args = parser.parse_args(argv)
+    if args.linearize is not None and args.linearize < 3:
+        print("error: --linearize: must be 3 or more facets", file=sys.stderr)
+        return 2
     try:
         with open(args.problem) as f:
             problem = json.load(f)
@@ -458,7 +497,7 @@ def main(argv=None):
     except (OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    faults = Checker(args.analysis or analysis_of(result), problem, result, weights).run()
+    faults = Checker(args.analysis or analysis_of(result), problem, result, weights, args.linearize).run()
     for f in faults:
         print(f)
     return 1 if faults else 0
