@@ -443,6 +443,46 @@ bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, cons
   return balanced && (strict ? c.margin() > 0 : c.margin() >= -tol);
 }
 
+/// The smallest of x's cone margins and slacks, each over the size of its
+/// own terms (1 + the largest |coefficient x entry| that its value sums):
+/// how far outside x is, in units of each constraint's own rounding.
+double worst_own_scaled_margin(const GraspProblem& p, const Formulation& f, const VecX& x) {
+  double worst = kInf;
+  for (size_t i = 0; i < p.contacts.size(); ++i) {
+    const auto xi = x.segment(f.offsets[i], p.contacts[i].size());
+    double largest_map = 0, margin;
+    if (p.linearize > 0) {
+      const MatX facets = linearized_cone(p.contacts[i], p.linearize);
+      largest_map = facets.cwiseAbs().maxCoeff();
+      margin = (facets * xi).minCoeff();
+    } else {
+      const FrictionCone cone(p.contacts[i]);
+      for (int j = 0; j < cone.piece_count(); ++j) {
+        MatX map(cone.piece_size(j), cone.wrench_size());
+        cone.piece_map(j, map);
+        largest_map = std::max(largest_map, map.cwiseAbs().maxCoeff());
+      }
+      margin = cone.margin(xi);
+    }
+    worst = std::min(worst, margin / (1 + largest_map * xi.cwiseAbs().maxCoeff()));
+  }
+  const LinearSlacks& sl = f.slacks;
+  for (int r = 0; r < sl.size(); ++r) {
+    double size = 1 + std::abs(sl.b[r]);
+    for (int q = sl.start[r]; q < sl.start[r + 1]; ++q) size = std::max(size, 1 + std::abs(sl.val[q] * x[sl.idx[q]]));
+    worst = std::min(worst, sl.row_value(r, x) / size);
+  }
+  return worst;
+}
+
+/// is_witness for the point of a solve that failed, which may be anywhere:
+/// each cone, bound and limit held to its own rounding too, not only to
+/// the whole problem's. (A point of 1e13 in one component makes the whole
+/// problem's rounding 1e4, which would pass a bound of 10 broken by 100.)
+bool is_unsolved_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict) {
+  return is_witness(p, f, x, wrench, strict) && worst_own_scaled_margin(p, f, x) >= -1e-9;
+}
+
 /// The force x and everything reported at it.
 void set_force(GraspResult& r, const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
   r.x = x;
@@ -610,7 +650,7 @@ bool is_ray(const GraspProblem& p, const Formulation& f, const VecX& d) {
 void take_unbounded(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
                     const VecX& x, bool strict) {
   const VecX ray = force_direction(f, sr.ray);
-  if (is_witness(p, f, x, p.wrench, strict) && is_ray(p, f, ray)) {
+  if (is_unsolved_witness(p, f, x, p.wrench, strict) && is_ray(p, f, ray)) {
     r.feasible = true;
     set_force(r, p, f, x, p.wrench);
     r.ray = ray;
@@ -1080,7 +1120,7 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
       // Not solved: the point found still proves feasibility if it is one
       // (checked here from x, not through the solver); the margin was not
       // computed.
-      if (is_witness(p, f, x, p.wrench, false)) {
+      if (is_unsolved_witness(p, f, x, p.wrench, false)) {
         r.feasible = true;
         set_force(r, p, f, x, p.wrench);
       }
@@ -1104,7 +1144,7 @@ static bool settled_by_zero_bound(GraspResult& r, const GraspProblem& p, const F
   std::vector<VecX> candidates{x};
   if (p.wrench.isZero(0)) candidates.push_back(VecX::Zero(x.size()));
   for (const VecX& candidate : candidates) {
-    if (!is_witness(p, f, candidate, p.wrench, false)) continue;
+    if (!is_unsolved_witness(p, f, candidate, p.wrench, false)) continue;
     const double v = objective_value(p, obj, candidate, f);
     if (!(v <= tol)) continue;
     set_force(r, p, f, candidate, p.wrench);
@@ -1220,7 +1260,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
       // reach the others' optimum on the boundary.
       r.status = maxdet ? solver::Status::infeasible : solver::Status::numerical_error;
       if (!maxdet && settled_by_zero_bound(r, p, f, obj, x, o)) break;
-      if (is_witness(p, f, x, p.wrench, false)) {
+      if (is_unsolved_witness(p, f, x, p.wrench, false)) {
         r.feasible = true;
         set_force(r, p, f, x, p.wrench);
       } else if (maxdet && !settled_without_interior(r, p, f, o)) {
@@ -1234,7 +1274,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
       // Not solved: a force that checks out is reported with its objective
       // (but no gap); otherwise nothing.
       if (settled_by_zero_bound(r, p, f, obj, x, o)) break;
-      if (is_witness(p, f, x, p.wrench, maxdet)) {
+      if (is_unsolved_witness(p, f, x, p.wrench, maxdet)) {
         r.feasible = true;
         set_force(r, p, f, x, p.wrench);
         r.objective = objective_value(p, obj, x, f);
@@ -1565,7 +1605,7 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   if (solved(sr->info.status)) {
     s.last_x = answer_optimum(r, p, s.f, *sr, s.objective);  // (as a single optimization answers)
     s.have_last = true;
-  } else if (sr->info.status != solver::Status::infeasible && is_witness(p, s.f, x, p.wrench, false)) {
+  } else if (sr->info.status != solver::Status::infeasible && is_unsolved_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;
     r.objective = objective_value(p, s.objective, x, s.f);

@@ -1042,3 +1042,48 @@ TEST(GraspProblems, MinMaxForceByTheBarrierMethodCertifiesItsNo) {
   EXPECT_TRUE(r.certificate);
   EXPECT_EQ(check_result(p, r), std::vector<std::string>{});
 }
+
+TEST(GraspProblems, AFailedSolvesYesHoldsEveryRowToItsOwnRounding) {
+  // Solves cut short (a few iterations) end wherever they are; a "yes" from
+  // such a point must still hold every cone, bound and limit within that
+  // constraint's own rounding, not within one in proportion to the largest
+  // force (which a far-off point makes large). Checked from x alone.
+  std::mt19937 rng(41);
+  std::normal_distribution<double> N(0, 1);
+  int yes = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    GraspProblem p;
+    for (int i = 0; i < 4; ++i) {
+      Vec3 d(N(rng), N(rng), N(rng));
+      d.normalize();
+      Contact c;
+      c.model = i == 0 ? ContactModel::frictionless : ContactModel::point_friction;
+      c.mu = 0.5;
+      c.position = d;
+      c.frame = frame_from_normal(-d + 0.2 * Vec3(N(rng), N(rng), N(rng)));
+      p.contacts.push_back(c);
+    }
+    for (int a = 0; a < 6; ++a) p.wrench[a] = 0.2 * N(rng);
+    const int m = p.wrench_size();
+    p.force_bounds = ForceBounds{VecX::Constant(m, -std::numeric_limits<double>::infinity()), VecX::Constant(m, 2.0)};
+    AnalysisOptions o;
+    o.settings = solver::Settings{};
+    o.settings->max_iterations = 1 + trial % 12;
+    for (const GraspResult& r : {force_feasibility(p, o), force_optimization(p, Objective{ObjectiveType::min_normal,
+                                                                                           {1, 1, 1, 1}}, o)}) {
+      if (r.feasible != true) continue;
+      ++yes;
+      ASSERT_TRUE(r.x.has_value());
+      const VecX& x = *r.x;
+      // (to 1e-8 of each row's own terms: the solve's rounding, with room)
+      for (Eigen::Index l = 0; l < m; ++l) EXPECT_LE(x[l], 2.0 + 1e-8 * (1 + std::abs(x[l]))) << "trial " << trial;
+      int at = 0;
+      for (const Contact& c : p.contacts) {
+        const auto xi = x.segment(at, c.size());
+        EXPECT_GE(FrictionCone(c).margin(xi), -1e-8 * (1 + xi.cwiseAbs().maxCoeff())) << "trial " << trial;
+        at += c.size();
+      }
+    }
+  }
+  EXPECT_GT(yes, 10);
+}
