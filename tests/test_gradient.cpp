@@ -303,6 +303,34 @@ TEST(Gradient, EffortLimitsAgreeWithFiniteDifferences) {
   }
 }
 
+TEST(Gradient, SpinningTheTangentsChangesNoExactConeValue) {
+  // The known zeros: an exact cone does not see its tangent frame, so
+  // turning t1, t2 about n leaves the closure margin, the feasibility margin
+  // and the optimum unchanged (bounds on the normal components only), and
+  // the normal's rows, orthogonal to n, say nothing of such a turn.
+  std::mt19937 rng(37);
+  std::normal_distribution<double> N(0, 1);
+  GraspProblem p = random_grasp(rng, {ContactModel::point_friction, ContactModel::soft_elliptic,
+                                      ContactModel::soft_linear, ContactModel::point_friction});
+  for (int a = 0; a < 6; ++a) p.wrench[a] = 0.3 * N(rng);
+  const int m = p.wrench_size();
+  const double inf = std::numeric_limits<double>::infinity();
+  p.force_bounds = ForceBounds{VecX::Constant(m, -inf), VecX::Constant(m, inf)};
+  for (int i = 0, at = 0; i < 4; at += p.contacts[i].size(), ++i) p.force_bounds->upper[at + 2] = 3;
+  for (const Valued& valued : {Valued{Analysis::closure, std::nullopt}, Valued{Analysis::feasibility, std::nullopt},
+                               Valued{Analysis::optimize, Objective{ObjectiveType::maxdet_all, {0.3, 0.3, 0.3, 0.3}}}}) {
+    const double v = valued.value(p);
+    for (size_t i = 0; i < p.contacts.size(); ++i) {
+      GraspProblem spun = p;
+      Contact& c = spun.contacts[i];
+      const Eigen::AngleAxisd turn(0.7, c.frame.n);
+      c.frame.t1 = turn * c.frame.t1;
+      c.frame.t2 = turn * c.frame.t2;
+      EXPECT_NEAR(valued.value(spun), v, 1e-9 * (1 + std::abs(v))) << "contact " << i;
+    }
+  }
+}
+
 TEST(Gradient, ScaledForcesGiveTheProblemsOwnDerivatives) {
   // A wrench of 1e5: the analyses solve in force units of its size and map
   // the answer back, the gradient with it (kappa, kappa / s; analysis.cpp's
