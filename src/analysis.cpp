@@ -1211,6 +1211,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     if (feas.feasible != true || (feas.margin && !(*feas.margin > 0))) {
       feas.analysis = Analysis::optimize;
       feas.objective_type = obj.type;
+      feas.gradient.reset();  // (the feasibility margin's, not an objective's: there is none)
       // A feasible problem without interior is beyond the barrier method.
       if (feas.feasible == true) feas.status = solver::Status::numerical_error;
       feas.margin.reset();
@@ -1463,6 +1464,14 @@ namespace {
 // not hold their storage after it.
 constexpr size_t kKeptContacts = 64;
 
+/// A gradient is its value's: none where the value (the margin; optimize's
+/// objective) was not found, whichever path the answer took.
+GraspResult only_a_values_gradient(GraspResult r) {
+  const bool valued = r.analysis == Analysis::optimize ? r.objective.has_value() : r.margin.has_value();
+  if (!valued) r.gradient.reset();
+  return r;
+}
+
 struct ThreadWorkspace {
   SolverWorkspace workspace;
   bool in_use = false;
@@ -1476,13 +1485,13 @@ thread_local ThreadWorkspace thread_workspace;
 template <typename Analysis_>
 GraspResult on_thread_workspace(const GraspProblem& p, Analysis_&& analysis) {
   ThreadWorkspace& t = thread_workspace;
-  if (t.in_use || p.contacts.size() > kKeptContacts) return analysis(nullptr);
+  if (t.in_use || p.contacts.size() > kKeptContacts) return only_a_values_gradient(analysis(nullptr));
   t.in_use = true;
   struct Release {
     ThreadWorkspace& t;
     ~Release() { t.in_use = false; }
   } release{t};
-  return analysis(&t.workspace);
+  return only_a_values_gradient(analysis(&t.workspace));
 }
 }  // namespace
 
@@ -1525,6 +1534,7 @@ const GraspResult& GraspSolver::solve(const GraspProblem& problem) {
     case Analysis::feasibility: s.result = feasibility_in(problem, s.options, &s.workspace); break;
     case Analysis::optimize: s.result = optimization_in(problem, s.objective, s.options, &s.workspace); break;
   }
+  s.result = only_a_values_gradient(std::move(s.result));
   return s.result;
 }
 

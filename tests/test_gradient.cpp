@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "grasplmi/analysis.hpp"
+#include "grasplmi/problem.hpp"
 #include "../src/face_rank.hpp"  // (private: the differentiability's rank tests, against dense ones below)
 #include "test_grasps.hpp"
 
@@ -480,4 +481,24 @@ TEST(Gradient, BlockwiseRankTestsAgreeWithDenseOnes) {
   EXPECT_GT(primal_false, 20);
   EXPECT_GT(dual_true, 20);
   EXPECT_GT(dual_false, 20);
+}
+
+TEST(Gradient, NoneWhereTheValueIsNot) {
+  // An infeasible min_max_force by the barrier method: its feasibility phase
+  // answers "no" (with its certificate) and the objective is null, so there
+  // is no value to differentiate and no gradient, though that phase's
+  // margin had one (an attack's find).
+  const GraspProblem p = parse_problem(R"json({"contacts": [{"model": "soft_linear", "position": [-0.010455794185574482, -0.27969741497337425, -0.7746209585945116], "normal": [0.28210243105700167, 0.4588448841586368, 0.8425435244978011], "tangent": [0.5818564147193392, 0.6164312892076856, -0.5305238715983541], "mu": 0.5237116386196253, "mu_torsion": 0.3302844687468985}, {"model": "frictionless", "position": [0.44873453818687914, 0.7533936664314557, 0.5323388009219335], "normal": [-0.4649302961255709, -0.6802919096561396, -0.5666063337106212], "tangent": [-0.3814609257281112, -0.4236078770408263, 0.821610569948815]}, {"model": "soft_elliptic", "position": [-0.013554552212621224, 0.29349615809842644, -0.884721059732488], "normal": [-0.34942451531608004, -0.3106855316500239, 0.8839553204316747], "tangent": [-0.8432004635934546, -0.3070998406066911, -0.4412512505309512], "mu": 0.9487537273794172, "mu_torsion": 0.2533274013468676}, {"model": "frictionless", "position": [0.5561535501295274, -0.531491885208547, -0.19688854837002345], "normal": [-0.4084913424022245, 0.81145003177307, 0.4179517545338367], "tangent": [-0.8809702244706934, -0.2307043836079823, -0.4131185677019577]}], "wrench": [-0.37284352531497245, -0.36267961442772945, -0.29615950653418005, -0.2725092013551956, -0.5396318553669648, 0.3818316458034426], "force_bounds": {"lower": [-6.40539548708454, -17.503240637771075, -15.36401027702232, -8.31985053394144, -8.414865182249946, -18.35875140774986, -5.796795763692151, -2.801182358209715, -12.164731662044126, -11.78029463865598], "upper": [12.902200430021692, 7.798229106455214, 10.027786159012503, 15.616867701164809, 6.2726689519830945, 9.021312594108213, 19.253663066776934, 19.744054756619835, 5.698070523420512, 19.031669666725893]}})json");
+  AnalysisOptions o;
+  o.gradient = true;
+  o.settings = solver::Settings{};
+  o.settings->method = solver::Method::barrier;
+  const GraspResult r = force_optimization(p, Objective{ObjectiveType::min_max_force,
+                                                        std::vector<double>(p.contacts.size(), 1.0)}, o);
+  ASSERT_EQ(r.feasible, false);
+  EXPECT_FALSE(r.objective.has_value());
+  EXPECT_FALSE(r.gradient.has_value());
+  GraspSolver solver(Analysis::optimize, Objective{ObjectiveType::min_max_force,
+                                                   std::vector<double>(p.contacts.size(), 1.0)}, o);
+  EXPECT_FALSE(solver.solve(p).gradient.has_value());
 }

@@ -43,6 +43,8 @@ _SIZES = {"frictionless": 1, "point_friction": 3, "soft_elliptic": 4, "soft_line
 def _template(problem, kind: str) -> dict:
     data = load(problem).to_dict()
     for key, why in (("internal_basis", "it is data apart from the contacts"),
+                     ("admissible_basis", "it is written in the contact frames' components, which the normal alone "
+                                          "does not fix"),
                      ("hand", "its Jacobian moves with the contacts"),
                      ("linearize", "a pyramid's value depends on the tangent frames")):
         if data.get(key):

@@ -85,3 +85,12 @@ def test_refusals_name_the_field():
         gt.closure_margin(template, p[:3], n[:3], mu[:3])
     with pytest.raises(grasplmi.ProblemError, match="internal_basis"):
         gt.closure_margin(dict(template, internal_basis=np.eye(12)[:, :6].tolist()), p, n, mu)
+
+
+def test_a_basis_in_the_contact_frames_is_refused():
+    # (an admissible basis is written in the frames' components, which the
+    # normal alone does not fix: an attack found wrong normal gradients)
+    template, p, n, mu = grasp(0, MODELS[0])
+    basis = np.eye(12)[:, 1:].tolist()
+    with pytest.raises(grasplmi.ProblemError, match="admissible_basis"):
+        gt.closure_margin(dict(template, admissible_basis=basis), p, n, mu)
