@@ -30,7 +30,13 @@ target_compile_definitions(hand_tests PRIVATE GRASPLMI_SOURCE_DIR="${PROJECT_SOU
 gtest_discover_tests(hand_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:grasplmi_cli>)
-add_test(NAME instances COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_instances.py $<TARGET_FILE:grasplmi_cli>)
+# (under the sanitizers a quarter of the corpus' answers: its memory checks,
+# 10 minutes for the whole, need no more; the Release run checks every answer)
+if(GRASPLMI_SANITIZE)
+  set(GRASPLMI_INSTANCES_SHARE --share 4)
+endif()
+add_test(NAME instances COMMAND ${GRASPLMI_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_instances.py $<TARGET_FILE:grasplmi_cli>
+         ${GRASPLMI_INSTANCES_SHARE})
 set_tests_properties(cli PROPERTIES ENVIRONMENT "GRASPLMI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
 # Counting allocations wraps malloc, which the sanitizers' runtime owns.

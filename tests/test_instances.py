@@ -14,9 +14,13 @@ Margins and min_normal optima must match to 1e-6 relative. Answers listed
 as known shortfalls (`known` in expected.json, with the reason) are counted
 apart; one that starts to pass fails the run until it is taken off the list.
 
-usage: test_instances.py GRASPLMI [--table] [--corpus DIR]
+usage: test_instances.py GRASPLMI [--table] [--corpus DIR] [--share N]
   --table: the README's counts
   --corpus: another corpus in the same layout (random_problems.py writes one)
+  --share N: one answer in N only (every N-th of the instance x analysis x
+    method runs, which still visits every instance, analysis and method): the
+    sanitizers' build, whose memory checks do not need the whole corpus that
+    the Release build's run checks the answers of
 """
 import json
 import os
@@ -81,7 +85,10 @@ def main(argv):
         expected = json.load(f)
     counts = defaultdict(lambda: [0, 0, 0, 0, 0])  # instances, answers, contract faults, disagreements, known
     failures, known_open = [], []
+    share = int(argv[argv.index("--share") + 1]) if "--share" in argv else 1
+    combination = -1  # (counted over the corpus, shifted by one an instance: every pair comes round)
     for rel, e in sorted(expected.items()):
+        combination += 1
         path = os.path.join(corpus, rel)
         with open(path) as f:
             problem = json.load(f)
@@ -89,6 +96,9 @@ def main(argv):
         fam[0] += 1
         for command, objective in ANALYSES:
             for method, linear_solver in METHODS:
+                combination += 1
+                if combination % share:
+                    continue
                 args = [grasplmi, command, "-", "--method", method]
                 if objective:
                     args += ["--objective", objective]
