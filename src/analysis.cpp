@@ -510,7 +510,9 @@ bool solved(solver::Status s) { return s == solver::Status::optimal || s == solv
 /// How closely a solved answer's x must check out: to rounding, or to the
 /// reduced tolerance the status admits.
 double witness_tolerance(const GraspProblem& p, solver::Status s) {
-  return s == solver::Status::optimal_inaccurate ? p.solver.reduced_tol : 1e-9;
+  // (a "yes" is true to 1e-6 whatever reduced_tol the user allows the solve:
+  // a loose one lets a solve stop early, not an x outside its cones pass)
+  return s == solver::Status::optimal_inaccurate ? std::min(p.solver.reduced_tol, 1e-6) : 1e-9;
 }
 
 /// A "yes" whose x does not check out is no answer: the solver's verdict is
@@ -660,6 +662,32 @@ void take_unbounded(GraspResult& r, const GraspProblem& p, const Formulation& f,
 }
 
 /// The Farkas multipliers of a Phase I dual, grouped as the format reports them.
+/// Whether the solve's Farkas certificate proves its "no", checked in the
+/// solver's variables as the checkers check the printed one: every s_j in
+/// its (self-dual) cone, sum coef_j' s_j + A' y_eq = 0 to 1e-6 of its
+/// terms' size, and b' y_eq - sum offset_j' s_j > 0. A loose tolerance or a
+/// solve cut short can leave multipliers that prove nothing (all zero).
+bool farkas_holds(const Formulation& f, const solver::Result& sr) {
+  const solver::Problem& P = f.problem;
+  const solver::Certificate& d = sr.certificate;
+  if (d.s.size() != P.blocks.size() || d.y_eq.size() != P.A.rows()) return false;
+  VecX total = P.A.transpose() * d.y_eq;
+  double scale = (P.A.size() ? P.A.cwiseAbs().maxCoeff() : 0.0) * (d.y_eq.size() ? d.y_eq.cwiseAbs().maxCoeff() : 0.0);
+  double value = P.b.dot(d.y_eq);
+  for (size_t j = 0; j < P.blocks.size(); ++j) {
+    const solver::Block& b = P.blocks[j];
+    const VecX& sj = d.s[j];
+    if (!sj.allFinite()) return false;
+    const double head = sj[0], tail = sj.size() > 1 ? sj.tail(sj.size() - 1).norm() : 0.0;
+    if (head < tail - 1e-9 * (1 + std::abs(head))) return false;
+    for (size_t a = 0; a < b.vars.size(); ++a) total[b.vars[a]] += b.coef.col(static_cast<Eigen::Index>(a)).dot(sj);
+    scale = std::max(scale, b.coef.cwiseAbs().maxCoeff() * sj.cwiseAbs().maxCoeff());
+    value -= b.offset.dot(sj);
+  }
+  const double miss = total.size() ? total.cwiseAbs().maxCoeff() : 0.0;
+  return std::isfinite(value) && value > 0 && miss <= 1e-6 * scale;
+}
+
 Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts) {
   Certificate c;
   const solver::Certificate& d = sr.certificate;
@@ -1064,6 +1092,7 @@ static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulat
       r.feasible = false;
       r.status = solver::Status::infeasible;
       r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+      if (!farkas_holds(f, sr)) withdraw(r);  // (a "no" is its certificate's to prove)
       return a.x;
     }
   }
@@ -1125,8 +1154,10 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
         set_force(r, p, f, x, p.wrench);
       }
   }
-  if (r.feasible == false && r.status == solver::Status::infeasible)
+  if (r.feasible == false && r.status == solver::Status::infeasible) {
     r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+    if (!farkas_holds(f, sr)) withdraw(r);  // (a "no" is its certificate's to prove)
+  }
   return r;
 }
 
@@ -1253,6 +1284,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     case solver::Status::infeasible:
       r.feasible = false;
       r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
+      if (!farkas_holds(f, sr)) withdraw(r);  // (a "no" is its certificate's to prove)
       break;
     case solver::Status::no_interior:
       // Feasible perhaps, but with no strictly feasible point. The format (docs/problem-format.md): a
@@ -1364,6 +1396,18 @@ static GraspResult from_force_units(GraspResult r, const GraspProblem& p, double
     r.equilibrium_residual = (G * x - p.wrench).cwiseAbs().maxCoeff();
     r.contacts = contact_forces(p.contacts, x);
     if (p.hand) r.tau = p.hand->joint_efforts(x);
+  }
+  if (r.feasible == true && r.x) {
+    // A "yes" is checked again in the problem's own units: the scaled
+    // problem's rounding (1 + ...) is s newtons here, which would pass an x
+    // outside its cones where s is far from the forces' size.
+    const Formulation f = formulate(p, Mode::constraints, std::nullopt);
+    const bool holds = solved(r.status) ? is_witness(p, f, *r.x, p.wrench, maxdet, witness_tolerance(p, r.status))
+                                        : is_unsolved_witness(p, f, *r.x, p.wrench, false);
+    if (!holds) {
+      withdraw(r);
+      return r;
+    }
   }
   if (r.margin) *r.margin *= s;
   if (r.objective) *r.objective = maxdet ? *r.objective - log_det_size * std::log(s) : *r.objective * s;

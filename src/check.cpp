@@ -171,6 +171,25 @@ std::optional<double> Checker::objective_at(const VecX& x) const {
   return std::nullopt;
 }
 
+/// The edges of a contact's inscribed pyramid of `facets` facets (whose
+/// facet rows linearized_cone gives): the vertices (mu cos 2 pi k / N, mu sin
+/// 2 pi k / N, 1) on the friction circle, and for a soft contact also the
+/// pure torsions +-mu_torsion at n = 1 (both soft pyramids are n >= |t|_poly
+/// / mu + |tau| / mu_torsion, a sum of norms); frictionless: the normal.
+std::vector<VecX> pyramid_edges(const Contact& c, int facets) {
+  if (c.model == ContactModel::frictionless) return {VecX::Ones(1)};
+  std::vector<VecX> edges;
+  for (int k = 0; k < facets; ++k) {
+    VecX r = VecX::Zero(c.size());
+    const double phi = 2 * M_PI * k / facets;
+    r << c.mu * std::cos(phi), c.mu * std::sin(phi), 1, VecX::Zero(c.size() - 3);
+    edges.push_back(r);
+  }
+  if (has_torsion(c.model))
+    for (double sign : {-1.0, 1.0}) edges.push_back((VecX(4) << 0, 0, 1, sign * c.mu_torsion).finished());
+  return edges;
+}
+
 void Checker::check_closure_certificate() {
   const json& cert = r_.contains("certificate") ? r_["certificate"] : json();
   if (!cert.is_object() || !cert.contains("wrench")) return fault("a closure 'no' should carry certificate.wrench");
@@ -199,6 +218,12 @@ void Checker::check_closure_certificate() {
   for (size_t i = 0; i < p_.contacts.size(); ++i) {
     const Contact& c = p_.contacts[i];
     const auto gi = piece(g, i);
+    if (p_.linearize > 0) {  // (a pyramid: g_i' r >= 0 on each of its edges r)
+      for (const VecX& r : pyramid_edges(c, p_.linearize))
+        if (gi.dot(r) < -slack * (1 + r.cwiseAbs().maxCoeff()))
+          return fault("certificate.wrench is reachable by a pyramid force");
+      continue;
+    }
     bool ok = true;
     switch (c.model) {
       case ContactModel::frictionless: ok = gi[0] >= -slack; break;

@@ -408,6 +408,24 @@ class Analyses(unittest.TestCase):
                 r[key] += 1e-3
                 rc, faults = checked(path, json.dumps(r), "--linearize", "6")
                 self.assertEqual(rc, 1, extra)
+            # A closure "no" of the pyramids (the exact cones hold this grasp):
+            # its wrench is out of reach of every pyramid edge, not of the cones.
+            tri = {"contacts": [{"model": "point_friction", "position": [math.cos(a), math.sin(a), 0],
+                                 "normal": [-math.cos(a), -math.sin(a), 0.3], "mu": 0.5}
+                                for a in (0, 2 * math.pi / 3, 4 * math.pi / 3)]}
+            tri_path = os.path.join(tmp, "tri.json")
+            with open(tri_path, "w") as f:
+                json.dump(tri, f)
+            rc, out, err = run(["closure", tri_path, "--linearize", "3"])
+            self.assertEqual(rc, 0, err)
+            r = json.loads(out)
+            self.assertFalse(r["force_closure"])
+            rc, faults = checked(tri_path, out, "--linearize", "3")
+            self.assertEqual(rc, 0, faults)
+            r["certificate"]["wrench"] = [-v for v in r["certificate"]["wrench"]]
+            rc, faults = checked(tri_path, json.dumps(r), "--linearize", "3")
+            self.assertEqual(rc, 1)
+            self.assertTrue(json.loads(run(["closure", tri_path])[1])["force_closure"])
             rc, out, _ = run(["optimize", path, "--linearize", "6", "--objective", "maxdet_all"])
             rc, faults = checked(path, out)  # (the exact cones' log det is another objective)
             self.assertEqual(rc, 1)
@@ -416,6 +434,40 @@ class Analyses(unittest.TestCase):
                 json.dump(dict(base, linearize=6), f)
             rc, faults = checked(path, out)  # (the file's own "linearize")
             self.assertEqual(rc, 0, faults)
+
+    def test_attack_cases_answer_truly(self):
+        # Problems where an attack found answers that were not true: a "yes"
+        # whose x left its cones or bounds (forces solved in units far from
+        # their size; a solve cut short) and a "no" whose certificate proved
+        # nothing (a loose abstol; a solve stopped early). Each answer must
+        # now hold for both checkers; where it is a "yes", its x holds every
+        # cone and bound to 1e-6 of its own size (not the lever arm's).
+        cases = (("attack_scaled_units_witness.json", ["optimize", "--objective", "min_normal", "--method", "primal_dual"]),
+                 ("attack_cut_short_breaks_bound.json", ["optimize", "--objective", "min_normal", "--method", "primal_dual"]),
+                 ("attack_loose_abstol_no.json", ["feasibility"]),
+                 ("attack_inaccurate_no.json", ["feasibility"]),
+                 ("attack_inaccurate_no.json", ["optimize", "--objective", "min_max_force"]),
+                 ("attack_far_lever_arm.json", ["optimize", "--objective", "maxdet_all"]))
+        sys.path.insert(0, os.path.join(SRC, "python", "grasplmi"))
+        import check as product_check
+        for name, command in cases:
+            path = os.path.join(SRC, "tests", "checker", name)
+            rc, out, err = run(command[:1] + [path] + command[1:])
+            self.assertEqual(rc, 0, err)
+            rc, faults = checked(path, out)
+            self.assertEqual(rc, 0, (name, command, faults))
+            r = json.loads(out)
+            if r["feasible"] is True:
+                with open(path) as f:
+                    problem = json.load(f)
+                at = 0
+                for c in problem["contacts"]:
+                    size = product_check.SIZES[c["model"]]
+                    xi = r["x"][at:at + size]
+                    self.assertGreaterEqual(product_check.cone_margin(c, xi), -1e-6 * (1 + max(map(abs, xi))), name)
+                    at += size
+            if r["feasible"] is False:
+                self.assertIn("certificate", r, name)
 
     def test_batch_answers_each_line_as_it_comes(self):
         # A planner that writes one problem and waits must get its answer

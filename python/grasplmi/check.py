@@ -126,6 +126,22 @@ def linearized_cone(c, facets):
     return np.array(rows, dtype=float)
 
 
+def pyramid_edges(c, facets):
+    """The edges of the contact's inscribed pyramid: the vertices (mu cos 2 pi k / N, mu sin 2 pi k / N,
+    1) on the friction circle, and for soft contacts the pure torsions +-mu_torsion at n = 1 (both
+    soft pyramids are n >= |t|_poly / mu + |tau| / mu_torsion); frictionless: the normal."""
+    if c["model"] == "frictionless":
+        return [np.ones(1)]
+    soft = c["model"] in ("soft_elliptic", "soft_linear")
+    edges = []
+    for k in range(facets):
+        phi = 2 * math.pi * k / facets
+        edges.append(np.array([c["mu"] * math.cos(phi), c["mu"] * math.sin(phi), 1.0] + ([0.0] if soft else [])))
+    if soft:
+        edges += [np.array([0, 0, 1.0, s * c["mu_torsion"]]) for s in (-1, 1)]
+    return edges
+
+
 def slacks(problem, x):
     """Every row of T(x), in the format's order: effort lower limits, effort
     upper limits, force lower bounds, force upper bounds."""
@@ -306,6 +322,10 @@ class Checker:
         slack = 1e-6 * (1 + np.abs(self.G).max())
         for c, gi in self.pieces(g):
             model = c["model"]
+            if self.facets:  # a pyramid: g_i' r >= 0 on each of its edges r
+                if any(gi @ r < -slack * (1 + np.abs(r).max()) for r in pyramid_edges(c, self.facets)):
+                    return self.fault("certificate.wrench is reachable by a pyramid force")
+                continue
             if model == "frictionless":
                 ok = gi[0] >= -slack
             elif model == "point_friction":
