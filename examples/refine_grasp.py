@@ -26,55 +26,35 @@ import grasplmi
 MU = 0.5
 
 
-class Sphere:
-    """p = r (cos u cos v, cos u sin v, sin u); the inward normal -p / r."""
-
-    name = "sphere"
-
-    def __init__(self, r=0.05):
-        self.r = r
-
-    def point(self, c):
-        u, v = c
-        d = np.array([math.cos(u) * math.cos(v), math.cos(u) * math.sin(v), math.sin(u)])
-        dd = np.array([[-math.sin(u) * math.cos(v), -math.cos(u) * math.sin(v)],
-                       [-math.sin(u) * math.sin(v), math.cos(u) * math.cos(v)],
-                       [math.cos(u), 0.0]])
-        return self.r * d, -d, self.r * dd, -dd
-
-    def project(self, c):
-        return np.array([np.clip(c[0], -1.4, 1.4), c[1]])
-
-    def outline(self, ax):
-        u, v = np.meshgrid(np.linspace(-math.pi / 2, math.pi / 2, 13), np.linspace(0, 2 * math.pi, 25))
-        ax.plot_wireframe(self.r * np.cos(u) * np.cos(v), self.r * np.cos(u) * np.sin(v), self.r * np.sin(u),
-                          color="0.8", linewidth=0.4)
-
-    def extent(self):
-        return np.full(3, self.r)
+def unit_sphere(u, v):
+    """s = (cos u cos v, cos u sin v, sin u) and its derivatives in (u, v), as columns."""
+    s = np.array([math.cos(u) * math.cos(v), math.cos(u) * math.sin(v), math.sin(u)])
+    ds = np.array([[-math.sin(u) * math.cos(v), -math.cos(u) * math.sin(v)],
+                   [-math.sin(u) * math.sin(v), math.cos(u) * math.cos(v)],
+                   [math.cos(u), 0.0]])
+    return s, ds
 
 
-class Ellipsoid(Sphere):
+class Ellipsoid:
     """p = (a cos u cos v, b cos u sin v, c sin u); the inward normal along
     -(x / a^2, y / b^2, z / c^2)."""
 
     name = "ellipsoid"
 
     def __init__(self, axes=(0.07, 0.04, 0.03)):
-        self.axes = np.array(axes)
+        self.axes = np.array(axes, dtype=float)
 
     def point(self, c):
-        u, v = c
-        s = np.array([math.cos(u) * math.cos(v), math.cos(u) * math.sin(v), math.sin(u)])
-        ds = np.array([[-math.sin(u) * math.cos(v), -math.cos(u) * math.sin(v)],
-                       [-math.sin(u) * math.sin(v), math.cos(u) * math.cos(v)],
-                       [math.cos(u), 0.0]])
+        s, ds = unit_sphere(*c)
         p, dp = self.axes * s, self.axes[:, None] * ds
         w = -s / self.axes  # (x / a^2 = s / a: the outward normal's direction, negated)
         dw = -ds / self.axes[:, None]
         n = w / np.linalg.norm(w)
         dn = (dw - np.outer(n, n @ dw)) / np.linalg.norm(w)
         return p, n, dp, dn
+
+    def project(self, c):
+        return np.array([np.clip(c[0], -1.4, 1.4), c[1]])
 
     def outline(self, ax):
         u, v = np.meshgrid(np.linspace(-math.pi / 2, math.pi / 2, 13), np.linspace(0, 2 * math.pi, 25))
@@ -84,6 +64,15 @@ class Ellipsoid(Sphere):
 
     def extent(self):
         return self.axes
+
+
+class Sphere(Ellipsoid):
+    """The ellipsoid of three equal axes r: the inward normal -p / r."""
+
+    name = "sphere"
+
+    def __init__(self, r=0.05):
+        super().__init__((r, r, r))
 
 
 class Box:
