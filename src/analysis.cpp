@@ -431,18 +431,6 @@ double check_tolerance(const GraspProblem& p, const Formulation& f, const VecX& 
   return relative * (1 + p.wrench.cwiseAbs().maxCoeff() + f.G.cwiseAbs().maxCoeff() * x.cwiseAbs().maxCoeff());
 }
 
-/// Whether x is a feasible force of the problem (G x = F, every cone, bound
-/// and limit), within rounding; `strict`: strictly inside.
-bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict,
-                double relative = 1e-9) {
-  const ForceCheck c = check_force(p, f, x, wrench);
-  const double tol = check_tolerance(p, f, x, relative);
-  // With the paper's internal basis G x = F holds only as well as the basis
-  // was printed; the residual is reported, not imposed.
-  const bool balanced = p.internal_basis || c.residual <= tol;
-  return balanced && (strict ? c.margin() > 0 : c.margin() >= -tol);
-}
-
 /// The smallest of x's cone margins and slacks, each over the size of its
 /// own terms (1 + the largest |coefficient x entry| that its value sums):
 /// how far outside x is, in units of each constraint's own rounding.
@@ -475,13 +463,26 @@ double worst_own_scaled_margin(const GraspProblem& p, const Formulation& f, cons
   return worst;
 }
 
-/// is_witness for the point of a solve that failed, which may be anywhere:
-/// each cone, bound and limit held to its own rounding too, not only to
-/// the whole problem's. (A point of 1e13 in one component makes the whole
-/// problem's rounding 1e4, which would pass a bound of 10 broken by 100.)
-bool is_unsolved_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict) {
-  return is_witness(p, f, x, wrench, strict) && worst_own_scaled_margin(p, f, x) >= -1e-9;
+/// Whether x is a feasible force of the problem (G x = F, every cone, bound
+/// and limit), within rounding; `strict`: strictly inside. Equilibrium is
+/// held to `relative` of the data's and G x's size; each cone, bound and
+/// limit to `relative` of its own terms' (times 1 + |F|), not of the lever
+/// arms' in G: the solver weighs the moment rows in units of the grasp's
+/// size, and a point far off (a failed solve's: 1e13 in one component) must
+/// not make a bound of 10 broken by 100 pass.
+bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict,
+                double relative = 1e-9) {
+  const ForceCheck c = check_force(p, f, x, wrench);
+  const double tol = check_tolerance(p, f, x, relative);
+  // With the paper's internal basis G x = F holds only as well as the basis
+  // was printed; the residual is reported, not imposed.
+  const bool balanced = p.internal_basis || c.residual <= tol;
+  if (!balanced) return false;
+  if (strict) return c.margin() > 0;
+  const double load = 1 + (wrench.size() ? wrench.cwiseAbs().maxCoeff() : 0.0);
+  return c.margin() >= -tol && worst_own_scaled_margin(p, f, x) >= -relative * load;
 }
+
 
 /// The force x and everything reported at it.
 void set_force(GraspResult& r, const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
@@ -652,7 +653,7 @@ bool is_ray(const GraspProblem& p, const Formulation& f, const VecX& d) {
 void take_unbounded(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
                     const VecX& x, bool strict) {
   const VecX ray = force_direction(f, sr.ray);
-  if (is_unsolved_witness(p, f, x, p.wrench, strict) && is_ray(p, f, ray)) {
+  if (is_witness(p, f, x, p.wrench, strict) && is_ray(p, f, ray)) {
     r.feasible = true;
     set_force(r, p, f, x, p.wrench);
     r.ray = ray;
@@ -1149,7 +1150,7 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
       // Not solved: the point found still proves feasibility if it is one
       // (checked here from x, not through the solver); the margin was not
       // computed.
-      if (is_unsolved_witness(p, f, x, p.wrench, false)) {
+      if (is_witness(p, f, x, p.wrench, false)) {
         r.feasible = true;
         set_force(r, p, f, x, p.wrench);
       }
@@ -1175,7 +1176,7 @@ static bool settled_by_zero_bound(GraspResult& r, const GraspProblem& p, const F
   std::vector<VecX> candidates{x};
   if (p.wrench.isZero(0)) candidates.push_back(VecX::Zero(x.size()));
   for (const VecX& candidate : candidates) {
-    if (!is_unsolved_witness(p, f, candidate, p.wrench, false)) continue;
+    if (!is_witness(p, f, candidate, p.wrench, false)) continue;
     const double v = objective_value(p, obj, candidate, f);
     if (!(v <= tol)) continue;
     set_force(r, p, f, candidate, p.wrench);
@@ -1293,7 +1294,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
       // reach the others' optimum on the boundary.
       r.status = maxdet ? solver::Status::infeasible : solver::Status::numerical_error;
       if (!maxdet && settled_by_zero_bound(r, p, f, obj, x, o)) break;
-      if (is_unsolved_witness(p, f, x, p.wrench, false)) {
+      if (is_witness(p, f, x, p.wrench, false)) {
         r.feasible = true;
         set_force(r, p, f, x, p.wrench);
       } else if (maxdet && !settled_without_interior(r, p, f, o)) {
@@ -1307,7 +1308,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
       // Not solved: a force that checks out is reported with its objective
       // (but no gap); otherwise nothing.
       if (settled_by_zero_bound(r, p, f, obj, x, o)) break;
-      if (is_unsolved_witness(p, f, x, p.wrench, maxdet)) {
+      if (is_witness(p, f, x, p.wrench, maxdet)) {
         r.feasible = true;
         set_force(r, p, f, x, p.wrench);
         r.objective = objective_value(p, obj, x, f);
@@ -1403,7 +1404,7 @@ static GraspResult from_force_units(GraspResult r, const GraspProblem& p, double
     // outside its cones where s is far from the forces' size.
     const Formulation f = formulate(p, Mode::constraints, std::nullopt);
     const bool holds = solved(r.status) ? is_witness(p, f, *r.x, p.wrench, maxdet, witness_tolerance(p, r.status))
-                                        : is_unsolved_witness(p, f, *r.x, p.wrench, false);
+                                        : is_witness(p, f, *r.x, p.wrench, false);
     if (!holds) {
       withdraw(r);
       return r;
@@ -1659,7 +1660,7 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   if (solved(sr->info.status)) {
     s.last_x = answer_optimum(r, p, s.f, *sr, s.objective);  // (as a single optimization answers)
     s.have_last = true;
-  } else if (sr->info.status != solver::Status::infeasible && is_unsolved_witness(p, s.f, x, p.wrench, false)) {
+  } else if (sr->info.status != solver::Status::infeasible && is_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;
     r.objective = objective_value(p, s.objective, x, s.f);
