@@ -446,8 +446,8 @@ double worst_own_scaled_margin(const GraspProblem& p, const Formulation& f, cons
     } else {
       const FrictionCone cone(p.contacts[i]);
       for (int j = 0; j < cone.piece_count(); ++j) {
-        MatX map(cone.piece_size(j), cone.wrench_size());
-        cone.piece_map(j, map);
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4> map(cone.piece_size(j), cone.wrench_size());
+        cone.piece_map(j, map);  // (at most 4 x 4: no allocation)
         largest_map = std::max(largest_map, map.cwiseAbs().maxCoeff());
       }
       margin = cone.margin(xi);
