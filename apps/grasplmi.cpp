@@ -103,11 +103,14 @@ int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::str
   for (size_t l = 0; l < static_cast<size_t>(problem.wrench_size()); ++l) out << ",x" << l;
   for (size_t i = 0; i < k; ++i) out << ",normal_" << i + 1 << ",tangential_" << i + 1 << ",torsion_" << i + 1;
   out << ",objective,iterations,solve_time_us\n";
-  out.precision(12);
+  out.precision(17);  // (every digit: a force of 1e-12 is not 0)
   for (const auto& s : rep.steps) {
     out << s.step << "," << s.angle_deg << "," << grasplmi::solver::to_string(s.result.status);
     // (empty cells: what a failed step did not compute)
-    for (int l = 0; l < problem.wrench_size(); ++l) out << "," << (s.result.x ? std::to_string((*s.result.x)[l]) : "");
+    for (int l = 0; l < problem.wrench_size(); ++l) {
+      out << ",";
+      if (s.result.x) out << (*s.result.x)[l];
+    }
     if (s.result.x) {
       for (const auto& c : s.result.contacts) out << "," << c.normal << "," << c.tangential << "," << c.torsion;
     } else {

@@ -1657,10 +1657,17 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   r.rank = s.f.grasp.rank();
   fill_stats(r, *sr);
   const VecX x = s.f.force(sr->y);
+  // (as a single optimization answers)
   if (solved(sr->info.status)) {
-    s.last_x = answer_optimum(r, p, s.f, *sr, s.objective);  // (as a single optimization answers)
+    s.last_x = answer_optimum(r, p, s.f, *sr, s.objective);
     s.have_last = true;
-  } else if (sr->info.status != solver::Status::infeasible && is_witness(p, s.f, x, p.wrench, false)) {
+  } else if (sr->info.status == solver::Status::unbounded) {
+    take_unbounded(r, p, s.f, *sr, x, s.objective.type == ObjectiveType::max_margin);  // (no objective: -inf)
+  } else if (sr->info.status == solver::Status::infeasible) {
+    r.feasible = false;
+    r.certificate = farkas(s.f, *sr, static_cast<int>(p.contacts.size()));
+    if (!farkas_holds(s.f, *sr)) withdraw(r);  // (a "no" is its certificate's to prove)
+  } else if (is_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;
     r.objective = objective_value(p, s.objective, x, s.f);

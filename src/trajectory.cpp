@@ -6,6 +6,7 @@
 #include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace grasplmi {
 
@@ -71,7 +72,12 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
   if (setup.increments.size() != 2 * k)
     throw ProblemError("--increments", "expected " + std::to_string(2 * k) + " numbers (u, v per contact), got " +
                                            std::to_string(setup.increments.size()));
-  if (setup.steps < 0) throw ProblemError("--steps", "must be >= 0");
+  if (setup.steps < 0 || setup.steps > limits::kTrajectorySteps)
+    throw ProblemError("--steps", "must be 0 to " + std::to_string(limits::kTrajectorySteps) + ", got " +
+                                      std::to_string(setup.steps));
+  if (!std::isfinite(setup.step_deg)) throw ProblemError("--step-deg", "must be a finite number of degrees");
+  for (double d : setup.increments)
+    if (!std::isfinite(d)) throw ProblemError("--increments", "must be finite numbers");
 
   std::optional<VecX> out;
   if (start.internal_basis) out = left_out_direction(grasp_map(start.contacts), *start.internal_basis);
@@ -99,7 +105,10 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
   };
 
   TrajectoryReport rep;
-  rep.steps.reserve(setup.steps + 1);
+  rep.steps.reserve(static_cast<size_t>(setup.steps) + 1);
+  const double none = std::numeric_limits<double>::quiet_NaN();  // (not computed: null in JSON)
+  rep.max_force_change = none;
+  std::vector<int> measured(k, 0);  // per contact: step pairs whose friction turn was measured
   form_step(0);
   GraspSequence seq(p, objective);
   std::vector<double> last_angle(k, 0), turn(k, 0), net(k, 0);
@@ -114,15 +123,19 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
       rep.total_solve_time_us += ts.result.solve_time_us;
       rep.total_iterations += ts.result.iterations;
       const auto& before = rep.steps.back().result.x;
-      if (ts.result.x && before)
-        rep.max_force_change = std::max(rep.max_force_change, (*ts.result.x - *before).cwiseAbs().maxCoeff());
+      if (ts.result.x && before) {
+        const double change = (*ts.result.x - *before).cwiseAbs().maxCoeff();
+        rep.max_force_change = std::isnan(rep.max_force_change) ? change : std::max(rep.max_force_change, change);
+      }
     }
     const std::vector<int>& off = step_basis.offsets;
+    const bool after_an_x = step > 0 && rep.steps.back().result.x.has_value();
     for (size_t i = 0; i < k && ts.result.x; ++i) {
       if (p.contacts[i].model == ContactModel::frictionless) continue;
       const VecX& x = *ts.result.x;
       const double a = std::atan2(x[off[i] + 1], x[off[i]]);
-      if (step > 0) {
+      if (after_an_x) {
+        ++measured[i];
         double d = a - last_angle[i];
         while (d > kPi) d -= 2 * kPi;
         while (d < -kPi) d += 2 * kPi;
@@ -135,8 +148,8 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
     if (progress) progress(step, setup.steps);
   }
   for (size_t i = 0; i < k; ++i) {
-    rep.friction_turn_deg.push_back(turn[i] * 180 / kPi);
-    rep.friction_net_deg.push_back(net[i] * 180 / kPi);
+    rep.friction_turn_deg.push_back(measured[i] ? turn[i] * 180 / kPi : none);
+    rep.friction_net_deg.push_back(measured[i] ? net[i] * 180 / kPi : none);
   }
   return rep;
 }

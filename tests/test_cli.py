@@ -469,6 +469,47 @@ class Analyses(unittest.TestCase):
             if r["feasible"] is False:
                 self.assertIn("certificate", r, name)
 
+    def test_trajectory_prints_only_what_it_computed(self):
+        # (an attack's finds) Unbounded steps have no objective; a summary
+        # figure that no pair of steps gave is null; bad options are refused
+        # naming them; the CSV keeps every digit of x.
+        import tempfile
+        with open(os.path.join(EXAMPLES, "paper_ball_closure.json")) as f:
+            base = json.load(f)
+        base.pop("force_bounds", None)
+        base["wrench"] = [2.1, -0.2, -4.3, 0.4, -1.5, 0.6]
+        with tempfile.TemporaryDirectory() as tmp:
+            path, csv = os.path.join(tmp, "p.json"), os.path.join(tmp, "t.csv")
+            with open(path, "w") as f:
+                json.dump(dict(base, objective={"type": "max_margin"}), f)
+            rc, out, err = run(["trajectory", path, "--steps", "2", "--csv", csv])
+            self.assertEqual(rc, 0, err)
+            with open(csv) as f:
+                rows = [line.rstrip("\n").split(",") for line in f][1:]
+            self.assertEqual([r[2] for r in rows], ["unbounded"] * 3)
+            self.assertEqual([r[-3] for r in rows], [""] * 3)  # (the objective column: -inf, not a number)
+            with open(path, "w") as f:
+                json.dump(dict(base, force_bounds={"lower": -3, "upper": 3}), f)
+            rc, out, err = run(["trajectory", path, "--steps", "2", "--objective", "min_normal", "--csv", csv])
+            self.assertEqual(rc, 0, err)
+            summary = json.loads(out)
+            self.assertEqual(summary["failed_steps"], 3)
+            self.assertIsNone(summary["max_force_change"])
+            self.assertEqual(summary["friction_turn_deg"], [None] * 4)
+            for bad, field in ((["--step-deg", "nan"], "--step-deg"), (["--steps", "2147483647"], "--steps"),
+                               (["--increments", "nan,0,0,0,0,0,0,0"], "--increments")):
+                rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json")] + bad)
+                self.assertEqual(rc, 2, (bad, err))
+                self.assertIn(field, err)
+            rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--steps", "1", "--csv", csv])
+            self.assertEqual(rc, 0, err)
+            summary = json.loads(out)
+            self.assertIsNone(summary["friction_turn_deg"][0])  # (frictionless: no friction to turn)
+            with open(csv) as f:
+                first = f.readlines()[1].split(",")
+            digits = [len(v.replace("-", "").replace(".", "").lstrip("0").split("e")[0]) for v in first[3:12]]
+            self.assertGreater(max(digits), 12)  # (x with every digit, not 6 decimals)
+
     def test_batch_answers_each_line_as_it_comes(self):
         # A planner that writes one problem and waits must get its answer
         # before it closes the input, on one worker (which reads, solves and

@@ -104,6 +104,7 @@ inline constexpr double kFrictionMax = 1e9;
 inline constexpr int kContacts = 100000;
 inline constexpr int kFacets = 1024;             ///< linearize
 inline constexpr int kIterations = 10000;        ///< solver.max_iterations
+inline constexpr int kTrajectorySteps = 1000000; ///< a trajectory's --steps
 inline constexpr std::size_t kFileBytes = 256u << 20;  ///< a problem file, or one batch line
 }  // namespace limits
 

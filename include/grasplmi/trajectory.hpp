@@ -36,9 +36,14 @@ struct TrajectoryReport {
   std::vector<TrajectoryStep> steps;   ///< the start (step 0) and every step
   double total_solve_time_us = 0;      ///< the solves after the start
   int total_iterations = 0;
-  double max_force_change = 0;         ///< largest step-to-step change of any x component
-  std::vector<double> friction_turn_deg;  ///< per contact: sum of |change| of atan2(x_t2, x_t1)
-  std::vector<double> friction_net_deg;   ///< per contact: net (unwrapped) change
+  /// Largest step-to-step change of any x component (NaN, null in JSON,
+  /// where no two consecutive steps have an x).
+  double max_force_change = 0;
+  /// Per contact: the sum of |change| of atan2(x_t2, x_t1) over consecutive
+  /// steps that both have an x, and its net (unwrapped) change; NaN (null)
+  /// for a frictionless contact and where no such pair of steps exists.
+  std::vector<double> friction_turn_deg;
+  std::vector<double> friction_net_deg;
   int failed_steps = 0;                ///< steps whose status is not optimal
 };
 

@@ -146,8 +146,10 @@ def plot_trajectory(traj: "grasplmi.Trajectory", path: Optional[str] = None, tit
         a.grid(True, alpha=0.3)
     a1.legend(fontsize=8, ncol=min(k, 4))
     s = traj.summary
+    change = s["max_force_change"]  # (None where no two consecutive steps have an x)
+    largest = f", largest step {change:.3f}" if change is not None else ""
     fig.suptitle(title or f"optimal forces along the motion: {s['steps']} steps, "
-                          f"{s['total_solve_time_us'] / 1000:.2f} ms in all, largest step {s['max_force_change']:.3f}")
+                          f"{s['total_solve_time_us'] / 1000:.2f} ms in all{largest}")
     fig.tight_layout()
     return _finish(fig, path)
 
