@@ -138,6 +138,17 @@ void add_x_block(Formulation& f, solver::ConeKind kind, int size, const Eigen::R
 void formulate(const GraspProblem& p, Mode mode, const std::optional<Objective>& objective, Formulation& f,
                const detail::GraspMapRank* analysed = nullptr) {
   const int k = static_cast<int>(p.contacts.size());
+  if (p.linearize > 0) {
+    long rows = 0;
+    for (const Contact& c : p.contacts)  // (linearized_cone's rows)
+      rows += c.model == ContactModel::frictionless ? 1
+              : has_torsion(c.model) ? 2L * p.linearize + (c.model == ContactModel::soft_linear ? 1 : 0)
+                                     : p.linearize;
+    if (rows > limits::kLinearizedRows)
+      throw ProblemError("linearize", std::to_string(p.linearize) + " facets on these " + std::to_string(k) +
+                                          " contacts make " + std::to_string(rows) + " pyramid rows; at most " +
+                                          std::to_string(limits::kLinearizedRows));
+  }
   f.offsets.resize(k + 1);
   f.offsets[0] = 0;
   for (int i = 0; i < k; ++i) f.offsets[i + 1] = f.offsets[i] + p.contacts[i].size();

@@ -253,6 +253,17 @@ class Analyses(unittest.TestCase):
             rc, out, err = run(["feasibility", os.path.join(EXAMPLES, "paper_ball.json"), "--linearize", bad])
             self.assertEqual((rc, out), (2, ""), err)
             self.assertIn("--linearize", err)
+        # More pyramid rows than 2^18 in all (130 soft_linear contacts at 1,024
+        # facets: 266,370) is refused at once, naming linearize, not run for minutes.
+        many = {"contacts": [contact(model="soft_linear", mu_torsion=0.2, position=[math.cos(a), math.sin(a), 0],
+                                     normal=[-math.cos(a), -math.sin(a), 0]) for a in
+                             (2 * math.pi * i / 130 for i in range(130))], "linearize": 1024}
+        rc, out, err = run(["feasibility", "-"], stdin=json.dumps(many))
+        self.assertEqual((rc, out), (2, ""), err)
+        self.assertIn("linearize", err)
+        many["linearize"] = 1000  # (260,130 rows: within the limit, and refused by nothing)
+        rc, out, err = run(["inspect", "-"], stdin=json.dumps(many))
+        self.assertEqual(rc, 0, err)
 
     def test_methods_agree(self):
         # The primal-dual and barrier methods: the same answers on every

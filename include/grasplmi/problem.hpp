@@ -103,6 +103,10 @@ inline constexpr double kFrictionMin = 1e-9;     ///< mu, mu_torsion
 inline constexpr double kFrictionMax = 1e9;
 inline constexpr int kContacts = 100000;
 inline constexpr int kFacets = 1024;             ///< linearize
+/// The pyramids' facet rows of all contacts together (contacts x facets,
+/// doubled for soft contacts): beyond this an LP's memory outgrows a
+/// workstation's (1,000 soft contacts at 1,024 facets: 2M rows, 4 GB).
+inline constexpr long kLinearizedRows = 1L << 18;
 inline constexpr int kIterations = 10000;        ///< solver.max_iterations
 inline constexpr int kTrajectorySteps = 1000000; ///< a trajectory's --steps
 inline constexpr std::size_t kFileBytes = 256u << 20;  ///< a problem file, or one batch line
