@@ -135,6 +135,29 @@ void Checker::check_witness(const VecX& x, bool strict) {
   const double margin = margin_at(x, analysis_ != Analysis::closure);
   if (!std::isfinite(margin) || margin < (strict ? 0.0 : -tol))
     fault("x is outside a cone, bound or limit by " + text(-margin) + " for a 'yes'");
+  // Each cone, bound and limit to its own terms too: x's size times G's
+  // largest entry is a lever arm, which would pass a cone broken by 0.5 N
+  // on contacts 1e6 m out.
+  if (!strict) {
+    const double own = 1e-7 * (1 + F_.cwiseAbs().maxCoeff());
+    for (size_t i = 0; i < p_.contacts.size(); ++i) {
+      double largest_map = 1;
+      for (const ConePiece& pc : FrictionCone(p_.contacts[i]).pieces())
+        largest_map = std::max(largest_map, pc.map.cwiseAbs().maxCoeff());
+      if (p_.linearize > 0) largest_map = linearized_cone(p_.contacts[i], p_.linearize).cwiseAbs().maxCoeff();
+      const double m = piece_margin(i, x);
+      if (m < -own * (1 + largest_map * piece(x, i).cwiseAbs().maxCoeff()))
+        fault("contact " + std::to_string(i) + "'s x is outside its cone by " + text(-m) + " for a 'yes'");
+    }
+    if (analysis_ != Analysis::closure)
+      for (int r = 0; r < slacks_.size(); ++r) {
+        double size = 1 + std::abs(slacks_.b[r]);
+        for (int k = slacks_.start[r]; k < slacks_.start[r + 1]; ++k)
+          size = std::max(size, 1 + std::abs(slacks_.val[k] * x[slacks_.idx[k]]));
+        const double v = slacks_.row_value(r, x);
+        if (v < -own * size) fault("row " + std::to_string(r) + " of T(x) is broken by " + text(-v) + " for a 'yes'");
+      }
+  }
   check_subspace(x, tol);
   if (analysis_ == Analysis::closure) {
     double total = 0;

@@ -479,6 +479,15 @@ class Analyses(unittest.TestCase):
                     at += size
             if r["feasible"] is False:
                 self.assertIn("certificate", r, name)
+        # The wrong answer the far lever arm once got (x outside three cones by
+        # up to 0.55 N, within 1e-7 of x's size times the 1e6 m arm): both
+        # checkers now refute it, holding each cone to its own terms.
+        path = os.path.join(SRC, "tests", "checker", "attack_far_lever_arm.json")
+        with open(os.path.join(SRC, "tests", "checker", "attack_far_lever_arm_wrong_result.json")) as f:
+            wrong = f.read()
+        rc, faults = checked(path, wrong)
+        self.assertEqual(rc, 1)
+        self.assertIn("outside its cone", faults)
 
     def test_trajectory_prints_only_what_it_computed(self):
         # (an attack's finds) Unbounded steps have no objective; a summary

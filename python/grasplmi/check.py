@@ -142,9 +142,10 @@ def pyramid_edges(c, facets):
     return edges
 
 
-def slacks(problem, x):
-    """Every row of T(x), in the format's order: effort lower limits, effort
-    upper limits, force lower bounds, force upper bounds."""
+def slack_rows(problem, x):
+    """Every row of T(x), in the format's order (effort lower limits, effort upper limits, force
+    lower bounds, force upper bounds), as (value, size): the size of its terms, 1 + the largest
+    |offset| or |coefficient x entry| it sums, the scale of its rounding."""
     out = []
     m = len(x)
     hand = problem.get("hand")
@@ -159,7 +160,8 @@ def slacks(problem, x):
             limits = [limits] * J.shape[1] if np.isscalar(limits) else limits
             for j, v in enumerate(limits):
                 if v is not None:
-                    out.append(sign * (tau[j] - v))
+                    terms = float(np.abs(J[:, j] * x).max()) if m else 0.0
+                    out.append((sign * (tau[j] - v), 1 + max(abs(ext[j] - v), terms)))
     fb = problem.get("force_bounds")
     if fb:
         for side, sign in (("lower", 1.0), ("upper", -1.0)):
@@ -168,8 +170,13 @@ def slacks(problem, x):
                 continue
             v = np.full(m, float(v)) if np.isscalar(v) else np.asarray([np.inf * -sign if e is None else e for e in v],
                                                                        dtype=float)
-            out += [sign * (x[j] - v[j]) for j in range(m) if np.isfinite(v[j])]
+            out += [(sign * (x[j] - v[j]), 1 + max(abs(v[j]), abs(x[j]))) for j in range(m) if np.isfinite(v[j])]
     return out
+
+
+def slacks(problem, x):
+    """Every row of T(x), in the format's order."""
+    return [value for value, _ in slack_rows(problem, x)]
 
 
 def cone_pieces(c):
@@ -256,6 +263,20 @@ class Checker:
         margin = self.margin_at(x, self.command != "closure")
         if margin < (0 if strict else -tol) or not math.isfinite(margin):
             self.fault(f"x is outside a cone, bound or limit by {-margin:.3g} for a 'yes'")
+        if not strict:
+            # each cone, bound and limit to its own terms too: x's size times G's largest entry is a
+            # lever arm, which would pass a cone broken by 0.5 N on contacts 1e6 m out
+            own = 1e-7 * (1 + np.abs(self.F).max())
+            for i, (c, xi) in enumerate(self.pieces(x)):
+                maps = [linearized_cone(c, self.facets)] if self.facets else [M for _, M in cone_pieces(c)]
+                largest = max([1.0] + [float(np.abs(M).max()) for M in maps])
+                m = self.piece_margin(c, xi)
+                if m < -own * (1 + largest * np.abs(xi).max()):
+                    self.fault(f"contact {i}'s x is outside its cone by {-m:.3g} for a 'yes'")
+            if self.command != "closure":
+                for r, (v, size) in enumerate(slack_rows(self.p, x)):
+                    if v < -own * size:
+                        self.fault(f"row {r} of T(x) is broken by {-v:.3g} for a 'yes'")
         self.check_subspace(x, tol)
         if self.command == "closure":
             total = sum(xi[NORMAL[c["model"]]] for c, xi in self.pieces(x))
