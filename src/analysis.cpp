@@ -412,26 +412,50 @@ double objective_value(const GraspProblem& p, const Objective& obj, const VecX& 
 
 /// What a force x satisfies, measured from x and the problem alone (not
 /// through the solver): the smallest cone margin, the smallest slack of the
-/// bounds and effort limits, and ||G x - F||_inf.
+/// bounds and effort limits, and ||G x - F||_inf; with `own_rounding`, also
+/// the smallest of those margins and slacks each over the size of its own
+/// terms (1 + the largest |coefficient x entry| that its value sums): how
+/// far outside x is in units of each constraint's own rounding.
 struct ForceCheck {
   double cone_margin = kInf;
   double slack = kInf;
   double residual = kInf;
+  double own_scaled = kInf;
   double margin() const { return std::min(cone_margin, slack); }
 };
-ForceCheck check_force(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
+ForceCheck check_force(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench,
+                       bool own_rounding = false) {
   ForceCheck c;
-  if (!x.allFinite()) return c = ForceCheck{-kInf, -kInf, kInf};
+  if (!x.allFinite()) return c = ForceCheck{-kInf, -kInf, kInf, -kInf};
   const std::vector<int>& off = f.offsets;
   for (size_t i = 0; i < p.contacts.size(); ++i) {
     const auto xi = x.segment(off[i], p.contacts[i].size());
+    double margin, largest_map = 0;
     if (p.linearize > 0) {
-      c.cone_margin = std::min(c.cone_margin, (linearized_cone(p.contacts[i], p.linearize) * xi).minCoeff());
+      const MatX facets = linearized_cone(p.contacts[i], p.linearize);
+      margin = (facets * xi).minCoeff();
+      if (own_rounding) largest_map = facets.cwiseAbs().maxCoeff();
     } else {
-      c.cone_margin = std::min(c.cone_margin, FrictionCone(p.contacts[i]).margin(xi));
+      const FrictionCone cone(p.contacts[i]);
+      margin = cone.margin(xi);
+      for (int j = 0; own_rounding && j < cone.piece_count(); ++j) {
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4> map(cone.piece_size(j), cone.wrench_size());
+        cone.piece_map(j, map);  // (at most 4 x 4: no allocation)
+        largest_map = std::max(largest_map, map.cwiseAbs().maxCoeff());
+      }
     }
+    c.cone_margin = std::min(c.cone_margin, margin);
+    if (own_rounding) c.own_scaled = std::min(c.own_scaled, margin / (1 + largest_map * xi.cwiseAbs().maxCoeff()));
   }
-  for (int j = 0; j < f.slacks.size(); ++j) c.slack = std::min(c.slack, f.slacks.row_value(j, x));
+  const LinearSlacks& sl = f.slacks;
+  for (int r = 0; r < sl.size(); ++r) {
+    const double value = sl.row_value(r, x);
+    c.slack = std::min(c.slack, value);
+    if (!own_rounding) continue;
+    double size = 1 + std::abs(sl.b[r]);
+    for (int q = sl.start[r]; q < sl.start[r + 1]; ++q) size = std::max(size, 1 + std::abs(sl.val[q] * x[sl.idx[q]]));
+    c.own_scaled = std::min(c.own_scaled, value / size);
+  }
   c.residual = equilibrium_residual(f.G, x, wrench);
   return c;
 }
@@ -440,38 +464,6 @@ ForceCheck check_force(const GraspProblem& p, const Formulation& f, const VecX& 
 /// (`relative`: 1e-9, or the reduced tolerance of an optimal_inaccurate).
 double check_tolerance(const GraspProblem& p, const Formulation& f, const VecX& x, double relative) {
   return relative * (1 + p.wrench.cwiseAbs().maxCoeff() + f.G.cwiseAbs().maxCoeff() * x.cwiseAbs().maxCoeff());
-}
-
-/// The smallest of x's cone margins and slacks, each over the size of its
-/// own terms (1 + the largest |coefficient x entry| that its value sums):
-/// how far outside x is, in units of each constraint's own rounding.
-double worst_own_scaled_margin(const GraspProblem& p, const Formulation& f, const VecX& x) {
-  double worst = kInf;
-  for (size_t i = 0; i < p.contacts.size(); ++i) {
-    const auto xi = x.segment(f.offsets[i], p.contacts[i].size());
-    double largest_map = 0, margin;
-    if (p.linearize > 0) {
-      const MatX facets = linearized_cone(p.contacts[i], p.linearize);
-      largest_map = facets.cwiseAbs().maxCoeff();
-      margin = (facets * xi).minCoeff();
-    } else {
-      const FrictionCone cone(p.contacts[i]);
-      for (int j = 0; j < cone.piece_count(); ++j) {
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4> map(cone.piece_size(j), cone.wrench_size());
-        cone.piece_map(j, map);  // (at most 4 x 4: no allocation)
-        largest_map = std::max(largest_map, map.cwiseAbs().maxCoeff());
-      }
-      margin = cone.margin(xi);
-    }
-    worst = std::min(worst, margin / (1 + largest_map * xi.cwiseAbs().maxCoeff()));
-  }
-  const LinearSlacks& sl = f.slacks;
-  for (int r = 0; r < sl.size(); ++r) {
-    double size = 1 + std::abs(sl.b[r]);
-    for (int q = sl.start[r]; q < sl.start[r + 1]; ++q) size = std::max(size, 1 + std::abs(sl.val[q] * x[sl.idx[q]]));
-    worst = std::min(worst, sl.row_value(r, x) / size);
-  }
-  return worst;
 }
 
 /// Whether x is a feasible force of the problem (G x = F, every cone, bound
@@ -483,7 +475,7 @@ double worst_own_scaled_margin(const GraspProblem& p, const Formulation& f, cons
 /// not make a bound of 10 broken by 100 pass.
 bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench, bool strict,
                 double relative = 1e-9) {
-  const ForceCheck c = check_force(p, f, x, wrench);
+  const ForceCheck c = check_force(p, f, x, wrench, !strict);
   const double tol = check_tolerance(p, f, x, relative);
   // With the paper's internal basis G x = F holds only as well as the basis
   // was printed; the residual is reported, not imposed.
@@ -491,9 +483,8 @@ bool is_witness(const GraspProblem& p, const Formulation& f, const VecX& x, cons
   if (!balanced) return false;
   if (strict) return c.margin() > 0;
   const double load = 1 + (wrench.size() ? wrench.cwiseAbs().maxCoeff() : 0.0);
-  return c.margin() >= -tol && worst_own_scaled_margin(p, f, x) >= -relative * load;
+  return c.margin() >= -tol && c.own_scaled >= -relative * load;
 }
-
 
 /// The force x and everything reported at it.
 void set_force(GraspResult& r, const GraspProblem& p, const Formulation& f, const VecX& x, const VecX& wrench) {
@@ -673,7 +664,6 @@ void take_unbounded(GraspResult& r, const GraspProblem& p, const Formulation& f,
   }
 }
 
-/// The Farkas multipliers of a Phase I dual, grouped as the format reports them.
 /// Whether the solve's Farkas certificate proves its "no", checked in the
 /// solver's variables as the checkers check the printed one: every s_j in
 /// its (self-dual) cone, sum coef_j' s_j + A' y_eq = 0 to 1e-6 of its
@@ -700,6 +690,7 @@ bool farkas_holds(const Formulation& f, const solver::Result& sr) {
   return std::isfinite(value) && value > 0 && miss <= 1e-6 * scale;
 }
 
+/// The Farkas multipliers of a Phase I dual, grouped as the format reports them.
 Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts) {
   Certificate c;
   const solver::Certificate& d = sr.certificate;
@@ -723,6 +714,15 @@ Certificate farkas(const Formulation& f, const solver::Result& sr, int contacts)
   return c;
 }
 
+
+/// A "no" with its certificate, where the certificate proves it; else no
+/// verdict at all (a loose tolerance or a solve cut short can leave
+/// multipliers that prove nothing).
+void answer_no(GraspResult& r, const Formulation& f, const solver::Result& sr, int contacts) {
+  r.feasible = false;
+  r.certificate = farkas(f, sr, contacts);
+  if (!farkas_holds(f, sr)) withdraw(r);
+}
 }  // namespace
 
 std::vector<ContactForce> contact_forces(const std::vector<Contact>& contacts, const Eigen::Ref<const VecX>& x) {
@@ -1101,10 +1101,8 @@ static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulat
   if (margin_only) {
     r.margin = a.margin;
     if (a.bound < -tol && a.margin < -tol) {
-      r.feasible = false;
       r.status = solver::Status::infeasible;
-      r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
-      if (!farkas_holds(f, sr)) withdraw(r);  // (a "no" is its certificate's to prove)
+      answer_no(r, f, sr, static_cast<int>(p.contacts.size()));
       return a.x;
     }
   }
@@ -1166,10 +1164,8 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
         set_force(r, p, f, x, p.wrench);
       }
   }
-  if (r.feasible == false && r.status == solver::Status::infeasible) {
-    r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
-    if (!farkas_holds(f, sr)) withdraw(r);  // (a "no" is its certificate's to prove)
-  }
+  if (r.feasible == false && r.status == solver::Status::infeasible)
+    answer_no(r, f, sr, static_cast<int>(p.contacts.size()));
   return r;
 }
 
@@ -1254,7 +1250,6 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     if (feas.feasible != true || (feas.margin && !(*feas.margin > 0))) {
       feas.analysis = Analysis::optimize;
       feas.objective_type = obj.type;
-      feas.gradient.reset();  // (the feasibility margin's, not an objective's: there is none)
       // A feasible problem without interior is beyond the barrier method.
       if (feas.feasible == true) feas.status = solver::Status::numerical_error;
       feas.margin.reset();
@@ -1294,9 +1289,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
       take_unbounded(r, p, f, sr, x, margin_only);
       break;
     case solver::Status::infeasible:
-      r.feasible = false;
-      r.certificate = farkas(f, sr, static_cast<int>(p.contacts.size()));
-      if (!farkas_holds(f, sr)) withdraw(r);  // (a "no" is its certificate's to prove)
+      answer_no(r, f, sr, static_cast<int>(p.contacts.size()));
       break;
     case solver::Status::no_interior:
       // Feasible perhaps, but with no strictly feasible point. The format (docs/problem-format.md): a
@@ -1414,9 +1407,9 @@ static GraspResult from_force_units(GraspResult r, const GraspProblem& p, double
     // problem's rounding (1 + ...) is s newtons here, which would pass an x
     // outside its cones where s is far from the forces' size.
     const Formulation f = formulate(p, Mode::constraints, std::nullopt);
-    const bool holds = solved(r.status) ? is_witness(p, f, *r.x, p.wrench, maxdet, witness_tolerance(p, r.status))
-                                        : is_witness(p, f, *r.x, p.wrench, false);
-    if (!holds) {
+    // (witness_tolerance is 1e-9 for an unsolved status; strictly inside only
+    // for a solved maxdet optimum, as the answer was checked in scaled units)
+    if (!is_witness(p, f, *r.x, p.wrench, maxdet && solved(r.status), witness_tolerance(p, r.status))) {
       withdraw(r);
       return r;
     }
@@ -1675,9 +1668,7 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   } else if (sr->info.status == solver::Status::unbounded) {
     take_unbounded(r, p, s.f, *sr, x, s.objective.type == ObjectiveType::max_margin);  // (no objective: -inf)
   } else if (sr->info.status == solver::Status::infeasible) {
-    r.feasible = false;
-    r.certificate = farkas(s.f, *sr, static_cast<int>(p.contacts.size()));
-    if (!farkas_holds(s.f, *sr)) withdraw(r);  // (a "no" is its certificate's to prove)
+    answer_no(r, s.f, *sr, static_cast<int>(p.contacts.size()));
   } else if (is_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;

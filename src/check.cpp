@@ -142,9 +142,12 @@ void Checker::check_witness(const VecX& x, bool strict) {
     const double own = 1e-7 * (1 + F_.cwiseAbs().maxCoeff());
     for (size_t i = 0; i < p_.contacts.size(); ++i) {
       double largest_map = 1;
-      for (const ConePiece& pc : FrictionCone(p_.contacts[i]).pieces())
-        largest_map = std::max(largest_map, pc.map.cwiseAbs().maxCoeff());
-      if (p_.linearize > 0) largest_map = linearized_cone(p_.contacts[i], p_.linearize).cwiseAbs().maxCoeff();
+      if (p_.linearize > 0) {
+        largest_map = linearized_cone(p_.contacts[i], p_.linearize).cwiseAbs().maxCoeff();
+      } else {
+        for (const ConePiece& pc : FrictionCone(p_.contacts[i]).pieces())
+          largest_map = std::max(largest_map, pc.map.cwiseAbs().maxCoeff());
+      }
       const double m = piece_margin(i, x);
       if (m < -own * (1 + largest_map * piece(x, i).cwiseAbs().maxCoeff()))
         fault("contact " + std::to_string(i) + "'s x is outside its cone by " + text(-m) + " for a 'yes'");

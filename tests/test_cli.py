@@ -518,7 +518,7 @@ class Analyses(unittest.TestCase):
             self.assertEqual(summary["friction_turn_deg"], [None] * 4)
             for bad, field in ((["--step-deg", "nan"], "--step-deg"), (["--steps", "2147483647"], "--steps"),
                                (["--increments", "nan,0,0,0,0,0,0,0"], "--increments")):
-                rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json")] + bad)
+                rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--csv", csv] + bad)
                 self.assertEqual(rc, 2, (bad, err))
                 self.assertIn(field, err)
             rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--steps", "1", "--csv", csv])
