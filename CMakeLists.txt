@@ -75,6 +75,7 @@ add_library(grasplmi
   src/solver/methods/barrier.cpp
   src/solver/equilibration.cpp
   src/solver/solver.cpp
+  src/solver/sensitivity.cpp
 )
 add_library(grasplmi::grasplmi ALIAS grasplmi)
 target_include_directories(grasplmi PUBLIC

@@ -9,6 +9,7 @@
 #include "face_rank.hpp"
 #include "grasp_rank.hpp"
 #include "sequence_access.hpp"
+#include "solver/sensitivity.hpp"
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -866,18 +867,14 @@ bool value_differentiable(const Formulation& f, const solver::Result& sr, bool m
          detail::independent_columns(A, dual_columns, n, shared);
 }
 
-/// The gradient of the answer's value at its force x (format:
-/// GraspGradient). The value is the optimum of a Lagrangian L = (objective
-/// or t) + sign (u' (G x - F) + sum_j s_j' B_j(x)) with u the multipliers of
-/// G x = F (moment rows in moment units) and s_j the blocks' duals; its
-/// derivative in a datum is L's at the solution: sign (u' (dG x - dF) +
-/// sum_j s_j' dB_j x). `sign` is +1 for a margin (max t, the solver's duals
-/// of the margin problem) and -1 for an objective minimized. A log-det
-/// block's dual is the solver's w B_j^-1, so maxdet objectives take the
-/// same sum. `constraints`: whether the value depends on F, the bounds and
-/// the limits (not the closure's, whose forces are internal and unbounded).
-GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const solver::Result& sr, const VecX& x,
-                              double sign, bool margin, bool constraints) {
+/// The derivative in every datum of a' (G x - F) + sum_j sigma_j' B_j(x)
+/// with a (6: G's force and moment rows, moment rows in moment units),
+/// sigma (one per block) and x held, in GraspGradient's layout (NaN where
+/// the datum does not exist). `data_terms`: with the terms of F and of the
+/// slack rows' offsets (the bounds and limits); without them their entries
+/// are 0. The Lagrangian's derivative, and the sensitivity's, are such sums.
+GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f, const VecX& a,
+                                    const std::vector<VecX>& sigma, const VecX& x, bool data_terms, bool constraints) {
   const int k = static_cast<int>(p.contacts.size());
   GraspGradient g;
   g.position = MatX::Zero(k, 3);
@@ -889,9 +886,8 @@ GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const
     if (p.contacts[i].model == ContactModel::frictionless) g.mu[i] = none;
     if (!has_torsion(p.contacts[i].model)) g.mu_torsion[i] = none;
   }
-  const VecX u = sign * f.equilibrium_multipliers(sr.y_eq);
-  const Vec3 u_force = u.head<3>(), u_moment = u.segment<3>(3);
-  if (constraints) g.wrench = -u.head(6);
+  const Vec3 a_force = a.head<3>(), a_moment = a.segment<3>(3);
+  if (constraints) g.wrench = data_terms ? VecX(-a.head(6)) : VecX::Zero(6);
   for (int i = 0; i < k; ++i) {
     const Contact& c = p.contacts[i];
     const auto xi = x.segment(f.offsets[i], c.size());
@@ -900,9 +896,9 @@ GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const
                                                               : Vec3(xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n);
     const double torsion = has_torsion(c.model) ? xi[3] : 0.0;
     // A shift dp: G_i x_i gains (0, dp x f).
-    g.position.row(i) = force.cross(u_moment).transpose();
+    g.position.row(i) = force.cross(a_moment).transpose();
     // A turn dw of the contact frame: f gains dw x f, the torsion axis dw x n.
-    const Vec3 turn = force.cross(u_force) + force.cross(u_moment.cross(c.position)) + torsion * n.cross(u_moment);
+    const Vec3 turn = force.cross(a_force) + force.cross(a_moment.cross(c.position)) + torsion * n.cross(a_moment);
     // A unit normal's change dn (orthogonal to n) is the turn n x dn.
     g.normal.row(i) = turn.cross(n).transpose();
   }
@@ -927,14 +923,14 @@ GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const
   if (p.hand && constraints) rows_of(p.hand->tau_min, p.hand->tau_max, g.tau_min, g.tau_max);
   if (p.force_bounds && constraints)
     rows_of(p.force_bounds->lower, p.force_bounds->upper, g.force_lower, g.force_upper);
-  // The cones' maps: their duals against each map's derivative at x_i; the
-  // slack rows' duals against their offsets' slopes.
+  // The cones' maps: sigma against each map's derivative at x_i; the slack
+  // rows' sigma against their offsets' slopes.
   std::vector<int> piece(k, 0);
   for (size_t j = 0; j < f.tags.size(); ++j) {
     const BlockTag& tag = f.tags[j];
     if (tag.kind == BlockTag::limit_row) {
       const Source& src = sources.at(tag.row);
-      (*src.entry)[src.index] += sign * sr.s[j][0] * src.slope;
+      if (data_terms) (*src.entry)[src.index] += sigma[j][0] * src.slope;
       continue;
     }
     if (tag.kind != BlockTag::cone_piece) continue;
@@ -945,14 +941,101 @@ GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const
     const auto xi = x.segment(f.offsets[i], c.size());
     MatX d(cone.piece_size(pj), cone.wrench_size());
     cone.piece_map_derivative(pj, false, d);
-    g.mu[i] += sign * sr.s[j].dot(d * xi);
+    g.mu[i] += sigma[j].dot(d * xi);
     if (has_torsion(c.model)) {
       cone.piece_map_derivative(pj, true, d);
-      g.mu_torsion[i] += sign * sr.s[j].dot(d * xi);
+      g.mu_torsion[i] += sigma[j].dot(d * xi);
     }
   }
+  return g;
+}
+
+/// Every entry of a gradient times `factor`.
+void scale_gradient(GraspGradient& g, double geometry, double force_data) {
+  g.position *= geometry;
+  g.normal *= geometry;
+  g.mu *= geometry;
+  g.mu_torsion *= geometry;
+  for (VecX* data : {&g.wrench, &g.force_lower, &g.force_upper, &g.tau_min, &g.tau_max}) *data *= force_data;
+}
+
+/// g - h, entry by entry (the same layout).
+GraspGradient difference_of(GraspGradient g, const GraspGradient& h) {
+  g.position -= h.position;
+  g.normal -= h.normal;
+  g.mu -= h.mu;
+  g.mu_torsion -= h.mu_torsion;
+  g.wrench -= h.wrench;
+  g.force_lower -= h.force_lower;
+  g.force_upper -= h.force_upper;
+  g.tau_min -= h.tau_min;
+  g.tau_max -= h.tau_max;
+  return g;
+}
+
+/// The gradient of the answer's value at its force x (format:
+/// GraspGradient). The value is the optimum of a Lagrangian L = (objective
+/// or t) + sign (u' (G x - F) + sum_j s_j' B_j(x)) with u the multipliers of
+/// G x = F (moment rows in moment units) and s_j the blocks' duals; its
+/// derivative in a datum is L's at the solution: sign (u' (dG x - dF) +
+/// sum_j s_j' dB_j x). `sign` is +1 for a margin (max t, the solver's duals
+/// of the margin problem) and -1 for an objective minimized. A log-det
+/// block's dual is the solver's w B_j^-1, so maxdet objectives take the
+/// same sum. `constraints`: whether the value depends on F, the bounds and
+/// the limits (not the closure's, whose forces are internal and unbounded).
+GraspGradient answer_gradient(const GraspProblem& p, const Formulation& f, const solver::Result& sr, const VecX& x,
+                              double sign, bool margin, bool constraints) {
+  GraspGradient g = lagrangian_derivative(p, f, f.equilibrium_multipliers(sr.y_eq), sr.s, x, true, constraints);
+  scale_gradient(g, sign, sign);
   g.differentiable = value_differentiable(f, sr, margin);
   return g;
+}
+
+/// The sensitivity of the force x* (and, with a hand, of tau = J_h' x* +
+/// tau_ext) that `o` asks for, into r (GraspResult::force_vjp and
+/// force_jacobian). For a cotangent v, d(v'x*)/d datum is the difference
+/// of two Lagrangian derivatives (solver/sensitivity.hpp): one with the
+/// solution's multipliers (u, s) at the adjoint's direction lambda_x, less
+/// one with the adjoint's (lambda_eq, sigma) at x*. Plain form only (no
+/// basis): the formulation's variables are x in units `f.unit`.
+void answer_sensitivity(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
+                        const VecX& x, bool margin, bool constraints, const AnalysisOptions& o) {
+  if (!o.force_cotangent && !o.tau_cotangent && !o.force_jacobian) return;
+  const int m = f.m;
+  solver::detail::SolutionAdjoint adjoint;
+  const bool differentiable =
+      r.gradient && r.gradient->differentiable && adjoint.factor(f.problem, sr, margin, f.unit, 1e-6);
+  const VecX u = f.equilibrium_multipliers(sr.y_eq);
+  // (NaN throughout where x* has no derivative: the layout stays)
+  const auto derivative_of = [&](const VecX& v_x) {
+    VecX v = VecX::Zero(f.problem.num_variables);
+    v.head(m) = v_x;
+    solver::detail::SolutionAdjoint::Multipliers lambda;
+    if (differentiable && adjoint.solve(v, lambda)) {
+      const VecX direction = lambda.x.head(m);
+      GraspGradient g = difference_of(
+          lagrangian_derivative(p, f, u, sr.s, direction, false, constraints),
+          lagrangian_derivative(p, f, f.equilibrium_multipliers(lambda.equality), lambda.sigma, x, true, constraints));
+      g.differentiable = true;
+      return g;
+    }
+    GraspGradient g = lagrangian_derivative(p, f, u, sr.s, x, true, constraints);
+    scale_gradient(g, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN());
+    g.differentiable = false;
+    return g;
+  };
+  if (o.force_cotangent || o.tau_cotangent) {
+    VecX v = VecX::Zero(m);
+    if (o.force_cotangent) v += *o.force_cotangent;
+    if (o.tau_cotangent) v += p.hand->jacobian * *o.tau_cotangent;
+    r.force_vjp = derivative_of(v);
+  }
+  if (o.force_jacobian) {
+    r.force_jacobian.clear();
+    for (int i = 0; i < m; ++i) r.force_jacobian.push_back(derivative_of(VecX::Unit(m, i)));
+    r.tau_jacobian.clear();
+    for (int l = 0; p.hand && l < p.hand->joints(); ++l) r.tau_jacobian.push_back(derivative_of(p.hand->jacobian.col(l)));
+  }
 }
 }  // namespace
 
@@ -995,6 +1078,7 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
       clear_force(r);
     } else if (o.gradient) {
       r.gradient = answer_gradient(p, f, sr, x, 1, true, false);
+      answer_sensitivity(r, p, f, sr, x, true, false, o);
     }
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
@@ -1091,7 +1175,7 @@ static MarginAnswer margin_answer(const GraspProblem& p, const Formulation& f, c
 /// certificate) where the dual bound proves it; any other answer stands only
 /// where x checks out (else it is withdrawn). Returns the force it is at.
 static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
-                           const Objective& obj, bool gradient = false) {
+                           const Objective& obj, const AnalysisOptions* gradient = nullptr) {
   const bool margin_only = obj.type == ObjectiveType::max_margin;
   const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
   const double tol = feasibility_tolerance(p);
@@ -1114,6 +1198,7 @@ static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulat
   } else if (gradient && !a.zero_force) {
     // (max_margin's objective is minus the margin of its margin problem)
     r.gradient = answer_gradient(p, f, sr, a.x, -1, margin_only, true);
+    answer_sensitivity(r, p, f, sr, a.x, margin_only, true, *gradient);
   }
   return a.x;
 }
@@ -1149,7 +1234,10 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
         withdraw(r);  // neither proven: no verdict
       }
       // (not at the zero force's margin, which the solve's multipliers are not of)
-      if (o.gradient && r.margin && !a.zero_force) r.gradient = answer_gradient(p, f, sr, a.x, 1, true, true);
+      if (o.gradient && r.margin && !a.zero_force) {
+        r.gradient = answer_gradient(p, f, sr, a.x, 1, true, true);
+        answer_sensitivity(r, p, f, sr, a.x, true, true, o);
+      }
       break;
     }
     case solver::Status::infeasible:  // A y = b itself inconsistent: no x at all
@@ -1277,7 +1365,7 @@ static GraspResult optimization_as_given(const GraspProblem& p, const std::optio
     case solver::Status::optimal:
     case solver::Status::optimal_inaccurate:
     {
-      answer_optimum(r, p, f, sr, obj, o.gradient);
+      answer_optimum(r, p, f, sr, obj, o.gradient ? &o : nullptr);
       // (a maxdet optimum that does not check out: rounding let the barrier
       // method into constraints with no interior)
       if (maxdet && r.status == solver::Status::numerical_error) settled_without_interior(r, p, f, o);
@@ -1423,13 +1511,13 @@ static GraspResult from_force_units(GraspResult r, const GraspProblem& p, double
     // derivatives in the geometry and the coefficients kappa times theirs,
     // in the forces' data (F, bounds, limits, all divided by s) kappa / s.
     const double kappa = maxdet ? 1.0 : s;
-    GraspGradient& g = *r.gradient;
-    g.position *= kappa;
-    g.normal *= kappa;
-    g.mu *= kappa;
-    g.mu_torsion *= kappa;
-    for (VecX* data : {&g.wrench, &g.force_lower, &g.force_upper, &g.tau_min, &g.tau_max}) *data *= kappa / s;
+    scale_gradient(*r.gradient, kappa, kappa / s);
   }
+  // x* is s times the scaled problem's: so are its derivatives in the
+  // geometry; in the forces' data, divided by s, they are the scaled ones.
+  if (r.force_vjp) scale_gradient(*r.force_vjp, s, 1);
+  for (auto* rows : {&r.force_jacobian, &r.tau_jacobian})
+    for (GraspGradient& g : *rows) scale_gradient(g, s, 1);
   return r;
 }
 
@@ -1452,12 +1540,30 @@ static AnalysisOptions traced_in_units(const AnalysisOptions& o, double s, bool 
 /// as the multipliers: at the default 1e-9 a few 1e-6 relative, so the solve
 /// runs to 1e-13 (or the caller's tighter tolerances).
 static AnalysisOptions options_for_gradient(const GraspProblem& p, const AnalysisOptions& o) {
-  if (!o.gradient) return o;
+  const bool sensitivity = o.force_cotangent || o.tau_cotangent || o.force_jacobian;
+  if (!o.gradient && !sensitivity) return o;
+  if (sensitivity) {
+    if (p.admissible_basis)
+      throw ProblemError("admissible_basis", "no force sensitivity with an admissible_basis: x* is given in the contacts' own components only");
+    const Eigen::Index m = grasp_map(p.contacts).cols();
+    if (o.force_cotangent && o.force_cotangent->size() != m)
+      throw ProblemError("force_cotangent", "expected " + std::to_string(m) + " numbers (one per force component), got " +
+                                                std::to_string(o.force_cotangent->size()));
+    if (o.tau_cotangent && (!p.hand || o.tau_cotangent->size() != p.hand->joints()))
+      throw ProblemError("tau_cotangent", p.hand ? "expected " + std::to_string(p.hand->joints()) +
+                                                       " numbers (one per joint), got " +
+                                                       std::to_string(o.tau_cotangent->size())
+                                                 : std::string("a cotangent of tau needs a hand"));
+    for (const auto* v : {&o.force_cotangent, &o.tau_cotangent})
+      if (*v && !(*v)->allFinite())
+        throw ProblemError(v == &o.force_cotangent ? "force_cotangent" : "tau_cotangent", "must be finite numbers");
+  }
   if (p.linearize > 0)
     throw ProblemError("linearize", "no gradient with linearized cones: a pyramid's value depends on the tangent frames");
   if (p.internal_basis)
     throw ProblemError("internal_basis", "no gradient with an internal_basis: it is data apart from the contacts");
   AnalysisOptions exact = o;
+  exact.gradient = true;  // (a sensitivity comes with the value's gradient)
   solver::Settings s = settings_for(p, o);
   s.abstol = std::min(s.abstol, kGradientTolerance);
   s.reltol = std::min(s.reltol, kGradientTolerance);
@@ -1517,7 +1623,12 @@ constexpr size_t kKeptContacts = 64;
 /// objective) was not found, whichever path the answer took.
 GraspResult only_a_values_gradient(GraspResult r) {
   const bool valued = r.analysis == Analysis::optimize ? r.objective.has_value() : r.margin.has_value();
-  if (!valued) r.gradient.reset();
+  if (!valued) {
+    r.gradient.reset();
+    r.force_vjp.reset();
+    r.force_jacobian.clear();
+    r.tau_jacobian.clear();
+  }
   return r;
 }
 

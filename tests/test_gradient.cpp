@@ -2,12 +2,15 @@
 // the feasibility margin and every objective's optimum, against central
 // finite differences of the value itself on random grasps of every contact
 // model, and against the identities that rigid motions of the whole grasp
-// give.
+// give; and the sensitivity of the force x* (GraspResult::force_jacobian,
+// force_vjp) against central differences of x* and against the value's
+// gradient, which min_normal's c'x* must reproduce.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -501,4 +504,164 @@ TEST(Gradient, NoneWhereTheValueIsNot) {
   GraspSolver solver(Analysis::optimize, Objective{ObjectiveType::min_max_force,
                                                    std::vector<double>(p.contacts.size(), 1.0)}, o);
   EXPECT_FALSE(solver.solve(p).gradient.has_value());
+}
+
+namespace {
+
+/// The force x* an analysis answers, solved tightly.
+VecX force_of(const Valued& valued, const GraspProblem& p) {
+  const GraspResult r = valued.run(p, tight());
+  if (!r.x || r.status != solver::Status::optimal) throw std::runtime_error("no force");
+  return *r.x;
+}
+
+}  // namespace
+
+TEST(Sensitivity, ForceJacobianAgreesWithFiniteDifferences) {
+  // x*'s derivatives in every datum against central differences of x*
+  // itself: a margin's maximizer, the linear objectives' optima (on a face
+  // of the cones), maxdet's (inside them) and min_max_force's. A margin's
+  // x* is pinned in some directions only by the cones' curvature, where a
+  // solve to 1e-13 fixes it to about 1e-9: steps of 3e-4 resolve 1e-5 of
+  // the entries (which are of order 0.01 to 5). The exact identity below
+  // holds them to 1e-6.
+  const std::vector<std::pair<Valued, const char*>> cases = {
+      {{Analysis::closure, std::nullopt}, "closure"},
+      {{Analysis::feasibility, std::nullopt}, "feasibility"},
+      {{Analysis::optimize, Objective{ObjectiveType::min_normal, {1.0, 2.0, 0.5, 1.5}}}, "min_normal"},
+      {{Analysis::optimize, Objective{ObjectiveType::maxdet_all, {0.3, 0.2, 0.4, 0.3}}}, "maxdet_all"},
+      {{Analysis::optimize, Objective{ObjectiveType::min_max_force, {1.0, 1.0, 1.0, 1.0}}}, "min_max_force"},
+      {{Analysis::optimize, Objective{ObjectiveType::max_margin, {1.0, 1.0, 1.0, 1.0}}}, "max_margin"},
+  };
+  std::mt19937 rng(41);
+  std::normal_distribution<double> N(0, 1);
+  const double h = 3e-4;
+  for (const auto& [valued, name] : cases) {
+    GraspProblem p;
+    GraspResult r;
+    AnalysisOptions o;
+    o.force_jacobian = true;  // (implies the gradient)
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      p = random_grasp(rng, {ContactModel::point_friction, ContactModel::soft_elliptic, ContactModel::point_friction,
+                             ContactModel::soft_linear});
+      for (int a = 0; a < 6; ++a) p.wrench[a] = 0.4 * N(rng);
+      const int m = p.wrench_size();
+      if (valued.analysis != Analysis::closure)
+        p.force_bounds = ForceBounds{VecX::Constant(m, -1.5), VecX::Constant(m, 2.0)};
+      r = valued.run(p, o);
+      if (r.gradient && r.status == solver::Status::optimal && !r.force_jacobian.empty() &&
+          r.force_jacobian[0].differentiable)
+        break;
+    }
+    const int m = p.wrench_size();
+    ASSERT_EQ(static_cast<int>(r.force_jacobian.size()), m) << name;
+    ASSERT_TRUE(r.force_jacobian[0].differentiable) << name;
+    EXPECT_TRUE(r.gradient->differentiable) << name;
+    EXPECT_TRUE(r.tau_jacobian.empty());  // (no hand)
+    int compared = 0, nonzero = 0;
+    // Every component of x*'s derivative in one datum, against the change.
+    const auto expect_column = [&](const std::function<double(const GraspGradient&)>& entry, const auto& change,
+                                   const std::string& what) {
+      GraspProblem up = p, down = p;
+      change(up, h);
+      change(down, -h);
+      const VecX numeric = (force_of(valued, up) - force_of(valued, down)) / (2 * h);
+      for (int i = 0; i < m; ++i) {
+        EXPECT_NEAR(entry(r.force_jacobian[i]), numeric[i], 1e-4 * std::abs(numeric[i]) + 1e-5)
+            << name << ": x_" << i << " in " << what;
+        ++compared;
+        nonzero += std::abs(numeric[i]) > 1e-4;
+      }
+    };
+    for (size_t c = 0; c < p.contacts.size(); ++c) {
+      const std::string of = " of contact " + std::to_string(c);
+      for (int a = 0; a < 3; ++a)
+        expect_column([&](const GraspGradient& g) { return g.position(c, a); },
+                      [&](GraspProblem& q, double d) { q.contacts[c].position[a] += d; }, "position" + of);
+      const Vec3 t = p.contacts[c].frame.t1;
+      expect_column([&](const GraspGradient& g) { return g.normal.row(c).dot(t); },
+                    [&](GraspProblem& q, double d) { turn_frame(q.contacts[c], t, d); }, "normal" + of);
+      expect_column([&](const GraspGradient& g) { return g.mu[c]; },
+                    [&](GraspProblem& q, double d) { q.contacts[c].mu += d; }, "mu" + of);
+      if (has_torsion(p.contacts[c].model))
+        expect_column([&](const GraspGradient& g) { return g.mu_torsion[c]; },
+                      [&](GraspProblem& q, double d) { q.contacts[c].mu_torsion += d; }, "mu_torsion" + of);
+    }
+    if (valued.analysis != Analysis::closure) {
+      for (int a = 0; a < 6; ++a)
+        expect_column([&](const GraspGradient& g) { return g.wrench[a]; },
+                      [&](GraspProblem& q, double d) { q.wrench[a] += d; }, "wrench " + std::to_string(a));
+      for (int l = 0; l < m; l += 3)
+        expect_column([&](const GraspGradient& g) { return g.force_upper[l]; },
+                      [&](GraspProblem& q, double d) { q.force_bounds->upper[l] += d; }, "upper " + std::to_string(l));
+    }
+    EXPECT_GT(nonzero, 40) << name;  // (a Jacobian of zeros would pass the rest)
+    EXPECT_GT(compared, 200) << name;
+  }
+}
+
+TEST(Sensitivity, MinNormalsCotangentGivesTheObjectivesGradient) {
+  // min_normal's optimum is c'x* with c (the weights on the normal
+  // components) no datum: d(c'x*) is the value's gradient, which the
+  // multipliers give by another route; and a cotangent's product is that
+  // combination of the Jacobian's rows.
+  std::mt19937 rng(43);
+  std::normal_distribution<double> N(0, 1);
+  const std::vector<double> weights = {1.0, 2.0, 0.5, 1.5};
+  const Valued valued{Analysis::optimize, Objective{ObjectiveType::min_normal, weights}};
+  GraspProblem p;
+  GraspResult r;
+  VecX c;
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    p = random_grasp(rng, {ContactModel::soft_elliptic, ContactModel::point_friction, ContactModel::soft_linear,
+                           ContactModel::point_friction});
+    for (int a = 0; a < 6; ++a) p.wrench[a] = 0.4 * N(rng);
+    c = VecX::Zero(p.wrench_size());
+    int at = 0;
+    for (size_t i = 0; i < p.contacts.size(); ++i) {
+      c[at + normal_index(p.contacts[i].model)] = weights[i];
+      at += p.contacts[i].size();
+    }
+    AnalysisOptions o;
+    o.force_cotangent = c;
+    o.force_jacobian = true;
+    r = valued.run(p, o);
+    if (r.force_vjp && r.force_vjp->differentiable && r.status == solver::Status::optimal) break;
+  }
+  ASSERT_TRUE(r.force_vjp && r.force_vjp->differentiable && r.gradient);
+  const GraspGradient &v = *r.force_vjp, &g = *r.gradient;
+  const double scale = g.position.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 1e-3);
+  const auto close = [&](const MatX& a, const MatX& b, const char* what) {
+    EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-6 * scale) << what << "\n" << a << "\n" << b;
+  };
+  close(v.position, g.position, "position");
+  close(v.normal, g.normal, "normal");
+  close(v.mu, g.mu, "mu");
+  close(v.wrench, g.wrench, "wrench");
+  for (int i = 0; i < 4; ++i)
+    if (has_torsion(p.contacts[i].model)) EXPECT_NEAR(v.mu_torsion[i], g.mu_torsion[i], 1e-6 * scale);
+  MatX combined = MatX::Zero(4, 3);
+  for (int i = 0; i < p.wrench_size(); ++i) combined += c[i] * r.force_jacobian[i].position;
+  close(combined, v.position, "the Jacobian's rows combined");
+}
+
+TEST(Sensitivity, RefusedWhereItCannotBeGiven) {
+  GraspProblem p = test_grasps::tetrahedron(0.5);
+  AnalysisOptions o;
+  o.force_cotangent = VecX::Ones(3);
+  try {
+    force_feasibility(p, o);
+    FAIL() << "a cotangent of 3 numbers for 12 force components";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "force_cotangent");
+  }
+  o.force_cotangent.reset();
+  o.tau_cotangent = VecX::Ones(2);
+  try {
+    force_feasibility(p, o);
+    FAIL() << "a cotangent of tau without a hand";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "tau_cotangent");
+  }
 }

@@ -107,6 +107,14 @@ struct GraspResult {
   std::optional<ObjectiveType> objective_type;
   /// Where AnalysisOptions::gradient asked and the margin or objective was found.
   std::optional<GraspGradient> gradient;
+  /// Where AnalysisOptions::force_cotangent or tau_cotangent asked, with the
+  /// gradient: the derivatives of v'x* + w'tau (v, w those cotangents) in
+  /// the same data, the force x* moving with them (all NaN, and
+  /// `differentiable` false, where x* has no derivative there).
+  std::optional<GraspGradient> force_vjp;
+  /// Where AnalysisOptions::force_jacobian asked, with the gradient: row i
+  /// the derivatives of x*_i (m rows) and of tau_l (one row per joint).
+  std::vector<GraspGradient> force_jacobian, tau_jacobian;
 };
 
 /// What a trace sees at every interior-point iterate.
@@ -130,6 +138,17 @@ struct AnalysisOptions {
   /// whose values depend on the frames or on data given apart from the
   /// contacts.
   bool gradient = false;
+  /// The sensitivity of the force found, x* (and, with a hand, of tau =
+  /// J_h' x* + tau_ext) to the same data, by implicit differentiation of the
+  /// optimality conditions at the solution (docs/design.md, "Sensitivity of
+  /// the force"): reverse mode for the cotangents v (m, one per force
+  /// component) and w (n, one per joint), giving GraspResult::force_vjp;
+  /// the whole Jacobian (m + n vector-Jacobian products) with
+  /// force_jacobian. Each implies `gradient`. A ProblemError names a
+  /// cotangent of the wrong size and refuses an admissible_basis.
+  std::optional<VecX> force_cotangent;
+  std::optional<VecX> tau_cotangent;
+  bool force_jacobian = false;
 };
 
 /// Problem 1: force closure. `force_closure` iff rank G = 6 and an
