@@ -69,6 +69,24 @@ grasplmi::Objective chosen_objective(const grasplmi::GraspProblem& problem, cons
                                     weights.empty() ? std::vector<double>() : grasplmi::parse_weights(weights, problem.contacts.size()));
 }
 
+/// The comma-separated numbers of option `name` (a ProblemError naming it
+/// where one is not a number).
+std::vector<double> numbers_of(const std::string& name, const std::string& text) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw grasplmi::ProblemError(name, "expected comma-separated numbers, got \"" + text + "\"");
+    }
+  }
+  return out;
+}
+
 int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::string& objective,
                            const std::string& weights, int steps, double step_deg, const std::string& increments,
                            bool world, const std::string& csv) {
@@ -76,20 +94,7 @@ int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::str
   setup.steps = steps;
   setup.step_deg = step_deg;
   setup.wrench_fixed_in_world = world;
-  if (!increments.empty()) {
-    setup.increments.clear();
-    std::stringstream ss(increments);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      try {
-        size_t used = 0;
-        setup.increments.push_back(std::stod(item, &used));
-        if (used != item.size()) throw std::invalid_argument(item);
-      } catch (const std::exception&) {
-        throw grasplmi::ProblemError("--increments", "expected comma-separated numbers, got \"" + increments + "\"");
-      }
-    }
-  }
+  if (!increments.empty()) setup.increments = numbers_of("--increments", increments);
   std::ofstream out(csv);
   if (!out) throw grasplmi::ProblemError("--csv", "cannot write '" + csv + "'");
   const bool tty = isatty(2);
@@ -267,6 +272,18 @@ int main(int argc, char** argv) {
                      "mu and mu_torsion, the wrench, the force bounds and the joints' effort limits (from the\n"
                      "solve's multipliers; exact cones, no internal_basis)");
 
+  bool force_jacobian = false;
+  std::string force_cotangent, tau_cotangent;
+  for (CLI::App* sub : {closure, feasibility, optimize}) {
+    sub->add_flag("--force-jacobian", force_jacobian,
+                  "add the Jacobian of the force found, x*, in the same data as --gradient (and of tau with a\n"
+                  "hand): force_jacobian[i] is x*_i's gradient (implicit differentiation at the solution)");
+    sub->add_option("--force-cotangent", force_cotangent,
+                    "comma-separated v (one number per force component): add force_vjp, the gradient of v'x*");
+    sub->add_option("--tau-cotangent", tau_cotangent,
+                    "comma-separated w (one number per joint, with a hand): force_vjp adds w'tau's gradient");
+  }
+
   auto* trajectory = app.add_subcommand(
       "trajectory",
       "The manipulation of section V.C: the object turns about z in --steps steps of --step-deg while\n"
@@ -365,6 +382,13 @@ int main(int argc, char** argv) {
                                                             wrench_frame == "world", csv);
     grasplmi::AnalysisOptions options;
     options.gradient = gradient;
+    options.force_jacobian = force_jacobian;
+    const auto vector_of = [](const std::string& name, const std::string& text) {
+      const std::vector<double> v = numbers_of(name, text);
+      return grasplmi::VecX(Eigen::Map<const grasplmi::VecX>(v.data(), static_cast<Eigen::Index>(v.size())));
+    };
+    if (!force_cotangent.empty()) options.force_cotangent = vector_of("--force-cotangent", force_cotangent);
+    if (!tau_cotangent.empty()) options.tau_cotangent = vector_of("--tau-cotangent", tau_cotangent);
     std::unique_ptr<TraceWriter> writer;
     if (!trace.empty()) {
       writer = std::make_unique<TraceWriter>(trace, problem);

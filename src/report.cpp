@@ -95,15 +95,13 @@ std::string result_json(const GraspResult& r, int indent) {
     w.key("force_closure");
     optional_boolean(r.force_closure);
   }
-  if (r.gradient) {
-    // (an entry for a coefficient that the contact's model does not have is NaN: null)
-    const GraspGradient& g = *r.gradient;
+  // (an entry for a coefficient that the contact's model does not have is NaN: null)
+  const auto gradient_object = [&](const GraspGradient& g) {
     const auto rows = [&](const MatX& m) {
       w.begin_array();
       for (Eigen::Index i = 0; i < m.rows(); ++i) w.numbers(VecX(m.row(i).transpose()));
       w.end_array();
     };
-    w.key("gradient");
     w.begin_object();
     w.key("differentiable");
     w.boolean(g.differentiable);
@@ -135,6 +133,22 @@ std::string result_json(const GraspResult& r, int indent) {
       w.numbers(g.wrench);
     }
     w.end_object();
+  };
+  const auto gradient_rows = [&](const char* key, const std::vector<GraspGradient>& rows) {
+    if (rows.empty()) return;
+    w.key(key);
+    w.begin_array();
+    for (const GraspGradient& g : rows) gradient_object(g);
+    w.end_array();
+  };
+  gradient_rows("force_jacobian", r.force_jacobian);
+  if (r.force_vjp) {
+    w.key("force_vjp");
+    gradient_object(*r.force_vjp);
+  }
+  if (r.gradient) {
+    w.key("gradient");
+    gradient_object(*r.gradient);
   }
   w.key("iterations");
   w.integer(r.iterations);
@@ -168,6 +182,7 @@ std::string result_json(const GraspResult& r, int indent) {
     w.key("tau");
     w.numbers(*r.tau);
   }
+  gradient_rows("tau_jacobian", r.tau_jacobian);
   w.key("x");
   r.x ? w.numbers(*r.x) : w.null();
   w.end_object();

@@ -394,6 +394,48 @@ class Analyses(unittest.TestCase):
                 self.assertTrue(g["differentiable"], command)
                 self.assertAlmostEqual(g["wrench"][2], numeric, delta=1e-5 * abs(numeric) + 1e-6)
 
+    def test_force_jacobian_and_cotangent(self):
+        # The force's sensitivity: m rows of the value's keys, a cotangent's
+        # product as those rows combined, the answer still checking out, one
+        # column against a central difference of x through the command line
+        # itself, and a cotangent of the wrong size refused by name.
+        import tempfile
+        with open(os.path.join(EXAMPLES, "paper_ball.json")) as f:
+            base = json.load(f)
+        del base["internal_basis"]
+        with tempfile.TemporaryDirectory() as tmp:
+            def answer(wrench, *extra):
+                path = os.path.join(tmp, "p.json")
+                with open(path, "w") as f:
+                    json.dump(dict(base, wrench=wrench), f)
+                rc, out, err = run(["optimize", path, "--objective", "min_normal", "--weights", "1"] + list(extra))
+                self.assertEqual(rc, 0, err)
+                rc, faults = checked(path, out, "--weights", "1")
+                self.assertEqual(rc, 0, faults)
+                return json.loads(out)
+            v = [0.5, -1, 0, 2, 0, 0, 1, 0, -0.5]
+            r = answer(base["wrench"], "--force-jacobian", "--force-cotangent", ",".join(map(str, v)))
+            rows = r["force_jacobian"]
+            self.assertEqual(len(rows), 9)
+            self.assertEqual(sorted(rows[0]), sorted(r["gradient"]))
+            self.assertTrue(r["force_vjp"]["differentiable"])
+            for a in range(6):
+                combined = sum(vi * row["wrench"][a] for vi, row in zip(v, rows))
+                self.assertAlmostEqual(r["force_vjp"]["wrench"][a], combined, delta=1e-9)
+            # (a solve to 1e-13 still leaves x* 1e-9 loose where only the cones'
+            # curvature pins it: steps of 1e-2, whose truncation is 1e-6 here)
+            h = 1e-2
+            up, down = list(base["wrench"]), list(base["wrench"])
+            up[2] += h
+            down[2] -= h
+            x_up, x_down = answer(up, "--gradient")["x"], answer(down, "--gradient")["x"]
+            for i in range(9):
+                numeric = (x_up[i] - x_down[i]) / (2 * h)
+                self.assertAlmostEqual(rows[i]["wrench"][2], numeric, delta=1e-4 * abs(numeric) + 1e-5)
+            rc, out, err = run(["optimize", os.path.join(tmp, "p.json"), "--force-cotangent", "1,2"])
+            self.assertEqual(rc, 2)
+            self.assertIn("force_cotangent", err)
+
     def test_checkers_take_the_pyramids_of_a_linearized_answer(self):
         # An answer of --linearize N holds for the pyramids: both checkers
         # take them with --linearize N (or the file's "linearize"), where the

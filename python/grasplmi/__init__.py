@@ -261,7 +261,11 @@ class Result:
     ``force_closure`` are None where a failed solve reached no verdict;
     ``contacts`` holds a :class:`ContactForce` per contact and ``forces`` the
     pieces of ``x`` (both empty when no ``x`` was found); ``gradient``, where
-    ``gradient=True`` asked and the value was found, a :class:`Gradient`."""
+    ``gradient=True`` asked and the value was found, a :class:`Gradient`;
+    ``force_vjp``, where a cotangent asked, the :class:`Gradient` of
+    ``v @ x + w @ tau``; ``force_jacobian`` (and ``tau_jacobian`` with a
+    hand), where ``force_jacobian=True`` asked, one :class:`Gradient` per
+    component of ``x`` (of ``tau``), else empty lists."""
 
     def __init__(self, data: dict, problem: Problem):
         self._data = data
@@ -289,6 +293,9 @@ class Result:
             for c, f in zip(data["contacts"] or [], self.forces)
         ]
         self.gradient = Gradient.from_dict(data["gradient"]) if "gradient" in data else None
+        self.force_vjp = Gradient.from_dict(data["force_vjp"]) if "force_vjp" in data else None
+        self.force_jacobian = [Gradient.from_dict(g) for g in data.get("force_jacobian", [])]
+        self.tau_jacobian = [Gradient.from_dict(g) for g in data.get("tau_jacobian", [])]
 
     @property
     def ok(self) -> bool:
@@ -321,25 +328,37 @@ def _load(problem: ProblemLike, linearize: Optional[int], method: Optional[str] 
     return p
 
 
+def _vector(v) -> Optional[np.ndarray]:
+    return None if v is None else np.asarray(v, dtype=float).ravel()
+
+
 def closure(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None,
-            method: Optional[str] = None, gradient: bool = False) -> Result:
+            method: Optional[str] = None, gradient: bool = False, force_jacobian: bool = False,
+            force_cotangent=None) -> Result:
     """Problem 1, force closure. ``trace(iteration, phase1, x, objective,
     gap)`` sees every interior-point iterate; ``linearize=N`` solves the
     N-facet pyramid LP instead (the command line's ``--linearize N``);
     ``method``: ``"automatic"`` (default), ``"primal_dual"`` or ``"barrier"``
     (the command line's ``--method``); ``gradient=True`` adds the margin's
     :class:`Gradient` (exact cones, no internal basis; the command line's
-    ``--gradient``)."""
+    ``--gradient``); ``force_jacobian=True`` and ``force_cotangent=v`` add
+    the sensitivity of the force found (``Result.force_jacobian``,
+    ``Result.force_vjp``; ``--force-jacobian``, ``--force-cotangent``)."""
     p = _load(problem, linearize, method)
-    return Result(json.loads(_call(_core.closure, p._core, trace, bool(gradient))), p)
+    return Result(json.loads(_call(_core.closure, p._core, trace, bool(gradient), bool(force_jacobian),
+                                   _vector(force_cotangent), None)), p)
 
 
 def feasibility(problem: ProblemLike, trace: Optional[TraceFn] = None, linearize: Optional[int] = None,
-                method: Optional[str] = None, gradient: bool = False) -> Result:
+                method: Optional[str] = None, gradient: bool = False, force_jacobian: bool = False,
+                force_cotangent=None, tau_cotangent=None) -> Result:
     """Problem 2, force feasibility (cones, effort limits, force bounds);
-    ``gradient=True`` adds the margin's :class:`Gradient`."""
+    ``gradient=True`` adds the margin's :class:`Gradient`; the sensitivity
+    of the force as :func:`closure`'s, ``tau_cotangent=w`` adding
+    ``w @ tau``'s with a hand."""
     p = _load(problem, linearize, method)
-    return Result(json.loads(_call(_core.feasibility, p._core, trace, bool(gradient))), p)
+    return Result(json.loads(_call(_core.feasibility, p._core, trace, bool(gradient), bool(force_jacobian),
+                                   _vector(force_cotangent), _vector(tau_cotangent))), p)
 
 
 def _weights(weights) -> list:
@@ -352,14 +371,17 @@ def _weights(weights) -> list:
 
 def optimize(problem: ProblemLike, objective: Optional[str] = None, weights=None,
              trace: Optional[TraceFn] = None, linearize: Optional[int] = None, method: Optional[str] = None,
-             gradient: bool = False) -> Result:
+             gradient: bool = False, force_jacobian: bool = False, force_cotangent=None,
+             tau_cotangent=None) -> Result:
     """Problem 3, force optimization. ``objective``: one of
     :data:`OBJECTIVES` (default: the problem's, else ``maxdet_all``);
     ``weights``: the d_i, one number or one per contact; ``gradient=True``
-    adds the optimal objective's :class:`Gradient`."""
+    adds the optimal objective's :class:`Gradient`; the sensitivity of the
+    force as :func:`feasibility`'s."""
     p = _load(problem, linearize, method)
     return Result(json.loads(_call(_core.optimize, p._core, objective or "", _weights(weights), trace,
-                                   bool(gradient))), p)
+                                   bool(gradient), bool(force_jacobian), _vector(force_cotangent),
+                                   _vector(tau_cotangent))), p)
 
 
 @dataclass

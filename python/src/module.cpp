@@ -36,9 +36,18 @@ AnalysisOptions options_with_trace(const std::optional<PyTrace>& trace, bool gra
   return o;
 }
 
+/// The force's sensitivity a call asks for (AnalysisOptions' fields).
+struct Sensitivity {
+  bool force_jacobian = false;
+  std::optional<VecX> force_cotangent, tau_cotangent;
+};
+
 std::string solve(const GraspProblem& p, Analysis analysis, const std::optional<Objective>& objective,
-                  const std::optional<PyTrace>& trace, bool gradient) {
-  const AnalysisOptions options = options_with_trace(trace, gradient);
+                  const std::optional<PyTrace>& trace, bool gradient, const Sensitivity& sensitivity = {}) {
+  AnalysisOptions options = options_with_trace(trace, gradient);
+  options.force_jacobian = sensitivity.force_jacobian;
+  options.force_cotangent = sensitivity.force_cotangent;
+  options.tau_cotangent = sensitivity.tau_cotangent;
   GraspResult r;
   {
     py::gil_scoped_release nogil;
@@ -168,16 +177,20 @@ PYBIND11_MODULE(_core, m) {
   m.def("to_json", [](const GraspProblem& p) { return problem_to_json(p); });
   m.def("inspect", [](const GraspProblem& p) { return inspect_json(p); });
 
-  m.def("closure", [](const GraspProblem& p, std::optional<PyTrace> trace, bool gradient) {
-    return solve(p, Analysis::closure, std::nullopt, trace, gradient);
+  // (jacobian, force_cotangent, tau_cotangent: the force's sensitivity)
+  m.def("closure", [](const GraspProblem& p, std::optional<PyTrace> trace, bool gradient, bool jacobian,
+                      std::optional<VecX> force_cotangent, std::optional<VecX> tau_cotangent) {
+    return solve(p, Analysis::closure, std::nullopt, trace, gradient, {jacobian, force_cotangent, tau_cotangent});
   });
-  m.def("feasibility", [](const GraspProblem& p, std::optional<PyTrace> trace, bool gradient) {
-    return solve(p, Analysis::feasibility, std::nullopt, trace, gradient);
+  m.def("feasibility", [](const GraspProblem& p, std::optional<PyTrace> trace, bool gradient, bool jacobian,
+                          std::optional<VecX> force_cotangent, std::optional<VecX> tau_cotangent) {
+    return solve(p, Analysis::feasibility, std::nullopt, trace, gradient, {jacobian, force_cotangent, tau_cotangent});
   });
   m.def("optimize", [](const GraspProblem& p, const std::string& objective, const std::vector<double>& weights,
-                       std::optional<PyTrace> trace, bool gradient) {
+                       std::optional<PyTrace> trace, bool gradient, bool jacobian, std::optional<VecX> force_cotangent,
+                       std::optional<VecX> tau_cotangent) {
     return solve(p, Analysis::optimize, choose_objective(p, objective, weights, "objective", "weights"), trace,
-                 gradient);
+                 gradient, {jacobian, force_cotangent, tau_cotangent});
   });
 
   m.def(

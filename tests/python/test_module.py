@@ -296,3 +296,25 @@ def test_gradient_keyword_equals_the_command_line_and_gives_arrays(tmp_path):
     assert grasplmi.closure(str(path)).gradient is None
     with pytest.raises(grasplmi.ProblemError, match="internal_basis"):
         grasplmi.feasibility(PAPER, gradient=True)
+
+
+def test_force_sensitivity_keywords_equal_the_command_line(tmp_path):
+    # force_jacobian and force_cotangent: the command line's keys as
+    # Gradients, one row per force component, the cotangent's product as the
+    # rows combined.
+    with open(PAPER) as f:
+        data = json.load(f)
+    del data["internal_basis"]
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(data))
+    v = np.linspace(-1, 1, 9)
+    r = grasplmi.optimize(str(path), "min_normal", 1, force_jacobian=True, force_cotangent=v)
+    same_as_cli(r, "optimize", str(path), "--objective", "min_normal", "--weights", "1", "--force-jacobian",
+                "--force-cotangent", ",".join(repr(float(a)) for a in v))
+    assert len(r.force_jacobian) == 9 and r.tau_jacobian == []
+    assert all(isinstance(g, grasplmi.Gradient) and g.differentiable for g in r.force_jacobian)
+    combined = sum(a * g.position for a, g in zip(v, r.force_jacobian))
+    assert np.abs(combined - r.force_vjp.position).max() < 1e-9
+    assert r.gradient is not None  # (a sensitivity comes with the value's gradient)
+    with pytest.raises(grasplmi.ProblemError, match="force_cotangent"):
+        grasplmi.feasibility(str(path), force_cotangent=[1.0, 2.0])
