@@ -921,6 +921,16 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
       if (std::isfinite(upper[l])) sources.push_back({&d_upper, static_cast<int>(l), 1}), d_upper[l] = 0;
   };
   if (p.hand && constraints) rows_of(p.hand->tau_min, p.hand->tau_max, g.tau_min, g.tau_max);
+  // With a URDF hand the effort rows move with q: tau_h = J_h(q)' x +
+  // tau_ext(q), its derivative in q_k (dJ_h/dq_k)' x + dtau_ext/dq_k.
+  const bool with_q = p.hand && constraints && !p.hand->jacobian_dq.empty();
+  MatX tau_h_dq;  // n x n: column k, d tau_h / d q_k at this x (its offset part with the data terms)
+  if (with_q) {
+    const int n = p.hand->joints();
+    g.joint_positions = VecX::Zero(n);
+    tau_h_dq = data_terms ? p.hand->tau_ext_dq : MatX::Zero(n, n);
+    for (int q = 0; q < n; ++q) tau_h_dq.col(q) += p.hand->jacobian_dq[q].transpose() * x;
+  }
   if (p.force_bounds && constraints)
     rows_of(p.force_bounds->lower, p.force_bounds->upper, g.force_lower, g.force_upper);
   // The cones' maps: sigma against each map's derivative at x_i; the slack
@@ -931,6 +941,9 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
     if (tag.kind == BlockTag::limit_row) {
       const Source& src = sources.at(tag.row);
       if (data_terms) (*src.entry)[src.index] += sigma[j][0] * src.slope;
+      // (an effort row's slack is tau_h - tau_min or tau_max - tau_h: -slope times tau_h)
+      if (with_q && (src.entry == &g.tau_min || src.entry == &g.tau_max))
+        g.joint_positions -= sigma[j][0] * src.slope * tau_h_dq.row(src.index).transpose();
       continue;
     }
     if (tag.kind != BlockTag::cone_piece) continue;
@@ -957,6 +970,7 @@ void scale_gradient(GraspGradient& g, double geometry, double force_data) {
   g.mu *= geometry;
   g.mu_torsion *= geometry;
   for (VecX* data : {&g.wrench, &g.force_lower, &g.force_upper, &g.tau_min, &g.tau_max}) *data *= force_data;
+  g.joint_positions *= geometry;  // (J_h(q) is geometry; tau_ext(q) was divided by s with the forces)
 }
 
 /// g - h, entry by entry (the same layout).
@@ -970,6 +984,7 @@ GraspGradient difference_of(GraspGradient g, const GraspGradient& h) {
   g.force_upper -= h.force_upper;
   g.tau_min -= h.tau_min;
   g.tau_max -= h.tau_max;
+  g.joint_positions -= h.joint_positions;
   return g;
 }
 
@@ -1024,17 +1039,28 @@ void answer_sensitivity(GraspResult& r, const GraspProblem& p, const Formulation
     g.differentiable = false;
     return g;
   };
+  // tau = J_h(q)' x* + tau_ext(q) also moves with q itself: w'tau's
+  // derivative in q_k gains w' ((dJ_h/dq_k)' x* + dtau_ext/dq_k).
+  const auto with_tau_in_q = [&](GraspGradient& g, const VecX& w) {
+    if (!g.differentiable || g.joint_positions.size() == 0) return;
+    for (int k = 0; k < p.hand->joints(); ++k)
+      g.joint_positions[k] += w.dot(p.hand->jacobian_dq[k].transpose() * x + p.hand->tau_ext_dq.col(k));
+  };
   if (o.force_cotangent || o.tau_cotangent) {
     VecX v = VecX::Zero(m);
     if (o.force_cotangent) v += *o.force_cotangent;
     if (o.tau_cotangent) v += p.hand->jacobian * *o.tau_cotangent;
     r.force_vjp = derivative_of(v);
+    if (o.tau_cotangent) with_tau_in_q(*r.force_vjp, *o.tau_cotangent);
   }
   if (o.force_jacobian) {
     r.force_jacobian.clear();
     for (int i = 0; i < m; ++i) r.force_jacobian.push_back(derivative_of(VecX::Unit(m, i)));
     r.tau_jacobian.clear();
-    for (int l = 0; p.hand && l < p.hand->joints(); ++l) r.tau_jacobian.push_back(derivative_of(p.hand->jacobian.col(l)));
+    for (int l = 0; p.hand && l < p.hand->joints(); ++l) {
+      r.tau_jacobian.push_back(derivative_of(p.hand->jacobian.col(l)));
+      with_tau_in_q(r.tau_jacobian.back(), VecX::Unit(p.hand->joints(), l));
+    }
   }
 }
 }  // namespace
@@ -1476,6 +1502,7 @@ static GraspProblem in_force_units(const GraspProblem& p, double s) {
     q.hand->tau_min /= s;
     q.hand->tau_max /= s;
     q.hand->tau_ext /= s;
+    q.hand->tau_ext_dq /= s;
   }
   return q;
 }

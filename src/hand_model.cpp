@@ -196,6 +196,19 @@ struct HandModel::Impl {
     return out;
   }
 
+  /// The moving joints from the root to `link`, ours, root first.
+  std::vector<int> chain_to(const std::string& link) const {
+    std::vector<int> chain;
+    for (auto it = tree.getSegments().find(link); it != tree.getSegments().end();) {
+      const KDL::TreeElementType& element = it->second;
+      const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
+      if (j.getType() != KDL::Joint::Fixed) chain.push_back(joint_index.at(j.getName()));
+      if (it->first == root) break;
+      it = GetTreeElementParent(element);
+    }
+    std::reverse(chain.begin(), chain.end());
+    return chain;
+  }
   void require_link(const std::string& link) const {
     if (!tree.getSegments().count(link)) throw HandModelError("unknown link \"" + link + "\"");
   }
@@ -276,6 +289,57 @@ MatX HandModel::point_jacobian(const std::string& link, const Vec3& point, const
   return J;
 }
 
+namespace {
+/// The twist bracket [xi_k, xi_j] of two Jacobian columns (v; w) taken at
+/// one point: how column j turns as joint k moves everything beyond it.
+Vec6 bracket(const MatX& J, int k, int j) {
+  const Vec3 vk = J.col(k).head<3>(), wk = J.col(k).tail<3>(), vj = J.col(j).head<3>(), wj = J.col(j).tail<3>();
+  Vec6 out;
+  out << wk.cross(vj) - wj.cross(vk), wk.cross(wj);
+  return out;
+}
+}  // namespace
+
+std::vector<MatX> HandModel::point_jacobian_derivatives(const std::string& link, const Vec3& point, const VecX& q) const {
+  const int n = joints();
+  std::vector<MatX> d(n, MatX::Zero(6, n));
+  if (link == impl_->root) return d;
+  const MatX J = point_jacobian(link, point, q);
+  // A joint k before j on the chain carries joint j's axis and origin with
+  // it (the twist's adjoint action); a joint at or after j moves neither,
+  // and the point stays put.
+  const std::vector<int> chain = impl_->chain_to(link);
+  for (size_t a = 0; a < chain.size(); ++a)
+    for (size_t b = a + 1; b < chain.size(); ++b) d[chain[a]].col(chain[b]) = bracket(J, chain[a], chain[b]);
+  return d;
+}
+
+MatX HandModel::gravity_torques_derivative(const VecX& q, const Vec3& gravity) const {
+  // tau = -sum_l m_l J_l' g, J_l the velocity Jacobian of link l's centre
+  // of mass c_l (carried by its link): column j of J_l is v_j(c_l), whose
+  // derivative in q_k is w_k x v_j for k before j on the chain, w_j x v_k
+  // for k at or after j (the second derivatives of c_l).
+  const int n = joints();
+  MatX d = MatX::Zero(n, n);
+  for (const auto& [name, element] : impl_->tree.getSegments()) {
+    const KDL::RigidBodyInertia& inertia = GetTreeElementSegment(element).getInertia();
+    const double mass = inertia.getMass();
+    if (name == impl_->root || !(mass > 0)) continue;
+    const Pose pose = link_pose(name, q);
+    const Vec3 com = pose * to_eigen(inertia.getCOG());
+    const MatX J = point_jacobian(name, com, q);
+    const std::vector<int> chain = impl_->chain_to(name);
+    for (size_t a = 0; a < chain.size(); ++a)
+      for (size_t b = 0; b < chain.size(); ++b) {
+        const int k = chain[a], j = chain[b];
+        const Vec3 dv = a < b ? Vec3(J.col(k).tail<3>().cross(J.col(j).head<3>()))
+                              : Vec3(J.col(j).tail<3>().cross(J.col(k).head<3>()));
+        d(j, k) -= mass * dv.dot(gravity);
+      }
+  }
+  return d;
+}
+
 VecX HandModel::gravity_torques(const VecX& q, const Vec3& gravity) const {
   const unsigned nj = impl_->tree.getNrOfJoints();
   KDL::TreeIdSolver_RNE rne(impl_->tree, KDL::Vector(gravity.x(), gravity.y(), gravity.z()));
@@ -294,6 +358,7 @@ Hand hand_from_model(const HandModel& model, const HandPlacement& placement, con
   Hand hand;
   hand.joint_names = model.joint_names();
   hand.jacobian = MatX::Zero(m, n);
+  hand.jacobian_dq.assign(n, MatX::Zero(m, n));
   const Pose object_to_root = placement.base_pose.inverse();
   int row = 0;
   for (const Contact& c : contacts) {
@@ -306,14 +371,25 @@ Hand hand_from_model(const HandModel& model, const HandPlacement& placement, con
       J_contact.topRows<3>() = to_contact * J_root.topRows<3>();
       J_contact.bottomRows<3>() = to_contact * J_root.bottomRows<3>();
       hand.jacobian.middleRows(row, mi) = wrench_basis(c.model).transpose() * J_contact;
+      const std::vector<MatX> dJ =
+          model.point_jacobian_derivatives(c.link, object_to_root * c.position, placement.joint_positions);
+      for (int k = 0; k < n; ++k) {
+        J_contact.topRows<3>() = to_contact * dJ[k].topRows<3>();
+        J_contact.bottomRows<3>() = to_contact * dJ[k].bottomRows<3>();
+        hand.jacobian_dq[k].middleRows(row, mi) = wrench_basis(c.model).transpose() * J_contact;
+      }
     }
     row += mi;
   }
   hand.tau_min = -model.effort_limits();
   hand.tau_max = model.effort_limits();
   hand.tau_ext = VecX::Zero(n);
-  if (placement.gravity)
-    hand.tau_ext = model.gravity_torques(placement.joint_positions, placement.base_pose.rotation.transpose() * *placement.gravity);
+  hand.tau_ext_dq = MatX::Zero(n, n);
+  if (placement.gravity) {
+    const Vec3 g_root = placement.base_pose.rotation.transpose() * *placement.gravity;
+    hand.tau_ext = model.gravity_torques(placement.joint_positions, g_root);
+    hand.tau_ext_dq = model.gravity_torques_derivative(placement.joint_positions, g_root);
+  }
   return hand;
 }
 

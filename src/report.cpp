@@ -114,6 +114,10 @@ std::string result_json(const GraspResult& r, int indent) {
       w.numbers(g.force_upper);
       w.end_object();
     }
+    if (g.joint_positions.size()) {
+      w.key("joint_positions");
+      w.numbers(g.joint_positions);
+    }
     w.key("mu");
     w.numbers(g.mu);
     w.key("mu_torsion");

@@ -191,6 +191,42 @@ TEST(HandModel, AllegroGravityTorquesAreTheGradientOfPotentialEnergy) {
   EXPECT_LT((hand.gravity_torques(q, Vec3::Zero())).norm(), 1e-15);
 }
 
+TEST(HandModel, JointDerivativesMatchFiniteDifferences) {
+  // d J / d q at a point held in place, and d tau_gravity / d q, against
+  // central differences of point_jacobian and gravity_torques themselves
+  // (in closed form: twist brackets and the centres of mass' second
+  // derivatives), on every finger of the Allegro hand.
+  const HandModel hand = HandModel::from_urdf_file(kAllegro);
+  VecX q = VecX::Zero(16);
+  q << 0.1, 0.5, 0.4, 0.3, 0, 0.6, 0.2, 0.1, -0.1, 0.3, 0.9, 0.4, 1.0, 0.4, 0.5, 0.3;
+  const double h = 1e-6;
+  double largest = 0;
+  for (const char* tip : {"link_3_tip", "link_7_tip", "link_11_tip", "link_15_tip", "link_2"}) {
+    const Vec3 point = hand.link_pose(tip, q) * Vec3(0.004, -0.003, 0.006);
+    const std::vector<MatX> d = hand.point_jacobian_derivatives(tip, point, q);
+    ASSERT_EQ(d.size(), 16u);
+    for (int k = 0; k < 16; ++k) {
+      VecX qp = q, qm = q;
+      qp[k] += h;
+      qm[k] -= h;
+      const MatX numeric = (hand.point_jacobian(tip, point, qp) - hand.point_jacobian(tip, point, qm)) / (2 * h);
+      EXPECT_LT((d[k] - numeric).cwiseAbs().maxCoeff(), 1e-8) << tip << " q_" << k;
+      largest = std::max(largest, numeric.cwiseAbs().maxCoeff());
+    }
+  }
+  EXPECT_GT(largest, 0.01);
+  const Vec3 g(0.3, -2.0, -9.5);
+  const MatX D = hand.gravity_torques_derivative(q, g);
+  for (int k = 0; k < 16; ++k) {
+    VecX qp = q, qm = q;
+    qp[k] += h;
+    qm[k] -= h;
+    const VecX numeric = (hand.gravity_torques(qp, g) - hand.gravity_torques(qm, g)) / (2 * h);
+    EXPECT_LT((D.col(k) - numeric).cwiseAbs().maxCoeff(), 1e-8 * (1 + numeric.norm())) << "q_" << k;
+  }
+  EXPECT_GT(D.norm(), 1e-3);
+}
+
 TEST(HandModel, AllegroExampleContactsSitOnTheFingertips) {
   const HandModel hand = HandModel::from_urdf_file(kAllegro);
   for (const char* name : {"allegro_sphere_0.2kg.json", "allegro_sphere_2kg.json"}) {
@@ -238,6 +274,59 @@ TEST(HandModel, AllegroExampleLimitsDecideFeasibility) {
   EXPECT_EQ(opt.status, solver::Status::optimal);
   EXPECT_LE(opt.tau->cwiseAbs().maxCoeff(), 0.7);
   EXPECT_LT(opt.equilibrium_residual, 1e-8);
+}
+
+TEST(HandModel, GradientInTheJointPositionsMatchesFiniteDifferences) {
+  // The feasibility margin and max_margin's optimum of the example, whose
+  // effort rows move with q through J_h(q) and the gravity torques, against
+  // central differences of the value with the file's joint positions moved
+  // (the contacts staying where they are); and the sensitivity of x* and
+  // of tau = J_h(q)' x* + tau_ext(q) in q the same way.
+  const std::string dir = std::string(GRASPLMI_SOURCE_DIR) + "/examples/";
+  std::ifstream f(dir + "allegro_sphere_0.2kg.json");
+  const nlohmann::json doc = nlohmann::json::parse(f);
+  const GraspProblem p = parse_problem(doc.dump(), nullptr, dir);
+  ASSERT_TRUE(p.hand && p.hand->jacobian_dq.size() == 16);
+  const auto at = [&](const std::string& joint, double d) {
+    nlohmann::json moved = doc;
+    moved["hand"]["joint_positions"][joint] = moved["hand"]["joint_positions"].value(joint, 0.0) + d;
+    return parse_problem(moved.dump(), nullptr, dir);
+  };
+  AnalysisOptions exact;
+  solver::Settings s;
+  s.abstol = s.reltol = 1e-13;
+  exact.settings = s;
+  AnalysisOptions o = exact;
+  o.gradient = true;
+  o.force_jacobian = true;
+  const double h = 1e-5;
+  int nonzero = 0;
+  for (const bool feasibility : {true, false}) {
+    const Objective margin{ObjectiveType::max_margin, {1, 1, 1, 1}};
+    const auto run = [&](const GraspProblem& q, const AnalysisOptions& with) {
+      return feasibility ? force_feasibility(q, with) : force_optimization(q, margin, with);
+    };
+    const GraspResult r = run(p, o);
+    ASSERT_TRUE(r.gradient && r.gradient->differentiable) << feasibility;
+    const VecX& g = r.gradient->joint_positions;
+    ASSERT_EQ(g.size(), 16);
+    const std::vector<std::string>& names = p.hand->joint_names;
+    for (int k = 0; k < 16; ++k) {
+      const GraspResult up = run(at(names[k], h), exact), down = run(at(names[k], -h), exact);
+      const double value_up = feasibility ? *up.margin : *up.objective, value_down = feasibility ? *down.margin : *down.objective;
+      const double numeric = (value_up - value_down) / (2 * h);
+      EXPECT_NEAR(g[k], numeric, 1e-5 * std::abs(numeric) + 1e-7) << names[k];
+      nonzero += std::abs(numeric) > 1e-4;
+      const VecX dx = (*up.x - *down.x) / (2 * h);
+      for (size_t i = 0; i < r.force_jacobian.size(); ++i)
+        EXPECT_NEAR(r.force_jacobian[i].joint_positions[k], dx[i], 1e-4 * std::abs(dx[i]) + 1e-5) << names[k] << " x_" << i;
+      const VecX dtau = (*up.tau - *down.tau) / (2 * h);
+      ASSERT_EQ(r.tau_jacobian.size(), 16u);
+      for (int l = 0; l < 16; ++l)
+        EXPECT_NEAR(r.tau_jacobian[l].joint_positions[k], dtau[l], 1e-4 * std::abs(dtau[l]) + 1e-6) << names[k] << " tau_" << l;
+    }
+  }
+  EXPECT_GT(nonzero, 8);
 }
 
 TEST(HandModel, BadUrdfsAreRefusedByField) {

@@ -65,6 +65,10 @@ struct GraspGradient {
   /// n each: d value / d tau_min and tau_max of a hand's joints (empty
   /// without a hand)
   VecX tau_min, tau_max;
+  /// n: d value / d q of a hand read from a URDF, through J_h(q) and the
+  /// gravity torques, the contact points held where they are (empty for a
+  /// hand given by its Jacobian, and for closure, whose forces are internal)
+  VecX joint_positions;
   /// Whether the value is differentiable there: strict complementarity at
   /// the solution, and a unique solution with unique multipliers (rank
   /// tests on the active cones' faces). Where false, the numbers are the

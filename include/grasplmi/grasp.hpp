@@ -63,6 +63,11 @@ struct Hand {
   VecX tau_max;   ///< n
   VecX tau_ext;   ///< n
   std::vector<std::string> joint_names;  ///< n names when the hand came from a URDF, else empty
+  /// With a hand from a URDF: d J_h / d q_k (one m x n matrix per joint) and
+  /// d tau_ext / d q (n x n, column k), the contact points held where they
+  /// are; empty otherwise (a hand given by its Jacobian has no q).
+  std::vector<MatX> jacobian_dq;
+  MatX tau_ext_dq;
   int joints() const { return static_cast<int>(jacobian.cols()); }
   /// `J_h' x + tau_ext`.
   VecX joint_efforts(const Eigen::Ref<const VecX>& x) const { return jacobian.transpose() * x + tau_ext; }

@@ -61,9 +61,14 @@ class HandModel {
   /// with `link`: `v` its velocity, `w` the link's angular velocity, both
   /// in root-frame coordinates, per unit joint velocity.
   MatX point_jacobian(const std::string& link, const Vec3& point, const VecX& q) const;
+  /// Its derivatives in the joint positions, the point held where it is
+  /// (not carried by the link): entry k is d point_jacobian / d q_k.
+  std::vector<MatX> point_jacobian_derivatives(const std::string& link, const Vec3& point, const VecX& q) const;
   /// Joint torques that hold the hand still at `q` under the acceleration
   /// of gravity `gravity` (root frame, m/s^2): inverse dynamics at rest.
   VecX gravity_torques(const VecX& q, const Vec3& gravity) const;
+  /// d gravity_torques / d q: n x n, column k the derivative in q_k.
+  MatX gravity_torques_derivative(const VecX& q, const Vec3& gravity) const;
 
  private:
   struct Impl;

@@ -222,7 +222,9 @@ class Gradient:
     each normal row lies in the tangent plane, the tangents turning with the
     normal), ``mu`` and ``mu_torsion`` (k), ``wrench`` (6; None for closure),
     ``force_lower`` and ``force_upper`` (m; None without bounds), ``tau_min``
-    and ``tau_max`` (one per joint; None without a hand). NaN where the datum
+    and ``tau_max`` (one per joint; None without a hand), ``joint_positions``
+    (one per joint, with a hand from a URDF: through J_h(q) and the gravity
+    torques, the contact points held in place). NaN where the datum
     does not exist (mu of a frictionless contact, an infinite bound).
     ``differentiable`` is False where the value has no derivative there:
     the numbers are then one subgradient."""
@@ -237,6 +239,7 @@ class Gradient:
     force_upper: Optional[np.ndarray] = None
     tau_min: Optional[np.ndarray] = None
     tau_max: Optional[np.ndarray] = None
+    joint_positions: Optional[np.ndarray] = None
 
     @classmethod
     def from_dict(cls, g: dict) -> "Gradient":
@@ -247,7 +250,7 @@ class Gradient:
                    mu_torsion=_numbers(g["mu_torsion"]), differentiable=bool(g["differentiable"]),
                    wrench=optional("wrench"), force_lower=_numbers(bounds["lower"]) if bounds else None,
                    force_upper=_numbers(bounds["upper"]) if bounds else None, tau_min=optional("tau_min"),
-                   tau_max=optional("tau_max"))
+                   tau_max=optional("tau_max"), joint_positions=optional("joint_positions"))
 
 
 class Result:
