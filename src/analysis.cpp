@@ -936,14 +936,17 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
   // The cones' maps: sigma against each map's derivative at x_i; the slack
   // rows' sigma against their offsets' slopes.
   std::vector<int> piece(k, 0);
+  VecX on_tau_h = VecX::Zero(p.hand && constraints ? p.hand->joints() : 0);  // tau_h's multipliers
   for (size_t j = 0; j < f.tags.size(); ++j) {
     const BlockTag& tag = f.tags[j];
     if (tag.kind == BlockTag::limit_row) {
       const Source& src = sources.at(tag.row);
       if (data_terms) (*src.entry)[src.index] += sigma[j][0] * src.slope;
       // (an effort row's slack is tau_h - tau_min or tau_max - tau_h: -slope times tau_h)
-      if (with_q && (src.entry == &g.tau_min || src.entry == &g.tau_max))
-        g.joint_positions -= sigma[j][0] * src.slope * tau_h_dq.row(src.index).transpose();
+      if (src.entry == &g.tau_min || src.entry == &g.tau_max) {
+        on_tau_h[src.index] -= sigma[j][0] * src.slope;
+        if (with_q) g.joint_positions -= sigma[j][0] * src.slope * tau_h_dq.row(src.index).transpose();
+      }
       continue;
     }
     if (tag.kind != BlockTag::cone_piece) continue;
@@ -959,6 +962,23 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
       cone.piece_map_derivative(pj, true, d);
       g.mu_torsion[i] += sigma[j].dot(d * xi);
     }
+  }
+  // A URDF hand's J_h follows the contacts: contact i adds v_l' f_i + w_l'
+  // m_i to tau_h,l, so a shift dp (v_l gains w_l x dp) adds dp' (f_i x w_l)
+  // and a frame turn (f_i, m_i turned) adds turn' (f_i x v_l + m_i x w_l).
+  for (int i = 0; p.hand && constraints && i < k && i < static_cast<int>(p.hand->contact_twists.size()); ++i) {
+    const MatX& T = p.hand->contact_twists[i];
+    if (T.size() == 0) continue;
+    const Contact& c = p.contacts[i];
+    const auto xi = x.segment(f.offsets[i], c.size());
+    const Vec3& n = c.frame.n;
+    const Vec3 force = c.model == ContactModel::frictionless ? Vec3(xi[0] * n)
+                                                              : Vec3(xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n);
+    const Vec3 moment = (has_torsion(c.model) ? xi[3] : 0.0) * n;
+    const Vec3 v = T.topRows<3>() * on_tau_h, w = T.bottomRows<3>() * on_tau_h;
+    g.position.row(i) += force.cross(w).transpose();
+    const Vec3 turn = force.cross(v) + moment.cross(w);
+    g.normal.row(i) += turn.cross(n).transpose();
   }
   return g;
 }

@@ -359,6 +359,7 @@ Hand hand_from_model(const HandModel& model, const HandPlacement& placement, con
   hand.joint_names = model.joint_names();
   hand.jacobian = MatX::Zero(m, n);
   hand.jacobian_dq.assign(n, MatX::Zero(m, n));
+  hand.contact_twists.assign(contacts.size(), MatX());
   const Pose object_to_root = placement.base_pose.inverse();
   int row = 0;
   for (const Contact& c : contacts) {
@@ -371,6 +372,10 @@ Hand hand_from_model(const HandModel& model, const HandPlacement& placement, con
       J_contact.topRows<3>() = to_contact * J_root.topRows<3>();
       J_contact.bottomRows<3>() = to_contact * J_root.bottomRows<3>();
       hand.jacobian.middleRows(row, mi) = wrench_basis(c.model).transpose() * J_contact;
+      MatX& twist = hand.contact_twists[&c - contacts.data()];
+      twist.resize(6, n);
+      twist.topRows<3>() = placement.base_pose.rotation * J_root.topRows<3>();
+      twist.bottomRows<3>() = placement.base_pose.rotation * J_root.bottomRows<3>();
       const std::vector<MatX> dJ =
           model.point_jacobian_derivatives(c.link, object_to_root * c.position, placement.joint_positions);
       for (int k = 0; k < n; ++k) {

@@ -281,7 +281,8 @@ TEST(HandModel, GradientInTheJointPositionsMatchesFiniteDifferences) {
   // effort rows move with q through J_h(q) and the gravity torques, against
   // central differences of the value with the file's joint positions moved
   // (the contacts staying where they are); and the sensitivity of x* and
-  // of tau = J_h(q)' x* + tau_ext(q) in q the same way.
+  // of tau = J_h(q)' x* + tau_ext(q) in q the same way; then the margin's
+  // gradient in the contacts' positions and normals, which J_h follows.
   const std::string dir = std::string(GRASPLMI_SOURCE_DIR) + "/examples/";
   std::ifstream f(dir + "allegro_sphere_0.2kg.json");
   const nlohmann::json doc = nlohmann::json::parse(f);
@@ -327,6 +328,41 @@ TEST(HandModel, GradientInTheJointPositionsMatchesFiniteDifferences) {
     }
   }
   EXPECT_GT(nonzero, 8);
+
+  // The contacts' positions and normals: J_h follows them (its point on the
+  // link, its frame), so the effort rows see them too.
+  const auto contact_moved = [&](int i, const Vec3& position, const Vec3& normal) {
+    nlohmann::json moved = doc;
+    moved["contacts"][i]["position"] = {position.x(), position.y(), position.z()};
+    moved["contacts"][i]["normal"] = {normal.x(), normal.y(), normal.z()};
+    return parse_problem(moved.dump(), nullptr, dir);
+  };
+  const GraspResult r = force_feasibility(p, o);
+  ASSERT_TRUE(r.gradient && r.gradient->differentiable);
+  int hand_terms = 0;
+  for (int i = 0; i < 4; ++i) {
+    const Contact& c = p.contacts[i];
+    for (int a = 0; a < 3; ++a) {
+      const Vec3 e = Vec3::Unit(a);
+      const double numeric = (*force_feasibility(contact_moved(i, c.position + h * e, c.frame.n), exact).margin -
+                              *force_feasibility(contact_moved(i, c.position - h * e, c.frame.n), exact).margin) /
+                             (2 * h);
+      EXPECT_NEAR(r.gradient->position(i, a), numeric, 1e-5 * std::abs(numeric) + 1e-7) << "position " << i << a;
+    }
+    for (const Vec3& t : {c.frame.t1, c.frame.t2}) {
+      const double numeric =
+          (*force_feasibility(contact_moved(i, c.position, std::cos(h) * c.frame.n + std::sin(h) * t), exact).margin -
+           *force_feasibility(contact_moved(i, c.position, std::cos(h) * c.frame.n - std::sin(h) * t), exact).margin) /
+          (2 * h);
+      EXPECT_NEAR(r.gradient->normal.row(i).dot(t), numeric, 1e-5 * std::abs(numeric) + 1e-7) << "normal " << i;
+    }
+  }
+  // (the hand's part is not negligible: without it the rows differ)
+  GraspProblem fixed_hand = p;
+  fixed_hand.hand->contact_twists.clear();
+  const GraspResult without = force_feasibility(fixed_hand, o);
+  hand_terms = (without.gradient->position - r.gradient->position).cwiseAbs().maxCoeff() > 1e-3;
+  EXPECT_TRUE(hand_terms);
 }
 
 TEST(HandModel, BadUrdfsAreRefusedByField) {

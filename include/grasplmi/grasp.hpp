@@ -68,6 +68,12 @@ struct Hand {
   /// are; empty otherwise (a hand given by its Jacobian has no q).
   std::vector<MatX> jacobian_dq;
   MatX tau_ext_dq;
+  /// With a hand from a URDF: per contact, the 6 x n velocities [v; w] (the
+  /// object frame's axes) of its point fixed on its link, so that tau_h's
+  /// part from contact i is v' f_i + w' m_i with f_i, m_i its force and
+  /// torsion moment in the object frame (empty for a contact not on the
+  /// hand): what J_h's dependence on the contact's position and frame is.
+  std::vector<MatX> contact_twists;
   int joints() const { return static_cast<int>(jacobian.cols()); }
   /// `J_h' x + tau_ext`.
   VecX joint_efforts(const Eigen::Ref<const VecX>& x) const { return jacobian.transpose() * x + tau_ext; }
