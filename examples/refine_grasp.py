@@ -14,10 +14,24 @@ Each step is taken along that gradient with a backtracking step length (a
 step is kept only where the margin grows) and projected back onto the
 coordinates' ranges. Prints the margin of every step.
 
-    /usr/bin/python3 examples/refine_grasp.py [--steps N] [--picture FILE.png] [--objects sphere,ellipsoid,box]
+Then the same with the Allegro hand's sixteen joint angles (``allegro``):
+its four fingertips (collision spheres of 12 mm) touch a sphere of 32.8 mm
+(examples/allegro_sphere_0.2kg.json's grasp); each contact is where a tip
+touches it, so it moves with the joints through the tips' kinematics
+(grasplmi.HandModel):
+
+    p_i = R c_i / |c_i|,  n_i = -c_i / |c_i|,  c_i(q) the tip's centre,
+
+and d margin / d q = sum_i g_p,i . dp_i/dq + g_n,i . dn_i/dq. The step is
+taken in the tangent space of the tips' touching conditions |c_i(q)| = R +
+r and carried back onto them by Gauss-Newton, within the joints' limits.
+
+    /usr/bin/python3 examples/refine_grasp.py [--steps N] [--picture FILE.png] [--objects sphere,ellipsoid,box,allegro]
 """
 import argparse
+import json
 import math
+import os
 
 import numpy as np
 
@@ -119,7 +133,101 @@ class Box:
         return self.h
 
 
+class AllegroOnSphere:
+    """The Allegro hand's fingertips on a sphere centred at the origin (the
+    object frame of examples/allegro_sphere_0.2kg.json): the coordinates are
+    the 16 joint angles."""
+
+    name = "allegro"
+    TIPS = ("link_3_tip", "link_7_tip", "link_11_tip", "link_15_tip")
+    TIP_RADIUS = 0.012  # the tips' collision spheres in the URDF
+
+    def __init__(self, problem_file=None):
+        here = os.path.dirname(os.path.abspath(__file__))
+        problem_file = problem_file or os.path.join(here, "allegro_sphere_0.2kg.json")
+        with open(problem_file) as f:
+            data = json.load(f)
+        hand = data["hand"]
+        self.hand = grasplmi.HandModel(os.path.join(os.path.dirname(problem_file), hand["urdf"]))
+        roll, pitch, yaw = hand["base_pose"]["rpy"]
+        rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
+        ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0], [-math.sin(pitch), 0, math.cos(pitch)]])
+        rx = np.array([[1, 0, 0], [0, math.cos(roll), -math.sin(roll)], [0, math.sin(roll), math.cos(roll)]])
+        self.base_rotation = rz @ ry @ rx
+        self.base_position = np.array(hand["base_pose"]["position"], dtype=float)
+        self.start = np.array([hand["joint_positions"].get(j, 0.0) for j in self.hand.joint_names])
+        self.mu = data["contacts"][0]["mu"]
+        tips = self.tip_centres(self.start)[0]
+        self.radius = float(np.mean([np.linalg.norm(c) for c in tips])) - self.TIP_RADIUS
+
+    def tip_centres(self, q):
+        """The tips' centres (object frame) and their 3 x 16 Jacobians."""
+        centres, jacobians = [], []
+        for tip in self.TIPS:
+            position, _ = self.hand.link_pose(tip, q)
+            centres.append(self.base_rotation @ position + self.base_position)
+            jacobians.append(self.base_rotation @ self.hand.point_jacobian(tip, position, q)[:3])
+        return centres, jacobians
+
+    def contacts(self, q):
+        out = []
+        for c, J in zip(*self.tip_centres(q)):
+            d = np.linalg.norm(c)
+            u = c / d
+            along = (np.eye(3) - np.outer(u, u)) / d  # d u / d c
+            out.append((self.radius * u, -u, self.radius * along @ J, -along @ J))
+        return out
+
+    def touching(self, q):
+        """The touching conditions' residuals |c_i| - (R + r) and their rows."""
+        centres, jacobians = self.tip_centres(q)
+        residual = np.array([np.linalg.norm(c) - self.radius - self.TIP_RADIUS for c in centres])
+        rows = np.array([c @ J / np.linalg.norm(c) for c, J in zip(centres, jacobians)])
+        return residual, rows
+
+    def tangent(self, q, grad):
+        _, A = self.touching(q)
+        return grad - A.T @ np.linalg.solve(A @ A.T, A @ grad)
+
+    def project_all(self, q):
+        """Back onto the touching conditions (least-change Gauss-Newton) and
+        into the joints' limits; None where that fails."""
+        q = np.clip(q, self.hand.lower_limits, self.hand.upper_limits)
+        for _ in range(20):
+            residual, A = self.touching(q)
+            if np.abs(residual).max() < 1e-12:
+                return q
+            q = np.clip(q - A.T @ np.linalg.solve(A @ A.T, residual), self.hand.lower_limits, self.hand.upper_limits)
+        return None
+
+    def outline(self, ax):
+        u, v = np.meshgrid(np.linspace(-math.pi / 2, math.pi / 2, 13), np.linspace(0, 2 * math.pi, 25))
+        r = self.radius
+        ax.plot_wireframe(r * np.cos(u) * np.cos(v), r * np.cos(u) * np.sin(v), r * np.sin(u), color="0.8",
+                          linewidth=0.4)
+
+    def decorate(self, ax, q):
+        """The fingers: each one's link frames, palm to tip, as a line."""
+        for finger in range(4):
+            links = [f"link_{4 * finger + j}" for j in range(4)] + [self.TIPS[finger]]
+            points = np.array([self.base_rotation @ self.hand.link_pose(link, q)[0] + self.base_position
+                               for link in links])
+            ax.plot(*points.T, color="0.35", linewidth=1.5, marker="o", markersize=2)
+
+    def extent(self):
+        return np.full(3, 1.2 * self.radius)
+
+    def bounds(self, q):
+        """A cube around the sphere and the fingers."""
+        points = [self.base_rotation @ self.hand.link_pose(f"link_{j}", q)[0] + self.base_position for j in range(16)]
+        points = np.array(points + [np.full(3, -self.radius), np.full(3, self.radius)])
+        centre, half = (points.max(0) + points.min(0)) / 2, (points.max(0) - points.min(0)).max() / 2
+        return centre - half, centre + half
+
+
 def contacts_at(obj, coords):
+    if hasattr(obj, "contacts"):
+        return obj.contacts(coords)
     out = []
     for i, c in enumerate(coords):
         p, n, dp, dn = obj.point_on(obj.faces[i], c) if isinstance(obj, Box) else obj.point(c)
@@ -131,13 +239,16 @@ def margin_and_gradient(obj, coords):
     """The closure margin at these coordinates and its gradient in them
     (None where the grasp has no margin: rank < 6, or no closure answer)."""
     geometry = contacts_at(obj, coords)
-    problem = {"contacts": [{"model": "point_friction", "position": p.tolist(), "normal": n.tolist(), "mu": MU}
+    mu = getattr(obj, "mu", MU)
+    problem = {"contacts": [{"model": "point_friction", "position": p.tolist(), "normal": n.tolist(), "mu": mu}
                             for p, n, _, _ in geometry]}
     r = grasplmi.closure(problem, gradient=True)
     if r.margin is None or r.gradient is None:
         return None, None, r
     g = r.gradient
     d = np.array([g.position[i] @ dp + g.normal[i] @ dn for i, (_, _, dp, dn) in enumerate(geometry)])
+    if hasattr(obj, "tangent"):  # (joint angles: one gradient over all of them)
+        d = obj.tangent(coords, d.sum(axis=0))
     return r.margin, d, r
 
 
@@ -157,7 +268,11 @@ def refine(obj, start, steps=100, report=print):
             break
         improved = False
         while alpha > 1e-6:
-            trial = np.array([obj.project(c) for c in coords + alpha * grad / norm])
+            moved = coords + alpha * grad / norm
+            trial = obj.project_all(moved) if hasattr(obj, "project_all") else np.array([obj.project(c) for c in moved])
+            if trial is None:
+                alpha /= 2
+                continue
             m, g, _ = margin_and_gradient(obj, trial)
             if m is not None and m > margin + 1e-9:
                 coords, margin, grad, improved = trial, m, g, True
@@ -185,14 +300,17 @@ def picture(runs, path):
             ax = fig.add_subplot(len(runs), 3, 3 * row + col + 1, projection="3d")
             obj.outline(ax)
             size = obj.extent()
+            if hasattr(obj, "decorate"):
+                obj.decorate(ax, coords)
             for p, n, _, _ in contacts_at(obj, coords):
                 ax.scatter(*p, color="C3", s=30)
                 ax.quiver(*p, *(0.5 * size.max() * n), color="C0", linewidth=1.2)
-            ax.set_xlim(-size[0], size[0])
-            ax.set_ylim(-size[1], size[1])
-            ax.set_zlim(-size[2], size[2])
+            lo, hi = obj.bounds(coords) if hasattr(obj, "bounds") else (-size, size)
+            ax.set_xlim(lo[0], hi[0])
+            ax.set_ylim(lo[1], hi[1])
+            ax.set_zlim(lo[2], hi[2])
             ax.set_title(f"{obj.name}, {title}: margin {margins[0 if col == 0 else -1]:.4f}", fontsize=9)
-            ax.set_box_aspect(tuple(size))
+            ax.set_box_aspect(tuple(hi - lo))
             ax.set_axis_off()
         ax = fig.add_subplot(len(runs), 3, 3 * row + 3)
         ax.plot(range(len(margins)), margins, marker=".", color="C2")
@@ -207,7 +325,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=100, help="at most this many accepted steps per object")
     parser.add_argument("--picture", help="draw the grasps before and after and the margins (PNG or SVG)")
-    parser.add_argument("--objects", default="sphere,ellipsoid,box", help="a comma-separated subset")
+    parser.add_argument("--objects", default="sphere,ellipsoid,box,allegro", help="a comma-separated subset")
     args = parser.parse_args()
     # Four fingertips bunched on one side: force closure, with little margin.
     starts = {
@@ -215,10 +333,13 @@ def main():
         "ellipsoid": (Ellipsoid(), [(0.3, 0.2), (-0.2, 1.2), (0.1, 2.6), (-0.4, 3.6)]),
         "box": (Box(), [(0.6, 0.5), (-0.5, 0.6), (0.4, -0.6), (-0.6, -0.3)]),
     }
+    if "allegro" in args.objects.split(","):
+        allegro = AllegroOnSphere()
+        starts["allegro"] = (allegro, allegro.start)
     runs = []
     for name in args.objects.split(","):
         if name not in starts:
-            parser.error(f"--objects: unknown object {name!r} (sphere, ellipsoid, box)")
+            parser.error(f"--objects: unknown object {name!r} (sphere, ellipsoid, box, allegro)")
         obj, start = starts[name]
         margins, before, after = refine(obj, start, args.steps)
         print(f"{name}: margin {margins[0]:.6f} -> {margins[-1]:.6f} in {len(margins) - 1} steps")

@@ -24,7 +24,7 @@ import numpy as np
 from . import _core
 
 __all__ = [
-    "ProblemError", "Contact", "Problem", "Result", "ContactForce", "Gradient", "Trajectory",
+    "ProblemError", "Contact", "Problem", "Result", "ContactForce", "Gradient", "Trajectory", "HandModel",
     "load", "make_problem", "inspect", "closure", "feasibility", "optimize", "trajectory", "batch",
     "OBJECTIVES", "MODELS",
 ]
@@ -212,6 +212,37 @@ class ContactForce:
 def _numbers(values) -> np.ndarray:
     """A JSON list of numbers as an array, its nulls NaN."""
     return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+
+class HandModel:
+    """A robot hand read from a URDF (the C++ HandModel): ``joint_names``,
+    ``lower_limits`` and ``upper_limits`` (NumPy arrays, radians or metres),
+    ``link_pose(link, q)`` (the link frame's position and rotation in the
+    URDF root's frame) and ``point_jacobian(link, point, q)`` (6 x n: the
+    velocity and angular velocity, root frame, of ``point`` moving with
+    ``link``, per unit joint velocity). ``q`` follows ``joint_names``."""
+
+    def __init__(self, urdf_path: str):
+        try:
+            self._core = _core.HandModel.from_urdf_file(str(urdf_path))
+        except RuntimeError as e:
+            raise ValueError(str(e)) from None
+        self.joint_names = list(self._core.joint_names)
+        self.lower_limits = np.array(self._core.lower_limits, dtype=float)
+        self.upper_limits = np.array(self._core.upper_limits, dtype=float)
+
+    def _q(self, q) -> np.ndarray:
+        q = np.asarray(q, dtype=float).ravel()
+        if q.size != len(self.joint_names):
+            raise ValueError(f"q: expected {len(self.joint_names)} joint positions, got {q.size}")
+        return q
+
+    def link_pose(self, link: str, q):
+        position, rotation = self._core.link_pose(link, self._q(q))
+        return np.array(position), np.array(rotation)
+
+    def point_jacobian(self, link: str, point, q) -> np.ndarray:
+        return np.array(self._core.point_jacobian(link, np.asarray(point, dtype=float), self._q(q)))
 
 
 @dataclass

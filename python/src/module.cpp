@@ -11,6 +11,7 @@
 
 #include "grasplmi/analysis.hpp"
 #include "grasplmi/batch.hpp"
+#include "grasplmi/hand_model.hpp"
 #include "grasplmi/problem.hpp"
 #include "grasplmi/report.hpp"
 #include "grasplmi/trajectory.hpp"
@@ -81,6 +82,20 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetObject(problem_error.ptr(), py::make_tuple(e.what(), e.field()).ptr());
     }
   });
+
+  // A URDF hand's kinematics (HandModel), for code that moves a hand: forward
+  // kinematics and point Jacobians in the URDF root's frame.
+  py::class_<HandModel>(m, "HandModel")
+      .def_static("from_urdf_file", &HandModel::from_urdf_file)
+      .def_property_readonly("joint_names", &HandModel::joint_names)
+      .def_property_readonly("lower_limits", &HandModel::lower_limits)
+      .def_property_readonly("upper_limits", &HandModel::upper_limits)
+      .def("link_pose",
+           [](const HandModel& h, const std::string& link, const VecX& q) {
+             const Pose pose = h.link_pose(link, q);
+             return py::make_tuple(Vec3(pose.position), Mat3(pose.rotation));
+           })
+      .def("point_jacobian", &HandModel::point_jacobian);
 
   py::class_<GraspProblem>(m, "GraspProblem")
       .def_readonly("name", &GraspProblem::name)
