@@ -1085,6 +1085,13 @@ void answer_sensitivity(GraspResult& r, const GraspProblem& p, const Formulation
 }
 }  // namespace
 
+/// The value's gradient and the force's sensitivity that `o` asks for, into r.
+void answer_gradients(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
+                      const VecX& x, double sign, bool margin, bool constraints, const AnalysisOptions& o) {
+  r.gradient = answer_gradient(p, f, sr, x, sign, margin, constraints);
+  answer_sensitivity(r, p, f, sr, x, margin, constraints, o);
+}
+
 static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
   // (a workspace of its own only where the caller keeps none)
   std::optional<SolverWorkspace> own;
@@ -1123,8 +1130,7 @@ static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions
       r.margin.reset();
       clear_force(r);
     } else if (o.gradient) {
-      r.gradient = answer_gradient(p, f, sr, x, 1, true, false);
-      answer_sensitivity(r, p, f, sr, x, true, false, o);
+      answer_gradients(r, p, f, sr, x, 1, true, false, o);
     }
   } else if (solved(sr.info.status)) {
     r.status = solver::Status::numerical_error;  // an x that does not check out: no margin
@@ -1243,8 +1249,7 @@ static VecX answer_optimum(GraspResult& r, const GraspProblem& p, const Formulat
     withdraw(r);
   } else if (gradient && !a.zero_force) {
     // (max_margin's objective is minus the margin of its margin problem)
-    r.gradient = answer_gradient(p, f, sr, a.x, -1, margin_only, true);
-    answer_sensitivity(r, p, f, sr, a.x, margin_only, true, *gradient);
+    answer_gradients(r, p, f, sr, a.x, -1, margin_only, true, *gradient);
   }
   return a.x;
 }
@@ -1281,8 +1286,7 @@ static GraspResult feasibility_as_given(const GraspProblem& p, const AnalysisOpt
       }
       // (not at the zero force's margin, which the solve's multipliers are not of)
       if (o.gradient && r.margin && !a.zero_force) {
-        r.gradient = answer_gradient(p, f, sr, a.x, 1, true, true);
-        answer_sensitivity(r, p, f, sr, a.x, true, true, o);
+        answer_gradients(r, p, f, sr, a.x, 1, true, true, o);
       }
       break;
     }

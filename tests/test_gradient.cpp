@@ -108,7 +108,7 @@ TEST(Gradient, ClosureMarginAgreesWithFiniteDifferencesForEveryModel) {
     // both arrow pieces hold with equality and the multipliers are not unique)
     GraspProblem p;
     GraspResult r;
-    AnalysisOptions o = tight();
+    AnalysisOptions o;  // (the solve at its default tolerance: the gradient polishes its point)
     o.gradient = true;
     for (int attempt = 0; attempt < 20; ++attempt) {
       p = random_grasp(rng, models);

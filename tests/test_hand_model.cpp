@@ -297,7 +297,7 @@ TEST(HandModel, GradientInTheJointPositionsMatchesFiniteDifferences) {
   solver::Settings s;
   s.abstol = s.reltol = 1e-13;
   exact.settings = s;
-  AnalysisOptions o = exact;
+  AnalysisOptions o;  // (the default tolerance: the gradient polishes its point)
   o.gradient = true;
   o.force_jacobian = true;
   const double h = 1e-5;

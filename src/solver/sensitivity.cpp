@@ -20,44 +20,56 @@ MatX jordan_matrix(const VecX& s) {
 
 }  // namespace
 
-bool SolutionAdjoint::factor(const Problem& P, const Result& r, bool margin, const VecX& scale, double tol) {
-  n_ = P.num_variables;
-  me_ = static_cast<int>(P.A.rows());
-  margin_ = margin;
+bool OptimalityConditions::assemble(const Problem& P, const Result& r, bool margin, const VecX& scale) {
+  n = P.num_variables;
+  me = static_cast<int>(P.A.rows());
+  this->margin = margin;
+  entries.clear();
   const double t = margin ? r.info.margin : 0.0;
   const auto unit = [&](int var) { return var < scale.size() ? scale[var] : 1.0; };
-  const int tcol = n_;                      // t's unknown and its stationarity row
-  const int nu0 = n_ + (margin ? 1 : 0);    // nu's unknowns; the equality rows
-  block_row_.assign(P.blocks.size(), 0);
-  int row = nu0 + me_;
+  const int tcol = n;                     // t's unknown and its stationarity row
+  const int nu0 = n + (margin ? 1 : 0);   // nu's unknowns; the equality rows
+  block_row.assign(P.blocks.size(), 0);
+  int row = nu0 + me;
   for (size_t j = 0; j < P.blocks.size(); ++j) {
     if (P.blocks[j].kind == ConeKind::semidefinite) return false;
-    block_row_[j] = row;
+    block_row[j] = row;
     row += static_cast<int>(P.blocks[j].offset.size());
   }
-  rows_ = row;
-  if (static_cast<int>(r.s.size()) != static_cast<int>(P.blocks.size()) || r.y.size() != n_ || r.y_eq.size() != me_)
-    return false;
+  size = row;
+  if (r.s.size() != P.blocks.size() || r.y.size() != n || r.y_eq.size() != me) return false;
 
-  // The stationarity residual, against the sizes of its terms.
-  VecX residual(n_), size(n_);
-  for (int i = 0; i < n_; ++i) {
-    residual[i] = P.c[i] / unit(i);
-    size[i] = std::abs(residual[i]);
+  // F and, per stationarity row, the sizes of its terms.
+  F = VecX::Zero(size);
+  term_size = VecX::Zero(nu0);
+  for (int i = 0; i < n; ++i) {
+    F[i] = P.c[i] / unit(i);
+    term_size[i] = std::abs(F[i]);
   }
-  for (int e = 0; e < me_; ++e)
-    for (int i = 0; i < n_; ++i) {
-      const double term = P.A(e, i) / unit(i) * r.y_eq[e];
-      residual[i] -= term;
-      size[i] += std::abs(term);
+  for (int e = 0; e < me; ++e) {
+    double Ay = -P.b[e];
+    for (int i = 0; i < n; ++i) {
+      const double a = P.A(e, i) / unit(i);
+      const double term = a * r.y_eq[e];
+      F[i] -= term;
+      term_size[i] += std::abs(term);
+      Ay += P.A(e, i) * r.y[i];
+      // Stationarity's rows: -A' on nu; the equality rows: A on x.
+      if (a == 0) continue;
+      entries.emplace_back(i, nu0 + e, -a);
+      entries.emplace_back(nu0 + e, i, a);
     }
-  double t_residual = -1, t_size = 1;
-  std::vector<Eigen::Triplet<double>> entries;  // of dF/dz: (equation, unknown)
-  sigma_map_.assign(P.blocks.size(), MatX());
+    F[nu0 + e] = Ay;
+  }
+  if (margin) {
+    F[tcol] = -1;
+    term_size[tcol] = 1;
+  }
+  sigma_map.assign(P.blocks.size(), MatX());
   Cone cone;
   for (size_t j = 0; j < P.blocks.size(); ++j) {
     const Block& b = P.blocks[j];
-    const int q = static_cast<int>(b.offset.size()), r0 = block_row_[j];
+    const int q = static_cast<int>(b.offset.size()), r0 = block_row[j];
     const int s0 = r0;  // (s_j's unknowns are numbered as its rows)
     const VecX& s = r.s[j];
     if (s.size() != q) return false;
@@ -68,12 +80,12 @@ bool SolutionAdjoint::factor(const Problem& P, const Result& r, bool margin, con
     if (margin) w[0] -= t;
     for (size_t a = 0; a < b.vars.size(); ++a) {
       const double term = Cx.col(static_cast<Eigen::Index>(a)).dot(s);
-      residual[b.vars[a]] -= term;
-      size[b.vars[a]] += std::abs(term);
+      F[b.vars[a]] -= term;
+      term_size[b.vars[a]] += std::abs(term);
     }
     if (margin) {
-      t_residual += s[0];
-      t_size += std::abs(s[0]);
+      F[tcol] += s[0];
+      term_size[tcol] += std::abs(s[0]);
     }
     // Stationarity's rows: -C_j' on s_j; t's row: +e_j' s_j.
     for (size_t a = 0; a < b.vars.size(); ++a)
@@ -88,12 +100,14 @@ bool SolutionAdjoint::factor(const Problem& P, const Result& r, bool margin, con
       cone.derivatives(w, grad, hess);
       M = b.weight * hess;
       N = MatX::Identity(q, q);
+      F.segment(r0, q) = s + b.weight * grad;
     } else {
       M = jordan_matrix(s);
       N = jordan_matrix(w);
+      F.segment(r0, q) = N * s;  // w o s
     }
-    if (!M.allFinite() || !N.allFinite()) return false;
-    sigma_map_[j] = M;
+    if (!M.allFinite() || !N.allFinite() || !F.segment(r0, q).allFinite()) return false;
+    sigma_map[j] = M;
     const MatX MC = M * Cx;
     for (int l = 0; l < q; ++l) {
       for (size_t a = 0; a < b.vars.size(); ++a) entries.emplace_back(r0 + l, b.vars[a], MC(l, static_cast<Eigen::Index>(a)));
@@ -102,20 +116,22 @@ bool SolutionAdjoint::factor(const Problem& P, const Result& r, bool margin, con
         if (N(l, c) != 0) entries.emplace_back(r0 + l, s0 + c, N(l, c));
     }
   }
-  for (int i = 0; i < n_; ++i)
-    if (!(std::abs(residual[i]) <= tol * (1 + size[i]))) return false;
-  if (margin && !(std::abs(t_residual) <= tol * t_size)) return false;
-  // Stationarity's rows: -A' on nu; the equality rows: A on x.
-  for (int e = 0; e < me_; ++e)
-    for (int i = 0; i < n_; ++i) {
-      const double a = P.A(e, i) / unit(i);
-      if (a == 0) continue;
-      entries.emplace_back(i, nu0 + e, -a);
-      entries.emplace_back(nu0 + e, i, a);
-    }
+  return true;
+}
+
+bool OptimalityConditions::stationary(double tol) const {
+  for (Eigen::Index i = 0; i < term_size.size(); ++i)
+    if (!(std::abs(F[i]) <= tol * (1 + term_size[i]))) return false;
+  return true;
+}
+
+bool SolutionAdjoint::factor(const Problem& P, const Result& r, bool margin, const VecX& scale, double tol) {
+  if (!conditions_.assemble(P, r, margin, scale) || !conditions_.stationary(tol)) return false;
   // (transposed as assembled: the adjoint solves with (dF/dz)')
-  for (auto& e : entries) e = Eigen::Triplet<double>(e.col(), e.row(), e.value());
-  transposed_.resize(rows_, rows_);
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(conditions_.entries.size());
+  for (const auto& e : conditions_.entries) entries.emplace_back(e.col(), e.row(), e.value());
+  transposed_.resize(conditions_.size, conditions_.size);
   transposed_.setFromTriplets(entries.begin(), entries.end());
   transposed_.makeCompressed();
   lu_.compute(transposed_);
@@ -123,18 +139,19 @@ bool SolutionAdjoint::factor(const Problem& P, const Result& r, bool margin, con
 }
 
 bool SolutionAdjoint::solve(const VecX& v, Multipliers& out) const {
-  if (v.size() != n_) return false;
-  VecX rhs = VecX::Zero(rows_);
-  rhs.head(n_) = v;
+  const OptimalityConditions& C = conditions_;
+  if (v.size() != C.n) return false;
+  VecX rhs = VecX::Zero(C.size);
+  rhs.head(C.n) = v;
   const VecX lambda = lu_.solve(rhs);
   if (!lambda.allFinite() || (transposed_ * lambda - rhs).lpNorm<Eigen::Infinity>() > 1e-8 * (1 + v.lpNorm<Eigen::Infinity>()))
     return false;
-  const int nu0 = n_ + (margin_ ? 1 : 0);
-  out.x = lambda.head(n_);
-  out.equality = lambda.segment(nu0, me_);
-  out.sigma.resize(block_row_.size());
-  for (size_t j = 0; j < block_row_.size(); ++j)
-    out.sigma[j] = sigma_map_[j] * lambda.segment(block_row_[j], sigma_map_[j].cols());
+  const int nu0 = C.n + (C.margin ? 1 : 0);
+  out.x = lambda.head(C.n);
+  out.equality = lambda.segment(nu0, C.me);
+  out.sigma.resize(C.block_row.size());
+  for (size_t j = 0; j < C.block_row.size(); ++j)
+    out.sigma[j] = C.sigma_map[j] * lambda.segment(C.block_row[j], C.sigma_map[j].cols());
   return true;
 }
 

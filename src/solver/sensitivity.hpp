@@ -33,6 +33,23 @@
 
 namespace grasplmi::solver::detail {
 
+/// F(z) and dF/dz at a point z = (y, t, y_eq, s) of a problem (above), the
+/// variables measured as x = scale .* y.
+struct OptimalityConditions {
+  int n = 0, me = 0, size = 0;
+  bool margin = false;
+  std::vector<int> block_row;     // each block's first row among the equations
+  std::vector<MatX> sigma_map;    // per block: sigma_j = sigma_map_j lambda_j
+  std::vector<Eigen::Triplet<double>> entries;  // of dF/dz: (equation, unknown)
+  VecX F;                         // the conditions' residuals
+  VecX term_size;                 // per stationarity row: the sum of its terms' sizes
+  /// False for a semidefinite block, sizes that do not match, or a point
+  /// where a log-det block is outside its cone.
+  bool assemble(const Problem& P, const Result& r, bool margin, const VecX& scale);
+  /// Whether stationarity holds to `tol` of its terms' sizes.
+  bool stationary(double tol) const;
+};
+
 class SolutionAdjoint {
  public:
   /// The adjoint's multipliers for one cotangent.
@@ -45,7 +62,7 @@ class SolutionAdjoint {
   /// Forms and factors (dF/dz)' at r's solution of P (a margin problem's
   /// where `margin`: r.info.margin is t); x = scale .* y on the first
   /// scale.size() variables (the others as they are). False where the
-  /// solution does not meet the conditions above to `tol` (relative), a
+  /// solution does not meet stationarity to `tol` (relative), a
   /// semidefinite block is present, or the system is singular: there x
   /// has no derivative this can give.
   bool factor(const Problem& P, const Result& r, bool margin, const VecX& scale, double tol);
@@ -54,10 +71,7 @@ class SolutionAdjoint {
   bool solve(const VecX& v, Multipliers& out) const;
 
  private:
-  int n_ = 0, me_ = 0, rows_ = 0;
-  bool margin_ = false;
-  std::vector<int> block_row_;  // each block's first row among the equations
-  std::vector<MatX> sigma_map_;  // per block: sigma_j = sigma_map_j lambda_j
+  OptimalityConditions conditions_;
   Eigen::SparseMatrix<double> transposed_;  // (dF/dz)'
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
 };
