@@ -95,10 +95,13 @@ int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::str
   setup.step_deg = step_deg;
   setup.wrench_fixed_in_world = world;
   if (!increments.empty()) setup.increments = numbers_of("--increments", increments);
+  // (everything checked before the CSV is created: a refused run writes nothing)
+  grasplmi::check_trajectory(problem, setup);
+  const grasplmi::Objective chosen = chosen_objective(problem, objective, weights);
   std::ofstream out(csv);
   if (!out) throw grasplmi::ProblemError("--csv", "cannot write '" + csv + "'");
   const bool tty = isatty(2);
-  const auto rep = grasplmi::run_trajectory(problem, chosen_objective(problem, objective, weights), setup,
+  const auto rep = grasplmi::run_trajectory(problem, chosen, setup,
                                             [tty](int step, int total) {
                                               if (tty) std::cerr << "\rtrajectory: step " << step << "/" << total << std::flush;
                                               if (tty && step == total) std::cerr << "\n";

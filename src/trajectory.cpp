@@ -63,8 +63,7 @@ struct StepBasis {
 };
 }  // namespace
 
-TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& objective, const TrajectorySetup& setup,
-                                const std::function<void(int, int)>& progress) {
+void check_trajectory(const GraspProblem& start, const TrajectorySetup& setup) {
   const size_t k = start.contacts.size();
   for (size_t i = 0; i < k; ++i)
     if (!start.contacts[i].sphere)
@@ -78,6 +77,12 @@ TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& obje
   if (!std::isfinite(setup.step_deg)) throw ProblemError("--step-deg", "must be a finite number of degrees");
   for (double d : setup.increments)
     if (!std::isfinite(d)) throw ProblemError("--increments", "must be finite numbers");
+}
+
+TrajectoryReport run_trajectory(const GraspProblem& start, const Objective& objective, const TrajectorySetup& setup,
+                                const std::function<void(int, int)>& progress) {
+  check_trajectory(start, setup);
+  const size_t k = start.contacts.size();
 
   std::optional<VecX> out;
   if (start.internal_basis) out = left_out_direction(grasp_map(start.contacts), *start.internal_basis);

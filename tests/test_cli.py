@@ -558,11 +558,14 @@ class Analyses(unittest.TestCase):
             self.assertEqual(summary["failed_steps"], 3)
             self.assertIsNone(summary["max_force_change"])
             self.assertEqual(summary["friction_turn_deg"], [None] * 4)
+            refused = os.path.join(tmp, "refused.csv")
             for bad, field in ((["--step-deg", "nan"], "--step-deg"), (["--steps", "2147483647"], "--steps"),
-                               (["--increments", "nan,0,0,0,0,0,0,0"], "--increments")):
-                rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--csv", csv] + bad)
+                               (["--increments", "nan,0,0,0,0,0,0,0"], "--increments"),
+                               (["--weights", "1,2"], "weights")):
+                rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--csv", refused] + bad)
                 self.assertEqual(rc, 2, (bad, err))
                 self.assertIn(field, err)
+                self.assertFalse(os.path.exists(refused), bad)  # (a refused run writes no CSV)
             rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--steps", "1", "--csv", csv])
             self.assertEqual(rc, 0, err)
             summary = json.loads(out)

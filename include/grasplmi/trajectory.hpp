@@ -47,6 +47,13 @@ struct TrajectoryReport {
   int failed_steps = 0;                ///< steps whose status is not optimal
 };
 
+/// Refuses (ProblemError naming the field or option) a start or setup that
+/// run_trajectory cannot take: contacts not given by sphere coordinates,
+/// increments of the wrong count or not finite, steps out of range, a step
+/// angle that is not finite. run_trajectory checks the same first; this
+/// lets a caller check before it writes anything.
+void check_trajectory(const GraspProblem& start, const TrajectorySetup& setup);
+
 /// Runs the motion for `start`, whose contacts must be given by sphere
 /// coordinates. With an internal basis in `start`, the admissible internal
 /// forces at every step are the null space of G less the direction nearest
