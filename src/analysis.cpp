@@ -582,6 +582,35 @@ const solver::Result& solve_formulation(const GraspProblem& p, const Formulation
   return sr;
 }
 
+/// Solves sv's maxdet problem (set up with f's data) with the linear cost
+/// scaled by theta, then theta 10 times larger, each from the last point,
+/// up to the cost itself: a load of d F >> 1 puts the optimum far out on
+/// the log det's slope, where a cold start's first steps stall. Into
+/// `out`, iterations and time summed over the runs.
+void ramp_maxdet_cost(solver::Solver& sv, const Formulation& f, double theta, solver::Result& out) {
+  int iterations = 0;
+  double time = 0;
+  for (bool first = true;; first = false) {
+    theta = std::min(1.0, theta);
+    sv.update_linear_cost(f.problem.c * theta);
+    out = first ? sv.solve() : sv.solve(out.y);
+    iterations += out.info.iterations;
+    time += out.info.solve_time_us;
+    if (theta == 1.0 || !solved(out.info.status)) break;
+    theta *= 10;
+  }
+  out.info.iterations = iterations;
+  out.info.solve_time_us = time;
+}
+
+/// Where the ramp above starts for p under obj (1: no ramp).
+double maxdet_ramp_start(const GraspProblem& p, const Objective& obj) {
+  double d = 0;
+  for (double w : obj.weights) d = std::max(d, w);
+  const double load = p.wrench.head(3).cwiseAbs().maxCoeff();
+  return d * load > 1e3 ? 1e2 / (d * load) : 1.0;
+}
+
 /// A maxdet objective d'n - log det. Where the weights are large next to
 /// the forces' size (d |x| >> 1: a 1e8 load with unit weights), its optimum
 /// sits as close to the cones' boundary as a barrier method's end point at
@@ -593,32 +622,15 @@ const solver::Result& solve_formulation(const GraspProblem& p, const Formulation
 /// iterations and time.
 const solver::Result& solve_maxdet(const GraspProblem& p, const Formulation& f, const AnalysisOptions& o,
                                    const Objective& obj, GraspResult& r, SolverWorkspace& ws, solver::Result& kept) {
-  double d = 0;
-  for (double w : obj.weights) d = std::max(d, w);
-  const double load = p.wrench.head(3).cwiseAbs().maxCoeff();
-  double theta = d * load > 1e3 ? 1e2 / (d * load) : 1.0;
+  const double theta = maxdet_ramp_start(p, obj);
   if (theta == 1.0) return solve_formulation(p, f, o, false, r, ws);
   solver::Settings s = settings_for(p, o);
   s.warm_start = true;  // (each step starts from the last)
   prepare_solver(ws, f.problem, s);
-  solver::Solver& sv = ws.sv;
-  attach_trace(sv, f, o);
-  int iterations = 0;
-  double time = 0;
-  solver::Result& sr = kept;
-  for (bool first = true;; first = false) {
-    theta = std::min(1.0, theta);
-    sv.update_linear_cost(f.problem.c * theta);
-    sr = first ? sv.solve() : sv.solve(sr.y);
-    iterations += sr.info.iterations;
-    time += sr.info.solve_time_us;
-    if (theta == 1.0 || !solved(sr.info.status)) break;
-    theta *= 10;
-  }
-  sr.info.iterations = iterations;
-  sr.info.solve_time_us = time;
-  fill_stats(r, sr);
-  return sr;
+  attach_trace(ws.sv, f, o);
+  ramp_maxdet_cost(ws.sv, f, theta, kept);
+  fill_stats(r, kept);
+  return kept;
 }
 
 /// Margins this far below zero still count as feasible (rounding).
@@ -1631,6 +1643,26 @@ static GraspResult feasibility_in(const GraspProblem& p, const AnalysisOptions& 
       false, 0);
 }
 
+/// An objective in force units of size s (in_force_units): maxdet weights
+/// times s, so that the optimum stays at x / s; `log_det_size`, the total
+/// size of its log-det blocks, is what the objective's value shifts by
+/// (times log s) on the way back.
+struct ObjectiveInUnits {
+  Objective objective;
+  bool maxdet = false;
+  double log_det_size = 0;
+};
+static ObjectiveInUnits objective_in_units(const GraspProblem& p, const Objective& obj, double s) {
+  ObjectiveInUnits u{obj};
+  u.maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
+  if (!u.maxdet) return u;
+  for (double& d : u.objective.weights) d *= s;
+  for (const Contact& c : p.contacts)
+    u.log_det_size += p.linearize > 0 ? static_cast<double>(linearized_cone(c, p.linearize).rows()) : lmi_block_size(c.model);
+  if (obj.type == ObjectiveType::maxdet_all) u.log_det_size += p.slacks().size();
+  return u;
+}
+
 static GraspResult optimization_in(const GraspProblem& p, const std::optional<Objective>& objective_in,
                                    const AnalysisOptions& o_in, SolverWorkspace* ws) {
   const AnalysisOptions o = options_for_gradient(p, o_in);
@@ -1640,22 +1672,14 @@ static GraspResult optimization_in(const GraspProblem& p, const std::optional<Ob
   };
   const double s = force_scale(p);
   if (s == 1.0) return checked_by_second_method(p, o, optimize_as_given, ws);
-  Objective obj = objective_in ? *objective_in : p.objective_or_default();
-  const bool maxdet = obj.type == ObjectiveType::maxdet_cones || obj.type == ObjectiveType::maxdet_all;
-  double log_det_size = 0;
-  if (maxdet) {
-    for (double& d : obj.weights) d *= s;
-    for (const Contact& c : p.contacts)
-      log_det_size += p.linearize > 0 ? static_cast<double>(linearized_cone(c, p.linearize).rows()) : lmi_block_size(c.model);
-    if (obj.type == ObjectiveType::maxdet_all) log_det_size += p.slacks().size();
-  }
+  const ObjectiveInUnits u = objective_in_units(p, objective_in ? *objective_in : p.objective_or_default(), s);
   GraspResult r = checked_by_second_method(
-      in_force_units(p, s), traced_in_units(o, s, maxdet, log_det_size),
-      [&obj](const GraspProblem& q, const AnalysisOptions& oq, SolverWorkspace* wq) {
-        return optimization_as_given(q, obj, oq, wq);
+      in_force_units(p, s), traced_in_units(o, s, u.maxdet, u.log_det_size),
+      [&u](const GraspProblem& q, const AnalysisOptions& oq, SolverWorkspace* wq) {
+        return optimization_as_given(q, u.objective, oq, wq);
       },
       ws);
-  return from_force_units(std::move(r), p, s, maxdet, log_det_size);
+  return from_force_units(std::move(r), p, s, u.maxdet, u.log_det_size);
 }
 
 static GraspResult closure_in(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
@@ -1769,10 +1793,15 @@ ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::option
 
 // ---------------------------------------------------------------------------
 struct GraspSequence::Impl {
-  Objective objective;
+  Objective objective;  // (in force units of `scale`)
   AnalysisOptions options;
+  /// Every step solved in force units of the first's size (in_force_units),
+  /// as a single call would solve it, and answered back in the problem's.
+  double scale = 1;
+  ObjectiveInUnits units;
   Formulation f, next;  // the last step's and the one being formed (swapped)
   solver::Solver solver;
+  solver::Result ramped;  // a cold maxdet step's, where its cost is ramped
   GraspResult result;
   VecX last_x;
   bool have_last = false;
@@ -1780,9 +1809,14 @@ struct GraspSequence::Impl {
 
 GraspSequence::GraspSequence(const GraspProblem& first, const Objective& objective, const AnalysisOptions& options)
     : impl_(new Impl) {
-  impl_->objective = objective;
-  impl_->options = options;
-  impl_->f = formulate(first, Mode::constraints, objective);
+  impl_->scale = force_scale(first);
+  impl_->units = objective_in_units(first, objective, impl_->scale);
+  impl_->objective = impl_->units.objective;
+  impl_->options = impl_->scale == 1.0 ? options
+                                        : traced_in_units(options, impl_->scale, impl_->units.maxdet,
+                                                          impl_->units.log_det_size);
+  impl_->f = formulate(impl_->scale == 1.0 ? first : in_force_units(first, impl_->scale), Mode::constraints,
+                       impl_->objective);
   solver::Settings s = settings_for(first, options);
   s.margin_only = objective.type == ObjectiveType::max_margin;
   s.warm_start = true;  // (each step starts from the last answer)
@@ -1798,9 +1832,12 @@ GraspSequence& GraspSequence::operator=(GraspSequence&& o) noexcept {
 
 const GraspResult& GraspSequence::solve(const GraspProblem& p) { return detail::SequenceAccess::solve(*this, p, nullptr); }
 
-const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const GraspProblem& p,
+const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const GraspProblem& p_given,
                                                  const GraspMapRank* analysed) {
   GraspSequence::Impl& s = *sequence.impl_;
+  std::optional<GraspProblem> in_units;  // (only where the forces are far from 1)
+  if (s.scale != 1.0) in_units = in_force_units(p_given, s.scale);
+  const GraspProblem& p = in_units ? *in_units : p_given;
   Formulation& next = s.next;
   formulate(p, Mode::constraints, s.objective, next, analysed);
   try {
@@ -1810,11 +1847,31 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   }
   std::swap(s.f, s.next);
   const solver::Result* sr;
-  if (s.have_last) {
+  const double theta = s.units.maxdet ? maxdet_ramp_start(p, s.objective) : 1.0;
+  // A cold start as a single call makes it: a maxdet cost ramped up.
+  const auto cold = [&]() -> const solver::Result& {
+    if (theta == 1.0) return s.solver.solve();
+    ramp_maxdet_cost(s.solver, s.f, theta, s.ramped);
+    return s.ramped;
+  };
+  int warm_iterations = 0;
+  double warm_time = 0;
+  // (a maxdet cost that needs the ramp from cold is ramped at every step:
+  // from the last answer the barrier method ran to its iteration limit on
+  // the paper's ball at 1e5 times its load, where the ramp from cold takes
+  // about 120 iterations; each step is then solved as a single call is)
+  if (s.have_last && theta == 1.0) {
     const VecX y0 = s.f.variables_for(s.last_x, 1.01, 1e-9);
     sr = &s.solver.solve(y0);
+    // (a warm start that does not reach an answer: the step again from cold)
+    if (!solved(sr->info.status) && sr->info.status != solver::Status::infeasible &&
+        sr->info.status != solver::Status::unbounded) {
+      warm_iterations = sr->info.iterations;
+      warm_time = sr->info.solve_time_us;
+      sr = &cold();
+    }
   } else {
-    sr = &s.solver.solve();
+    sr = &cold();
   }
   GraspResult& r = s.result;
   r = GraspResult{};
@@ -1822,6 +1879,8 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   r.objective_type = s.objective.type;
   r.rank = s.f.grasp.rank();
   fill_stats(r, *sr);
+  r.iterations += warm_iterations;
+  r.solve_time_us += warm_time;
   const VecX x = s.f.force(sr->y);
   // (as a single optimization answers)
   if (solved(sr->info.status)) {
@@ -1836,6 +1895,7 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
     r.feasible = true;
     r.objective = objective_value(p, s.objective, x, s.f);
   }
+  if (in_units) r = from_force_units(std::move(r), p_given, s.scale, s.units.maxdet, s.units.log_det_size);
   return r;
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -353,6 +354,35 @@ TEST(GraspProblems, SequenceRefusesAnotherShapeAndGoesOn) {
   const GraspResult& again = seq.solve(p);  // (the refused problems left the sequence as it was)
   ASSERT_EQ(again.status, solver::Status::optimal);
   EXPECT_NEAR(again.objective.value(), first, 1e-8 * (1 + std::abs(first)));
+}
+
+TEST(GraspProblems, SequenceAnswersForcesFarFromOneAsSingleCallsDo) {
+  // The paper's ball holding 1e5 times its load within 1e6 N bounds: a
+  // single call solves it in force units of the load's size (with maxdet's
+  // cost ramped up from cold); a sequence must too, at every step, and give
+  // the single calls' answers.
+  GraspProblem p = load("paper_ball.json");
+  p.internal_basis.reset();
+  p.wrench *= 1e5;
+  p.force_bounds = ForceBounds{VecX::Constant(p.wrench_size(), -1e6), VecX::Constant(p.wrench_size(), 1e6)};
+  for (const ObjectiveType type : {ObjectiveType::maxdet_all, ObjectiveType::min_normal}) {
+    const Objective obj = objective(type, 0.01);
+    GraspSequence seq(p, obj);
+    for (int step = 0; step < 4; ++step) {
+      GraspProblem q = p;
+      const double a = 0.03 * step;  // (the load turning about z)
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix();
+      q.wrench.head<3>() = R * p.wrench.head<3>();
+      q.wrench.tail<3>() = R * p.wrench.tail<3>();
+      const GraspResult& r = seq.solve(q);
+      const GraspResult single = force_optimization(q, obj);
+      ASSERT_EQ(single.status, solver::Status::optimal) << step;
+      ASSERT_EQ(r.status, solver::Status::optimal) << to_string(type) << " step " << step;
+      EXPECT_NEAR(*r.objective, *single.objective, 1e-7 * std::abs(*single.objective)) << step;
+      EXPECT_LT((*r.x - *single.x).cwiseAbs().maxCoeff(), 1e-4 * single.x->cwiseAbs().maxCoeff()) << step;
+      EXPECT_LT(r.equilibrium_residual.value(), 1e-9 * 1e5 * 10);
+    }
+  }
 }
 
 TEST(GraspProblems, SequenceStartsWarmWhateverTheSettingsSay) {
