@@ -879,6 +879,47 @@ bool value_differentiable(const Formulation& f, const solver::Result& sr, bool m
          detail::independent_columns(A, dual_columns, n, shared);
 }
 
+/// Whether p's hand carries the derivatives that a URDF gives
+/// (hand_from_model), each of its size: then J_h and tau_ext move with q,
+/// and J_h with its contacts.
+bool hand_from_urdf(const GraspProblem& p) {
+  if (!p.hand || p.hand->jacobian_dq.empty()) return false;
+  const Hand& h = *p.hand;
+  const Eigen::Index n = h.joints(), m = h.jacobian.rows();
+  if (static_cast<Eigen::Index>(h.jacobian_dq.size()) != n || h.tau_ext_dq.rows() != n || h.tau_ext_dq.cols() != n ||
+      h.contact_twists.size() != p.contacts.size())
+    return false;
+  for (const MatX& d : h.jacobian_dq)
+    if (d.rows() != m || d.cols() != n) return false;
+  for (const MatX& t : h.contact_twists)
+    if (t.size() != 0 && (t.rows() != 6 || t.cols() != n)) return false;
+  return true;
+}
+
+/// The terms of w'tau_h, tau_h = J_h' x (+ tau_ext), from J_h following its
+/// contacts (a URDF hand's): contact i adds v_l' f_i + w_l' m_i to tau_h,l,
+/// so a shift dp (v_l gains w_l x dp) adds dp' (f_i x w) and a frame turn
+/// (f_i, m_i turned) adds turn' (f_i x v + m_i x w), (v; w) = sum_l w_l
+/// (v_l; w_l); into g's positions and normals.
+void add_hand_contact_terms(GraspGradient& g, const GraspProblem& p, const std::vector<int>& offsets, const VecX& on_tau_h,
+                            const VecX& x) {
+  const std::vector<MatX>& twists = p.hand->contact_twists;
+  for (size_t i = 0; i < p.contacts.size(); ++i) {
+    const MatX& T = twists[i];
+    if (T.size() == 0) continue;
+    const Contact& c = p.contacts[i];
+    const auto xi = x.segment(offsets[i], c.size());
+    const Vec3& n = c.frame.n;
+    const Vec3 force = c.model == ContactModel::frictionless ? Vec3(xi[0] * n)
+                                                              : Vec3(xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n);
+    const Vec3 moment = (has_torsion(c.model) ? xi[3] : 0.0) * n;
+    const Vec3 v = T.topRows<3>() * on_tau_h, w = T.bottomRows<3>() * on_tau_h;
+    g.position.row(static_cast<Eigen::Index>(i)) += force.cross(w).transpose();
+    const Vec3 turn = force.cross(v) + moment.cross(w);
+    g.normal.row(static_cast<Eigen::Index>(i)) += turn.cross(n).transpose();
+  }
+}
+
 /// The derivative in every datum of a' (G x - F) + sum_j sigma_j' B_j(x)
 /// with a (6: G's force and moment rows, moment rows in moment units),
 /// sigma (one per block) and x held, in GraspGradient's layout (NaN where
@@ -935,7 +976,7 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
   if (p.hand && constraints) rows_of(p.hand->tau_min, p.hand->tau_max, g.tau_min, g.tau_max);
   // With a URDF hand the effort rows move with q: tau_h = J_h(q)' x +
   // tau_ext(q), its derivative in q_k (dJ_h/dq_k)' x + dtau_ext/dq_k.
-  const bool with_q = p.hand && constraints && !p.hand->jacobian_dq.empty();
+  const bool with_q = constraints && hand_from_urdf(p);
   MatX tau_h_dq;  // n x n: column k, d tau_h / d q_k at this x (its offset part with the data terms)
   if (with_q) {
     const int n = p.hand->joints();
@@ -975,23 +1016,8 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
       g.mu_torsion[i] += sigma[j].dot(d * xi);
     }
   }
-  // A URDF hand's J_h follows the contacts: contact i adds v_l' f_i + w_l'
-  // m_i to tau_h,l, so a shift dp (v_l gains w_l x dp) adds dp' (f_i x w_l)
-  // and a frame turn (f_i, m_i turned) adds turn' (f_i x v_l + m_i x w_l).
-  for (int i = 0; p.hand && constraints && i < k && i < static_cast<int>(p.hand->contact_twists.size()); ++i) {
-    const MatX& T = p.hand->contact_twists[i];
-    if (T.size() == 0) continue;
-    const Contact& c = p.contacts[i];
-    const auto xi = x.segment(f.offsets[i], c.size());
-    const Vec3& n = c.frame.n;
-    const Vec3 force = c.model == ContactModel::frictionless ? Vec3(xi[0] * n)
-                                                              : Vec3(xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n);
-    const Vec3 moment = (has_torsion(c.model) ? xi[3] : 0.0) * n;
-    const Vec3 v = T.topRows<3>() * on_tau_h, w = T.bottomRows<3>() * on_tau_h;
-    g.position.row(i) += force.cross(w).transpose();
-    const Vec3 turn = force.cross(v) + moment.cross(w);
-    g.normal.row(i) += turn.cross(n).transpose();
-  }
+  // (a URDF hand's J_h follows the contacts: the effort rows see them too)
+  if (with_q) add_hand_contact_terms(g, p, f.offsets, on_tau_h, x);
   return g;
 }
 
@@ -1071,19 +1097,25 @@ void answer_sensitivity(GraspResult& r, const GraspProblem& p, const Formulation
     g.differentiable = false;
     return g;
   };
-  // tau = J_h(q)' x* + tau_ext(q) also moves with q itself: w'tau's
-  // derivative in q_k gains w' ((dJ_h/dq_k)' x* + dtau_ext/dq_k).
-  const auto with_tau_in_q = [&](GraspGradient& g, const VecX& w) {
-    if (!g.differentiable || g.joint_positions.size() == 0) return;
-    for (int k = 0; k < p.hand->joints(); ++k)
+  // A URDF hand's tau = J_h(q, contacts)' x* + tau_ext(q) also moves with
+  // q and the contacts themselves, not only through x*: w'tau's derivative
+  // in q_k gains w' ((dJ_h/dq_k)' x* + dtau_ext/dq_k), and its derivatives
+  // in the contacts' positions and normals J_h's own (closure's rows too,
+  // whose x* no limit sees).
+  const auto with_tau_explicit = [&](GraspGradient& g, const VecX& w) {
+    if (!g.differentiable || !hand_from_urdf(p)) return;
+    const int n = p.hand->joints();
+    if (g.joint_positions.size() == 0) g.joint_positions = VecX::Zero(n);
+    for (int k = 0; k < n; ++k)
       g.joint_positions[k] += w.dot(p.hand->jacobian_dq[k].transpose() * x + p.hand->tau_ext_dq.col(k));
+    add_hand_contact_terms(g, p, f.offsets, w, x);
   };
   if (o.force_cotangent || o.tau_cotangent) {
     VecX v = VecX::Zero(m);
     if (o.force_cotangent) v += *o.force_cotangent;
     if (o.tau_cotangent) v += p.hand->jacobian * *o.tau_cotangent;
     r.force_vjp = derivative_of(v);
-    if (o.tau_cotangent) with_tau_in_q(*r.force_vjp, *o.tau_cotangent);
+    if (o.tau_cotangent) with_tau_explicit(*r.force_vjp, *o.tau_cotangent);
   }
   if (o.force_jacobian) {
     r.force_jacobian.clear();
@@ -1091,7 +1123,7 @@ void answer_sensitivity(GraspResult& r, const GraspProblem& p, const Formulation
     r.tau_jacobian.clear();
     for (int l = 0; p.hand && l < p.hand->joints(); ++l) {
       r.tau_jacobian.push_back(derivative_of(p.hand->jacobian.col(l)));
-      with_tau_in_q(r.tau_jacobian.back(), VecX::Unit(p.hand->joints(), l));
+      with_tau_explicit(r.tau_jacobian.back(), VecX::Unit(p.hand->joints(), l));
     }
   }
 }

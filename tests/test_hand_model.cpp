@@ -282,7 +282,8 @@ TEST(HandModel, GradientInTheJointPositionsMatchesFiniteDifferences) {
   // central differences of the value with the file's joint positions moved
   // (the contacts staying where they are); and the sensitivity of x* and
   // of tau = J_h(q)' x* + tau_ext(q) in q the same way; then the margin's
-  // gradient in the contacts' positions and normals, which J_h follows.
+  // gradient, and tau's, in the contacts' positions and normals, which J_h
+  // follows.
   const std::string dir = std::string(GRASPLMI_SOURCE_DIR) + "/examples/";
   std::ifstream f(dir + "allegro_sphere_0.2kg.json");
   const nlohmann::json doc = nlohmann::json::parse(f);
@@ -344,10 +345,15 @@ TEST(HandModel, GradientInTheJointPositionsMatchesFiniteDifferences) {
     const Contact& c = p.contacts[i];
     for (int a = 0; a < 3; ++a) {
       const Vec3 e = Vec3::Unit(a);
-      const double numeric = (*force_feasibility(contact_moved(i, c.position + h * e, c.frame.n), exact).margin -
-                              *force_feasibility(contact_moved(i, c.position - h * e, c.frame.n), exact).margin) /
-                             (2 * h);
+      const GraspResult up = force_feasibility(contact_moved(i, c.position + h * e, c.frame.n), exact);
+      const GraspResult down = force_feasibility(contact_moved(i, c.position - h * e, c.frame.n), exact);
+      const double numeric = (*up.margin - *down.margin) / (2 * h);
       EXPECT_NEAR(r.gradient->position(i, a), numeric, 1e-5 * std::abs(numeric) + 1e-7) << "position " << i << a;
+      // tau = J_h' x* + tau_ext: through x* and through J_h's own point
+      const VecX dtau = (*up.tau - *down.tau) / (2 * h);
+      for (int l = 0; l < 16; ++l)
+        EXPECT_NEAR(r.tau_jacobian[l].position(i, a), dtau[l], 1e-4 * std::abs(dtau[l]) + 1e-6)
+            << "tau_" << l << " in position " << i << a;
     }
     for (const Vec3& t : {c.frame.t1, c.frame.t2}) {
       const double numeric =

@@ -238,11 +238,17 @@ class HandModel:
         return q
 
     def link_pose(self, link: str, q):
-        position, rotation = self._core.link_pose(link, self._q(q))
+        try:
+            position, rotation = self._core.link_pose(link, self._q(q))
+        except RuntimeError as e:  # (an unknown link: the URDF's error, as the constructor's)
+            raise ValueError(str(e)) from None
         return np.array(position), np.array(rotation)
 
     def point_jacobian(self, link: str, point, q) -> np.ndarray:
-        return np.array(self._core.point_jacobian(link, np.asarray(point, dtype=float), self._q(q)))
+        try:
+            return np.array(self._core.point_jacobian(link, np.asarray(point, dtype=float), self._q(q)))
+        except RuntimeError as e:
+            raise ValueError(str(e)) from None
 
 
 @dataclass

@@ -8,10 +8,11 @@ namespace grasplmi::solver::detail {
 
 namespace {
 
-/// L(s), the Jordan product's matrix (L(s) y = s o y): s itself for a
-/// scalar, [[s0, s1'], [s1, s0 I]] for the second-order cone.
-MatX jordan_matrix(const VecX& s) {
+/// L(s), the Jordan product's matrix (L(s) y = s o y): diag(s) for the
+/// nonnegative orthant, [[s0, s1'], [s1, s0 I]] for the second-order cone.
+MatX jordan_matrix(ConeKind kind, const VecX& s) {
   const Eigen::Index q = s.size();
+  if (kind == ConeKind::nonnegative) return s.asDiagonal();
   MatX L = s[0] * MatX::Identity(q, q);
   L.row(0) = s.transpose();
   L.col(0) = s;
@@ -102,8 +103,8 @@ bool OptimalityConditions::assemble(const Problem& P, const Result& r, bool marg
       N = MatX::Identity(q, q);
       F.segment(r0, q) = s + b.weight * grad;
     } else {
-      M = jordan_matrix(s);
-      N = jordan_matrix(w);
+      M = jordan_matrix(b.kind, s);
+      N = jordan_matrix(b.kind, w);
       F.segment(r0, q) = N * s;  // w o s
     }
     if (!M.allFinite() || !N.allFinite() || !F.segment(r0, q).allFinite()) return false;

@@ -318,3 +318,26 @@ def test_force_sensitivity_keywords_equal_the_command_line(tmp_path):
     assert r.gradient is not None  # (a sensitivity comes with the value's gradient)
     with pytest.raises(grasplmi.ProblemError, match="force_cotangent"):
         grasplmi.feasibility(str(path), force_cotangent=[1.0, 2.0])
+
+
+def test_hand_model_kinematics_and_errors():
+    # The Allegro model: 16 joints, its thumb tip's Jacobian against a
+    # difference of its forward kinematics, and bad names and sizes refused.
+    urdf = os.path.join(os.path.dirname(PAPER), "..", "data", "hands", "allegro_hand_right.urdf")
+    hand = grasplmi.HandModel(urdf)
+    assert len(hand.joint_names) == 16 and hand.lower_limits.shape == (16,)
+    q = np.linspace(0.1, 0.6, 16)
+    p, _ = hand.link_pose("link_15_tip", q)
+    J = hand.point_jacobian("link_15_tip", p, q)
+    h = 1e-7
+    for k in (12, 14):
+        dq = np.zeros(16)
+        dq[k] = h
+        numeric = (hand.link_pose("link_15_tip", q + dq)[0] - hand.link_pose("link_15_tip", q - dq)[0]) / (2 * h)
+        assert np.abs(J[:3, k] - numeric).max() < 1e-7
+    with pytest.raises(ValueError, match="no_such_link"):
+        hand.link_pose("no_such_link", q)
+    with pytest.raises(ValueError, match="16 joint positions"):
+        hand.point_jacobian("link_15_tip", p, q[:3])
+    with pytest.raises(ValueError):
+        grasplmi.HandModel("/nonexistent.urdf")
