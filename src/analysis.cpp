@@ -1889,9 +1889,11 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   int warm_iterations = 0;
   double warm_time = 0;
   // (a maxdet cost that needs the ramp from cold is ramped at every step:
-  // from the last answer the barrier method ran to its iteration limit on
-  // the paper's ball at 1e5 times its load, where the ramp from cold takes
-  // about 120 iterations; each step is then solved as a single call is)
+  // the last answer is outside the next step's cones or equilibrium, and
+  // Phase I's early stop leaves the main problem far out on the cost's
+  // slope, where damped Newton steps gain a constant each: on the paper's
+  // ball at 1e5 times its load, from 24,600 to 13,300 of an optimum near
+  // 9,400 in 500 iterations, where the ramp from cold takes about 120)
   if (s.have_last && theta == 1.0) {
     const VecX y0 = s.f.variables_for(s.last_x, 1.01, 1e-9);
     sr = &s.solver.solve(y0);
