@@ -72,6 +72,7 @@ grasplmi::Objective chosen_objective(const grasplmi::GraspProblem& problem, cons
 /// The comma-separated numbers of option `name` (a ProblemError naming it
 /// where one is not a number).
 std::vector<double> numbers_of(const std::string& name, const std::string& text) {
+  if (text.empty()) throw grasplmi::ProblemError(name, "expected comma-separated numbers, got none");
   std::vector<double> out;
   std::stringstream ss(text);
   std::string item;
@@ -88,13 +89,14 @@ std::vector<double> numbers_of(const std::string& name, const std::string& text)
 }
 
 int run_trajectory_command(const grasplmi::GraspProblem& problem, const std::string& objective,
-                           const std::string& weights, int steps, double step_deg, const std::string& increments,
+                           const std::string& weights, int steps, double step_deg,
+                           const std::optional<std::string>& increments,
                            bool world, const std::string& csv) {
   grasplmi::TrajectorySetup setup;
   setup.steps = steps;
   setup.step_deg = step_deg;
   setup.wrench_fixed_in_world = world;
-  if (!increments.empty()) setup.increments = numbers_of("--increments", increments);
+  if (increments) setup.increments = numbers_of("--increments", *increments);
   // (everything checked before the CSV is created: a refused run writes nothing)
   grasplmi::check_trajectory(problem, setup);
   const grasplmi::Objective chosen = chosen_objective(problem, objective, weights);
@@ -276,7 +278,7 @@ int main(int argc, char** argv) {
                      "solve's multipliers; exact cones, no internal_basis)");
 
   bool force_jacobian = false;
-  std::string force_cotangent, tau_cotangent;
+  std::optional<std::string> force_cotangent, tau_cotangent;  // (given, even empty, or not)
   for (CLI::App* sub : {closure, feasibility, optimize}) {
     sub->add_flag("--force-jacobian", force_jacobian,
                   "add the Jacobian of the force found, x*, in the same data as --gradient (and of tau with a\n"
@@ -297,7 +299,8 @@ int main(int argc, char** argv) {
   trajectory->add_option("FILE", file, file_help + " (contacts given by sphere coordinates)")->required();
   int steps = 100;
   double step_deg = 1.8;
-  std::string increments, csv = "trajectory.csv", wrench_frame = "world";
+  std::optional<std::string> increments;  // (given, even empty, or not: the paper's)
+  std::string csv = "trajectory.csv", wrench_frame = "world";
   trajectory->add_option("--steps", steps, "number of steps after the start")->capture_default_str();
   trajectory->add_option("--step-deg", step_deg, "rotation about z per step, degrees")->capture_default_str();
   trajectory->add_option("--increments", increments,
@@ -390,8 +393,8 @@ int main(int argc, char** argv) {
       const std::vector<double> v = numbers_of(name, text);
       return grasplmi::VecX(Eigen::Map<const grasplmi::VecX>(v.data(), static_cast<Eigen::Index>(v.size())));
     };
-    if (!force_cotangent.empty()) options.force_cotangent = vector_of("--force-cotangent", force_cotangent);
-    if (!tau_cotangent.empty()) options.tau_cotangent = vector_of("--tau-cotangent", tau_cotangent);
+    if (force_cotangent) options.force_cotangent = vector_of("--force-cotangent", *force_cotangent);
+    if (tau_cotangent) options.tau_cotangent = vector_of("--tau-cotangent", *tau_cotangent);
     std::unique_ptr<TraceWriter> writer;
     if (!trace.empty()) {
       writer = std::make_unique<TraceWriter>(trace, problem);

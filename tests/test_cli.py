@@ -435,6 +435,9 @@ class Analyses(unittest.TestCase):
             rc, out, err = run(["optimize", os.path.join(tmp, "p.json"), "--force-cotangent", "1,2"])
             self.assertEqual(rc, 2)
             self.assertIn("force_cotangent", err)
+            rc, out, err = run(["optimize", os.path.join(tmp, "p.json"), "--force-cotangent", ""])
+            self.assertEqual(rc, 2)  # (given empty: not silently left out)
+            self.assertIn("--force-cotangent", err)
 
     def test_checkers_take_the_pyramids_of_a_linearized_answer(self):
         # An answer of --linearize N holds for the pyramids: both checkers
@@ -561,6 +564,7 @@ class Analyses(unittest.TestCase):
             refused = os.path.join(tmp, "refused.csv")
             for bad, field in ((["--step-deg", "nan"], "--step-deg"), (["--steps", "2147483647"], "--steps"),
                                (["--increments", "nan,0,0,0,0,0,0,0"], "--increments"),
+                               (["--increments", ""], "--increments"),
                                (["--weights", "1,2"], "weights")):
                 rc, out, err = run(["trajectory", os.path.join(EXAMPLES, "paper_ball.json"), "--csv", refused] + bad)
                 self.assertEqual(rc, 2, (bad, err))
