@@ -145,6 +145,10 @@ bool SolutionAdjoint::solve(const VecX& v, Multipliers& out) const {
   VecX rhs = VecX::Zero(C.size);
   rhs.head(C.n) = v;
   const VecX lambda = lu_.solve(rhs);
+  // (against v's size, not lambda's: a nearly singular system's huge lambda
+  // meets a residual test relative to itself, and is no derivative; this
+  // one answers NaN there instead, where a badly conditioned one may have
+  // had a number)
   if (!lambda.allFinite() || (transposed_ * lambda - rhs).lpNorm<Eigen::Infinity>() > 1e-8 * (1 + v.lpNorm<Eigen::Infinity>()))
     return false;
   const int nu0 = C.n + (C.margin ? 1 : 0);
