@@ -879,6 +879,18 @@ bool value_differentiable(const Formulation& f, const solver::Result& sr, bool m
          detail::independent_columns(A, dual_columns, n, shared);
 }
 
+/// Contact c's force f = R (t1, t2, n components) in the object frame and
+/// its torsion about n (0 for a model without), from its components xi.
+struct ContactLoad {
+  Vec3 force;
+  double torsion;
+};
+ContactLoad load_of(const Contact& c, const Eigen::Ref<const VecX>& xi) {
+  const Vec3& n = c.frame.n;
+  if (c.model == ContactModel::frictionless) return {xi[0] * n, 0.0};
+  return {xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n, has_torsion(c.model) ? xi[3] : 0.0};
+}
+
 /// Whether p's hand carries the derivatives that a URDF gives
 /// (hand_from_model), each of its size: then J_h and tau_ext move with q,
 /// and J_h with its contacts.
@@ -908,11 +920,10 @@ void add_hand_contact_terms(GraspGradient& g, const GraspProblem& p, const std::
     const MatX& T = twists[i];
     if (T.size() == 0) continue;
     const Contact& c = p.contacts[i];
-    const auto xi = x.segment(offsets[i], c.size());
     const Vec3& n = c.frame.n;
-    const Vec3 force = c.model == ContactModel::frictionless ? Vec3(xi[0] * n)
-                                                              : Vec3(xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n);
-    const Vec3 moment = (has_torsion(c.model) ? xi[3] : 0.0) * n;
+    const ContactLoad load = load_of(c, x.segment(offsets[i], c.size()));
+    const Vec3& force = load.force;
+    const Vec3 moment = load.torsion * n;
     const Vec3 v = T.topRows<3>() * on_tau_h, w = T.bottomRows<3>() * on_tau_h;
     g.position.row(static_cast<Eigen::Index>(i)) += force.cross(w).transpose();
     const Vec3 turn = force.cross(v) + moment.cross(w);
@@ -943,11 +954,8 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
   if (constraints) g.wrench = data_terms ? VecX(-a.head(6)) : VecX::Zero(6);
   for (int i = 0; i < k; ++i) {
     const Contact& c = p.contacts[i];
-    const auto xi = x.segment(f.offsets[i], c.size());
     const Vec3& n = c.frame.n;
-    const Vec3 force = c.model == ContactModel::frictionless ? Vec3(xi[0] * n)
-                                                              : Vec3(xi[0] * c.frame.t1 + xi[1] * c.frame.t2 + xi[2] * n);
-    const double torsion = has_torsion(c.model) ? xi[3] : 0.0;
+    const auto [force, torsion] = load_of(c, x.segment(f.offsets[i], c.size()));
     // A shift dp: G_i x_i gains (0, dp x f).
     g.position.row(i) = force.cross(a_moment).transpose();
     // A turn dw of the contact frame: f gains dw x f, the torsion axis dw x n.
@@ -1021,7 +1029,9 @@ GraspGradient lagrangian_derivative(const GraspProblem& p, const Formulation& f,
   return g;
 }
 
-/// Every entry of a gradient times `factor`.
+/// A gradient's entries in the geometry and coefficients (positions,
+/// normals, mu, mu_torsion, joint positions) times `geometry`, those in the
+/// forces' data (wrench, bounds, limits) times `force_data`.
 void scale_gradient(GraspGradient& g, double geometry, double force_data) {
   g.position *= geometry;
   g.normal *= geometry;
@@ -1127,7 +1137,6 @@ void answer_sensitivity(GraspResult& r, const GraspProblem& p, const Formulation
     }
   }
 }
-}  // namespace
 
 /// The value's gradient and the force's sensitivity that `o` asks for, into r.
 void answer_gradients(GraspResult& r, const GraspProblem& p, const Formulation& f, const solver::Result& sr,
@@ -1135,6 +1144,7 @@ void answer_gradients(GraspResult& r, const GraspProblem& p, const Formulation& 
   r.gradient = answer_gradient(p, f, sr, x, sign, margin, constraints);
   answer_sensitivity(r, p, f, sr, x, margin, constraints, o);
 }
+}  // namespace
 
 static GraspResult closure_as_given(const GraspProblem& p, const AnalysisOptions& o, SolverWorkspace* ws) {
   // (a workspace of its own only where the caller keeps none)
@@ -1825,10 +1835,10 @@ ConicForm conic_form(const GraspProblem& p, Analysis analysis, const std::option
 
 // ---------------------------------------------------------------------------
 struct GraspSequence::Impl {
-  Objective objective;  // (in force units of `scale`)
   AnalysisOptions options;
   /// Every step solved in force units of the first's size (in_force_units),
-  /// as a single call would solve it, and answered back in the problem's.
+  /// as a single call would solve it, and answered back in the problem's;
+  /// units.objective is the objective in those units.
   double scale = 1;
   ObjectiveInUnits units;
   Formulation f, next;  // the last step's and the one being formed (swapped)
@@ -1843,12 +1853,11 @@ GraspSequence::GraspSequence(const GraspProblem& first, const Objective& objecti
     : impl_(new Impl) {
   impl_->scale = force_scale(first);
   impl_->units = objective_in_units(first, objective, impl_->scale);
-  impl_->objective = impl_->units.objective;
   impl_->options = impl_->scale == 1.0 ? options
                                         : traced_in_units(options, impl_->scale, impl_->units.maxdet,
                                                           impl_->units.log_det_size);
   impl_->f = formulate(impl_->scale == 1.0 ? first : in_force_units(first, impl_->scale), Mode::constraints,
-                       impl_->objective);
+                       impl_->units.objective);
   solver::Settings s = settings_for(first, options);
   s.margin_only = objective.type == ObjectiveType::max_margin;
   s.warm_start = true;  // (each step starts from the last answer)
@@ -1867,11 +1876,12 @@ const GraspResult& GraspSequence::solve(const GraspProblem& p) { return detail::
 const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const GraspProblem& p_given,
                                                  const GraspMapRank* analysed) {
   GraspSequence::Impl& s = *sequence.impl_;
+  const Objective& objective = s.units.objective;
   std::optional<GraspProblem> in_units;  // (only where the forces are far from 1)
   if (s.scale != 1.0) in_units = in_force_units(p_given, s.scale);
   const GraspProblem& p = in_units ? *in_units : p_given;
   Formulation& next = s.next;
-  formulate(p, Mode::constraints, s.objective, next, analysed);
+  formulate(p, Mode::constraints, objective, next, analysed);
   try {
     s.solver.update_data(next.problem);
   } catch (const std::invalid_argument&) {
@@ -1879,7 +1889,7 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   }
   std::swap(s.f, s.next);
   const solver::Result* sr;
-  const double theta = s.units.maxdet ? maxdet_ramp_start(p, s.objective) : 1.0;
+  const double theta = s.units.maxdet ? maxdet_ramp_start(p, objective) : 1.0;
   // A cold start as a single call makes it: a maxdet cost ramped up.
   const auto cold = [&]() -> const solver::Result& {
     if (theta == 1.0) return s.solver.solve();
@@ -1910,7 +1920,7 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   GraspResult& r = s.result;
   r = GraspResult{};
   r.analysis = Analysis::optimize;
-  r.objective_type = s.objective.type;
+  r.objective_type = objective.type;
   r.rank = s.f.grasp.rank();
   fill_stats(r, *sr);
   r.iterations += warm_iterations;
@@ -1918,16 +1928,16 @@ const GraspResult& detail::SequenceAccess::solve(GraspSequence& sequence, const 
   const VecX x = s.f.force(sr->y);
   // (as a single optimization answers)
   if (solved(sr->info.status)) {
-    s.last_x = answer_optimum(r, p, s.f, *sr, s.objective);
+    s.last_x = answer_optimum(r, p, s.f, *sr, objective);
     s.have_last = true;
   } else if (sr->info.status == solver::Status::unbounded) {
-    take_unbounded(r, p, s.f, *sr, x, s.objective.type == ObjectiveType::max_margin);  // (no objective: -inf)
+    take_unbounded(r, p, s.f, *sr, x, objective.type == ObjectiveType::max_margin);  // (no objective: -inf)
   } else if (sr->info.status == solver::Status::infeasible) {
     answer_no(r, s.f, *sr, static_cast<int>(p.contacts.size()));
   } else if (is_witness(p, s.f, x, p.wrench, false)) {
     set_force(r, p, s.f, x, p.wrench);
     r.feasible = true;
-    r.objective = objective_value(p, s.objective, x, s.f);
+    r.objective = objective_value(p, objective, x, s.f);
   }
   if (in_units) r = from_force_units(std::move(r), p_given, s.scale, s.units.maxdet, s.units.log_det_size);
   return r;

@@ -365,24 +365,22 @@ Hand hand_from_model(const HandModel& model, const HandPlacement& placement, con
   for (const Contact& c : contacts) {
     const int mi = c.size();
     if (!c.link.empty()) {  // point_jacobian refuses an unknown link
-      const MatX J_root = model.point_jacobian(c.link, object_to_root * c.position, placement.joint_positions);
-      // Root-frame velocities to the contact frame: R_i' R_base (object frame to contact frame).
+      const Vec3 point = object_to_root * c.position;
+      const MatX J_root = model.point_jacobian(c.link, point, placement.joint_positions);
+      // Root-frame velocities [v; w] into the object frame (R_base) and on
+      // into the contact's rows: B' [R_i' v; R_i' w].
+      const auto rotated = [n](const Mat3& R, const MatX& J) {
+        MatX out(6, n);
+        out.topRows<3>() = R * J.topRows<3>();
+        out.bottomRows<3>() = R * J.bottomRows<3>();
+        return out;
+      };
       const Mat3 to_contact = c.frame.rotation().transpose() * placement.base_pose.rotation;
-      MatX J_contact(6, n);
-      J_contact.topRows<3>() = to_contact * J_root.topRows<3>();
-      J_contact.bottomRows<3>() = to_contact * J_root.bottomRows<3>();
-      hand.jacobian.middleRows(row, mi) = wrench_basis(c.model).transpose() * J_contact;
-      MatX& twist = hand.contact_twists[&c - contacts.data()];
-      twist.resize(6, n);
-      twist.topRows<3>() = placement.base_pose.rotation * J_root.topRows<3>();
-      twist.bottomRows<3>() = placement.base_pose.rotation * J_root.bottomRows<3>();
-      const std::vector<MatX> dJ =
-          model.point_jacobian_derivatives(c.link, object_to_root * c.position, placement.joint_positions);
-      for (int k = 0; k < n; ++k) {
-        J_contact.topRows<3>() = to_contact * dJ[k].topRows<3>();
-        J_contact.bottomRows<3>() = to_contact * dJ[k].bottomRows<3>();
-        hand.jacobian_dq[k].middleRows(row, mi) = wrench_basis(c.model).transpose() * J_contact;
-      }
+      const MatX Bt = wrench_basis(c.model).transpose();
+      hand.jacobian.middleRows(row, mi) = Bt * rotated(to_contact, J_root);
+      hand.contact_twists[&c - contacts.data()] = rotated(placement.base_pose.rotation, J_root);
+      const std::vector<MatX> dJ = model.point_jacobian_derivatives(c.link, point, placement.joint_positions);
+      for (int k = 0; k < n; ++k) hand.jacobian_dq[k].middleRows(row, mi) = Bt * rotated(to_contact, dJ[k]);
     }
     row += mi;
   }
